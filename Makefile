@@ -1,0 +1,21 @@
+# Quick start targets. `make run` and `make test` each set up .venv on first use.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+
+.PHONY: run test setup clean
+
+$(VENV)/.installed-dev: pyproject.toml scripts/setup-venv.sh
+	PYTHON=$(PYTHON) bash scripts/setup-venv.sh $(VENV) dev
+	touch $@
+
+setup: $(VENV)/.installed-dev
+
+run: setup
+	$(PY) -m lipm_push_env.cli paper-check
+
+test: setup
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q
+
+clean:
+	rm -rf $(VENV) build *.egg-info

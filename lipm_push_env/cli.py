@@ -1,0 +1,32 @@
+"""The ``lipm-push`` command line: one subcommand per job of the project."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from collections.abc import Sequence
+
+# Subcommand name -> (module that implements it, one-line help). Each module provides
+# ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used.
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "paper-check": ("lipm_push_env.paper_check", "pure-LIPM consistency check against the paper's section 5"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="lipm-push", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        module = importlib.import_module(module_name)
+        module.add_arguments(sub.add_parser(name, help=help_text, description=help_text))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    module = importlib.import_module(SUBCOMMANDS[args.command][0])
+    return int(module.run(args) or 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
