@@ -1,0 +1,59 @@
+"""Parameters of the robot, gait, arm, obstacle and simulation: frozen dataclasses in SI units.
+
+Every numeric field declares its valid range once, through :func:`bounded`; the shared
+``__post_init__`` of :class:`Params` checks all of them at construction and raises a
+``ValueError`` that names the dataclass and the field. Units are in the field names
+(``_m``, ``_s``, ``_kg``, ``_n``, ``_hz``) or, where a name cannot carry them, the docstring.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+
+def bounded(
+    default: Any,
+    *,
+    gt: float | None = None,
+    ge: float | None = None,
+    lt: float | None = None,
+    le: float | None = None,
+    doc: str = "",
+) -> Any:
+    """A dataclass field whose value must lie in the given (open or closed) bounds."""
+    return dataclasses.field(default=default, metadata={"gt": gt, "ge": ge, "lt": lt, "le": le, "doc": doc})
+
+
+def _check_value(owner: str, name: str, value: Any, meta: dict[str, Any]) -> None:
+    values = value if isinstance(value, tuple) else (value,)
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+        for key, ok, word in (
+            ("gt", lambda a, b: a > b, ">"),
+            ("ge", lambda a, b: a >= b, ">="),
+            ("lt", lambda a, b: a < b, "<"),
+            ("le", lambda a, b: a <= b, "<="),
+        ):
+            bound = meta.get(key)
+            if bound is not None and not ok(v, bound):
+                raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Params:
+    """Base of all parameter sets: validates every :func:`bounded` field at construction."""
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        for f in dataclasses.fields(self):
+            if "doc" in f.metadata:  # declared with bounded()
+                _check_value(owner, f.name, getattr(self, f.name), f.metadata)
+
+    def replace(self, **changes: Any):
+        """A copy with some fields changed (validated again); unknown names raise TypeError."""
+        return dataclasses.replace(self, **changes)
