@@ -1,0 +1,138 @@
+"""The reaction-force observer against forces applied to a simulated arm."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from lipm_push_env.observer import ReactionForceObserver
+
+ARM_XML = """
+<mujoco>
+  <option timestep="0.001" gravity="0 0 -9.81"/>
+  <default><geom contype="0" conaffinity="0"/></default>
+  <worldbody>
+    <body name="base" pos="0 0 1">
+      {base_joint}
+      <geom type="box" size=".1 .1 .1" mass="6"/>
+      <body name="upper">
+        <joint name="shoulder" type="hinge" axis="0 1 0" damping="0.05"/>
+        <geom type="capsule" fromto="0 0 0 .2 0 0" size=".02" mass=".7"/>
+        <body name="lower" pos=".2 0 0">
+          <joint name="elbow" type="hinge" axis="0 1 0" damping="0.05"/>
+          <geom type="capsule" fromto="0 0 0 .23 0 0" size=".02" mass=".3"/>
+          <site name="tip" pos=".23 0 0"/>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor joint="shoulder"/>
+    <motor joint="elbow"/>
+  </actuator>
+</mujoco>
+"""
+
+CONTROL_DT = 0.005
+SUBSTEPS = 5
+
+
+def _arm(floating: bool):
+    base_joint = '<joint name="slide" type="slide" axis="1 0 0"/>' if floating else ""
+    model = mujoco.MjModel.from_xml_string(ARM_XML.format(base_joint=base_joint))
+    data = mujoco.MjData(model)
+    dofs = [model.jnt_dofadr[model.joint(name).id] for name in ("shoulder", "elbow")]
+    site = model.site("tip").id
+    data.qpos[dofs] = (0.6, 0.9)
+    mujoco.mj_forward(model, data)
+    return model, data, dofs, site
+
+
+def _run(model, data, dofs, site, observer, duration_s, f_env, base_force=lambda t: 0.0):
+    """Hold the arm with PD plus bias compensation while ``f_env(t)`` pushes on its tip."""
+    q_ref = data.qpos[dofs].copy()
+    jacp = np.zeros((3, model.nv))
+    history = []
+    for _ in range(round(duration_s / CONTROL_DT)):
+        qfrc_bias = data.qfrc_bias[dofs]
+        data.ctrl[:] = 20.0 * (q_ref - data.qpos[dofs]) - 0.2 * data.qvel[dofs] + qfrc_bias
+        for _ in range(SUBSTEPS):
+            data.qfrc_applied[:] = 0.0
+            force = np.array([f_env(data.time)[0], 0.0, f_env(data.time)[1]])
+            mujoco.mj_jacSite(model, data, jacp, None, site)
+            data.qfrc_applied[:] += jacp.T @ force
+            if model.nv > 2:
+                data.qfrc_applied[0] += base_force(data.time)
+            mujoco.mj_step(model, data)
+        history.append((data.time, observer.update(data, CONTROL_DT)))
+    return history
+
+
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed_base", "accelerating_base"])
+def test_constant_force_is_recovered(floating):
+    model, data, dofs, site = _arm(floating)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.02)
+    observer.reset(data)
+    f_env = np.array([-12.0, 3.0])  # the obstacle pushes the tip back and up
+    history = _run(
+        model, data, dofs, site, observer, 1.5, lambda t: f_env,
+        base_force=lambda t: 80.0 * math.sin(2 * math.pi * 1.5 * t),
+    )
+    late = np.array([f for t, f in history if t > 0.5])
+    # The push force is the reaction of f_env, to within a few percent while the base shakes.
+    np.testing.assert_allclose(late.mean(axis=0), -f_env, atol=0.1)
+    assert np.max(np.abs(late + f_env)) < 0.6
+
+
+def test_filter_time_constant():
+    model, data, dofs, site = _arm(False)
+    tau = 0.05
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=tau)
+    observer.reset(data)
+    t_on = 0.3
+    history = _run(model, data, dofs, site, observer, t_on + 5 * tau,
+                   lambda t: np.array([-10.0, 0.0]) if t >= t_on else np.zeros(2))
+    times = np.array([t for t, _ in history])
+    fx = np.array([f[0] for _, f in history])
+    assert abs(fx[times < t_on - 0.05]).max() < 0.05
+    at_tau = np.interp(t_on + tau, times, fx)
+    # First-order lag: 1 - exp(-1) of the step after one time constant (to one control period).
+    assert at_tau == pytest.approx(10.0 * (1 - math.exp(-1)), abs=10.0 * CONTROL_DT / tau)
+    assert fx[-1] == pytest.approx(10.0 * (1 - math.exp(-5)), abs=0.15)
+
+
+def test_zero_force_without_contact_while_moving():
+    model, data, dofs, site = _arm(True)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.02)
+    observer.reset(data)
+    history = _run(model, data, dofs, site, observer, 1.0, lambda t: np.zeros(2),
+                   base_force=lambda t: 80.0 * math.sin(2 * math.pi * 2 * t))
+    assert max(np.abs(f).max() for t, f in history if t > 0.2) < 0.3
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"dof_ids": [0]}, "exactly two"),
+        ({"dof_ids": [0, 99]}, "outside"),
+        ({"site_id": 7}, "site_id"),
+        ({"time_constant_s": 0.0}, "time_constant_s"),
+        ({"time_constant_s": float("nan")}, "time_constant_s"),
+    ],
+)
+def test_invalid_arguments(kwargs, message):
+    model, data, dofs, site = _arm(False)
+    args = {"dof_ids": dofs, "site_id": site, "time_constant_s": 0.02} | kwargs
+    with pytest.raises(ValueError, match=message):
+        ReactionForceObserver(model, **args)
+
+
+def test_invalid_dt():
+    model, data, dofs, site = _arm(False)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.02)
+    observer.reset(data)
+    with pytest.raises(ValueError, match="dt"):
+        observer.update(data, 0.0)
