@@ -57,3 +57,24 @@ class Params:
     def replace(self, **changes: Any):
         """A copy with some fields changed (validated again); unknown names raise TypeError."""
         return dataclasses.replace(self, **changes)
+
+
+@dataclasses.dataclass(frozen=True)
+class PushParams(Params):
+    """The arm-force stopping controller of the paper's section 4, as run in its section 5."""
+
+    f_max_n: float = bounded(15.0, gt=0, doc="f_max: the arm force reached when the front surface would reach the obstacle (eq. 20) [N]")
+    front_surface_m: float = bounded(0.20, gt=0, doc="l_r: distance from the COG to the robot's front surface (eq. 20) [m]")
+    contact_threshold_n: float = bounded(1.5, gt=0, doc="estimated push force above which the hand is taken to touch an obstacle [N]")
+    obstacle_motion_threshold_m: float = bounded(0.01, gt=0, doc="hand travel beyond the contact point that shows the obstacle gives way [m]")
+    observer_time_constant_s: float = bounded(0.01, gt=0, doc="low-pass time constant of the reaction-force observer [s]")
+    use_arm_force: bool = True
+    """False: the arm stays compliant after contact and only the walking trajectory changes to stop."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Residual(Params):
+    """Corrections to the analytic controller; the defaults leave it exactly as the paper has it."""
+
+    k_arm_scale: float = bounded(1.0, ge=0, doc="factor on eq. 20's k_arm (dimensionless, never negative)")
+    l_stop_shift_m: float = bounded(0.0, doc="shift added to eq. 29's l_stop [m]")
