@@ -20,7 +20,7 @@ G = 9.81
 # Argument name -> (predicate on a float array, what the predicate demands). An argument not
 # listed only has to be finite; a function can tighten a rule for one call (see _validated).
 _RULES = {
-    "finite": (lambda a: np.ones(a.shape, dtype=bool), "finite"),
+    "finite": (np.isfinite, "finite"),
     "positive": (lambda a: a > 0, "> 0"),
     "nonnegative": (lambda a: a >= 0, ">= 0"),
     "nonzero": (lambda a: a != 0, "nonzero"),
@@ -59,6 +59,12 @@ def _validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarra
     return tuple(out)
 
 
+def _sinh_ratio(r: np.ndarray, hyperbolic: np.ndarray) -> np.ndarray:
+    """sinh(r)/r where hyperbolic, else sin(r)/r; 1 at r = 0. Accurate to rounding as r -> 0."""
+    safe = np.where(r > 0, r, 1.0)
+    return np.where(r > 0, np.where(hyperbolic, np.sinh(safe), np.sin(safe)) / safe, 1.0)
+
+
 def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(C, S, D) with C'' = s C, C(0)=1, C'(0)=0; S = integral of C; D = integral of S.
 
@@ -67,15 +73,11 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     sinh(r)/r-type ratios, which stay accurate as r -> 0, so there is no cancellation near s = 0
     and the three regimes join continuously.
     """
-    z = s * t**2
-    root = np.sqrt(np.abs(z))
-    safe_root = np.where(root > 0, root, 1.0)
-    hyperbolic = z >= 0
+    hyperbolic = s >= 0
+    root = np.sqrt(np.abs(s)) * t
     c = np.where(hyperbolic, np.cosh(root), np.cos(root))
-    shc = np.where(root > 0, np.where(hyperbolic, np.sinh(safe_root), np.sin(safe_root)) / safe_root, 1.0)
-    half = 0.5 * safe_root
-    shc_half = np.where(root > 0, np.where(hyperbolic, np.sinh(half), np.sin(half)) / half, 1.0)
-    return c, t * shc, 0.5 * t**2 * shc_half**2
+    # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
+    return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 
 
 def _affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
