@@ -78,3 +78,24 @@ class Residual(Params):
 
     k_arm_scale: float = bounded(1.0, ge=0, doc="factor on eq. 20's k_arm (dimensionless, never negative)")
     l_stop_shift_m: float = bounded(0.0, doc="shift added to eq. 29's l_stop [m]")
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitParams(Params):
+    """Steady LIPM walking (section 3) with a start from standing and a stop, as planned by gait.WalkPlan."""
+
+    stride_m: float = bounded(0.1, gt=0, doc="distance between successive footholds of steady walking [m]")
+    step_period_s: float = bounded(1.0, gt=0, doc="T: duration of one single-support step; also of the stop step [s]")
+    cog_height_m: float = bounded(0.55, gt=0, doc="z_b: constant COG height above the ankle joint axis (eq. 10) [m]")
+    swing_height_m: float = bounded(0.03, gt=0, doc="peak lift of the swing foot's ankle above its height on the floor [m]")
+    stand_time_s: float = bounded(2.0, gt=0, doc="time of the first lift-off (the paper starts walking at 2 s); the start's ZMP shift ends it [s]")
+    start_shift_s: float = bounded(0.5, gt=0, doc="duration of the ZMP shift, feet together, that sets the COG moving before the first lift-off [s]")
+    ankle_height_m: float = bounded(0.055, ge=0, doc="height of the ankle joint axis above the floor when the sole is flat [m]")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.start_shift_s > self.stand_time_s:
+            raise ValueError(
+                f"GaitParams.start_shift_s must be <= stand_time_s ({self.stand_time_s!r}), got {self.start_shift_s!r}: "
+                "the ZMP shift happens while standing"
+            )
