@@ -28,7 +28,8 @@ import sys
 import numpy as np
 
 from lipm_push_env import lipm
-from lipm_push_env.params import Params, bounded
+from lipm_push_env.params import Params, PushParams, bounded
+from lipm_push_env.stopping import STOP_ON_STANCE, plan_stop
 
 PAPER_STRIDE_M = 0.077
 """The modified stride the paper measured (section 5) [m]."""
@@ -91,34 +92,34 @@ def paper_consistency(case: PaperCase = PaperCase(), /, **changes) -> PaperCaseR
     case = case.replace(**changes) if changes else case
     z_b, m = case.cog_height_m, case.mass_kg
     v_start = steady_step_velocity(case.stride_m, case.step_period_s, z_b)
-    x_c, v_c = lipm.lipm_state(-0.5 * case.stride_m, v_start, case.contact_time_s, z_b)
-    k_arm = float(lipm.arm_spring_coefficient(case.f_max_n, x_c + case.touch_ahead_m, 0.0, x_c))
-    k = case.tip_height_ratio * k_arm
-    t_rest = case.step_period_s - case.contact_time_s
-    x_rest, v_rest = lipm.push_state(x_c, v_c, t_rest, z_b, k, m)
-    # Signed, unlike the paper's |.|: eq. 27's spring assumes the COG is still ahead of its
-    # contact point when the step changes.
-    l_rest = x_rest - x_c
-    if l_rest < 0:
+    x_c, v_c = (float(a) for a in lipm.lipm_state(-0.5 * case.stride_m, v_start, case.contact_time_s, z_b))
+    push = PushParams(f_max_n=case.f_max_n)
+    plan = plan_stop(
+        x_c, v_c, case.contact_time_s, case.step_period_s, z_b, m,
+        x_obstacle=x_c + push.front_surface_m + case.touch_ahead_m,
+        z_tip=case.tip_height_ratio * z_b,
+        push=push,
+    )
+    # Eq. 27's spring assumes the COG is still ahead of its contact point when the step changes.
+    if plan.x_rest_m < x_c:
         raise ValueError(
-            f"the arm spring (k = {k:g} N/m) pushes the COG back behind its contact point before the step "
-            "ends: there is no forward stopping step to place"
+            f"the arm spring (k = {plan.k_n_m:g} N/m) pushes the COG back behind its contact point before the "
+            "step ends: there is no forward stopping step to place"
         )
-    l_stop = lipm.next_step_length(l_rest, v_rest, z_b, k, m)
     return PaperCaseResult(
         case=case,
-        x_contact_m=float(x_c),
-        v_contact_mps=float(v_c),
-        k_arm_n_per_m=k_arm,
-        k_n_per_m=k,
-        w_f2_per_s2=lipm.G / z_b - k / m,
-        can_stop_without_step=bool(lipm.can_stop_without_step(x_c, v_c, x_c, z_b, k, m)),
-        t_rest_s=t_rest,
-        x_rest_m=float(x_rest),
-        v_rest_mps=float(v_rest),
-        l_rest_m=float(l_rest),
-        l_stop_m=float(l_stop),
-        modified_stride_m=float(x_rest + l_stop),
+        x_contact_m=x_c,
+        v_contact_mps=v_c,
+        k_arm_n_per_m=plan.k_arm_n_m,
+        k_n_per_m=plan.k_n_m,
+        w_f2_per_s2=lipm.G / z_b - plan.k_n_m / m,
+        can_stop_without_step=plan.mode == STOP_ON_STANCE,
+        t_rest_s=plan.t_rest_s,
+        x_rest_m=plan.x_rest_m,
+        v_rest_mps=plan.v_rest_m_s,
+        l_rest_m=plan.l_rest_m,
+        l_stop_m=plan.l_stop_m,
+        modified_stride_m=plan.next_foot_x_m,
     )
 
 

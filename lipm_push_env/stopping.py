@@ -1,0 +1,154 @@
+"""What the controller decides at the moment of contact: arm spring, trajectory and next foothold.
+
+The decision of the paper's section 4, as a pure function of the state the robot measures when
+its hand first feels the obstacle (positions in the support frame of the stance ankle):
+
+1. The arm spring ``k_arm`` of eq. 20, which makes the arm force reach ``f_max`` when the front
+   surface would reach the obstacle, and the spring it puts on the COG, ``k`` of eq. 21.
+2. If the extended orbital energy (eqs. 24-26) says the COG stops without a new step, it stops on
+   the stance foot: where the contact happens before the COG has passed over the ankle, the arm
+   spring is lowered to eq. 30's ``k_stop`` so the COG comes to rest right above the ankle
+   instead of being pushed backwards.
+3. Otherwise the COG follows eqs. 22-23 to the end of the step, and the next foothold is placed
+   ``l_stop`` (eq. 29) ahead of the COG so that it comes to rest above the new foot.
+
+A :class:`~lipm_push_env.params.Residual` scales ``k_arm`` and shifts ``l_stop`` where they are
+used; its defaults leave the decision exactly as the paper has it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from . import lipm
+from .params import PushParams, Residual
+
+STEP = "step"
+"""Mode of a plan that stops with one more step, at eq. 29's foothold."""
+STOP_ON_STANCE = "stop_on_stance"
+"""Mode of a plan that stops on the stance foot; the swing foot lands beside it."""
+
+
+@dataclasses.dataclass(frozen=True)
+class StopPlan:
+    """The controller's decision at contact. Positions in the contact step's support frame [m]."""
+
+    mode: str
+    """:data:`STEP` or :data:`STOP_ON_STANCE`."""
+    x_c_m: float
+    """COG position at contact (eq. 20's x_c)."""
+    v_c_m_s: float
+    """COG velocity at contact [m/s]."""
+    k_arm_n_m: float
+    """Arm spring after the residual (eq. 20; from eq. 30 where ``used_k_stop``) [N/m]."""
+    k_n_m: float
+    """The spring it puts on the COG, ``z_tip / z_b * k_arm`` (eq. 21) [N/m]."""
+    used_k_stop: bool
+    """Whether eq. 30's k_stop replaced eq. 20's spring."""
+    t_rest_s: float
+    """Time from contact to the end of the step, ``T - t_c`` [s]."""
+    x_rest_m: float
+    """COG position at the end of the step (eq. 22)."""
+    v_rest_m_s: float
+    """COG velocity at the end of the step (eq. 23) [m/s]."""
+    l_rest_m: float
+    """COG travel from contact to the end of the step, ``|x_b(t_c) - x_b(T)|``."""
+    l_stop_m: float
+    """Distance of the next foothold ahead of the COG at the step change (eq. 29 + residual); 0
+    for :data:`STOP_ON_STANCE`."""
+    next_foot_x_m: float
+    """Where the swing foot lands, in the contact step's support frame."""
+    orbital_energy: float
+    """Extended orbital energy at contact (eq. 24) [J/kg]."""
+    equilibrium_energy: float
+    """Its value at the equilibrium (eq. 26) [J/kg]."""
+
+
+def plan_stop(
+    x_c: float,
+    v_c: float,
+    t_in_step_s: float,
+    step_period_s: float,
+    z_b: float,
+    m: float,
+    x_obstacle: float,
+    z_tip: float,
+    push: PushParams = PushParams(),
+    residual: Residual = Residual(),
+    g: float = lipm.G,
+) -> StopPlan:
+    """Decide how to stop from the contact state (section 4).
+
+    Args:
+        x_c, v_c: measured COG position and velocity at contact, in the support frame [m, m/s].
+        t_in_step_s: time of the contact from the start of the current step [s].
+        step_period_s: the step period T [s].
+        z_b: COG height above the ankle [m]. m: total mass [kg].
+        x_obstacle: where the hand touched, in the support frame (eq. 20's x_uj) [m].
+        z_tip: height of the hand above the ankle (eq. 18) [m].
+    """
+    if not 0.0 <= t_in_step_s <= step_period_s:
+        raise ValueError(f"t_in_step_s must lie in [0, step_period_s={step_period_s}], got {t_in_step_s!r}")
+    k_arm = (
+        float(lipm.arm_spring_coefficient(push.f_max_n, x_obstacle, push.front_surface_m, x_c))
+        if push.use_arm_force
+        else 0.0
+    )
+    used_k_stop = False
+    k = float(lipm.cog_force(k_arm, z_tip, z_b))
+    stops = bool(lipm.can_stop_without_step(x_c, v_c, x_c, z_b, k, m, g))
+    if stops and x_c < 0.0 and push.use_arm_force:
+        k = float(lipm.stop_stiffness(x_c, v_c, z_b, m, g))
+        k_arm = k * z_b / z_tip
+        used_k_stop = True
+    k_arm *= residual.k_arm_scale
+    k = float(lipm.cog_force(k_arm, z_tip, z_b))
+    t_rest = step_period_s - t_in_step_s
+    x_rest, v_rest = (float(a) for a in lipm.push_state(x_c, v_c, t_rest, z_b, k, m, g))
+    l_rest = abs(x_rest - x_c)
+    if stops:
+        mode, l_stop, next_foot = STOP_ON_STANCE, 0.0, 0.0
+    else:
+        mode = STEP
+        l_stop = float(lipm.next_step_length(l_rest, v_rest, z_b, k, m, g)) + residual.l_stop_shift_m
+        next_foot = x_rest + l_stop
+    return StopPlan(
+        mode=mode,
+        x_c_m=float(x_c),
+        v_c_m_s=float(v_c),
+        k_arm_n_m=k_arm,
+        k_n_m=k,
+        used_k_stop=used_k_stop,
+        t_rest_s=t_rest,
+        x_rest_m=x_rest,
+        v_rest_m_s=v_rest,
+        l_rest_m=l_rest,
+        l_stop_m=l_stop,
+        next_foot_x_m=next_foot,
+        orbital_energy=float(lipm.push_orbital_energy(x_c, v_c, x_c, z_b, k, m, g)),
+        equilibrium_energy=float(lipm.push_equilibrium_energy(x_c, z_b, k, m, g)),
+    )
+
+
+def constant_force_foothold(x_end: float, v_end: float, z_b: float, f_v: float, m: float,
+                            stride_m: float, step_period_s: float, g: float = lipm.G) -> float:
+    """Next foothold (support frame) that keeps walking at the nominal gait against a constant force.
+
+    Under the constant backward COG force ``f_v`` of eqs. 31-32 the LIPM is the plain LIPM about
+    the point ``d = f_v / (m w^2)`` ahead of the ankle. The nominal periodic orbit in that shifted
+    coordinate runs from ``-stride/2`` to ``+stride/2`` in one step period; the foothold is chosen
+    so the next step starts with the orbital energy (eq. 13) of that orbit.
+    """
+    x_end, v_end, z_b, f_v, m, g = lipm._validated(x_end=x_end, v_end=v_end, z_b=z_b, f_v=f_v, m=m, g=g)
+    w2 = g / z_b
+    d = f_v / (m * w2)
+    w = np.sqrt(w2)
+    half = 0.5 * stride_m
+    wt = w * step_period_s
+    v0 = half * w * (1.0 + np.cosh(wt)) / np.sinh(wt)
+    energy = 0.5 * v0**2 - 0.5 * w2 * half**2
+    y_start = -np.sqrt(max(float(v_end**2 - 2.0 * energy), 0.0) / w2)
+    # The next step starts at y = x - d = y_start relative to the new ankle.
+    return float(x_end - (d + y_start))

@@ -1,0 +1,131 @@
+"""The contact-time decision against numerical integration of the pushed LIPM (eqs. 19-21)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from lipm_push_env import lipm
+from lipm_push_env.params import PushParams, Residual
+from lipm_push_env.stopping import STEP, STOP_ON_STANCE, constant_force_foothold, plan_stop
+
+Z_B, M, T = 0.55, 35.6, 1.0
+
+
+def _pushed(z_b, k, m, x_anchor, f_const=0.0):
+    """Right-hand side of eq. 19 with the spring of eq. 21 anchored at ``x_anchor``."""
+    return lambda t, y: [y[1], lipm.G / z_b * y[0] - (k * (y[0] - x_anchor) + f_const) / m]
+
+
+def _integrate(fun, y0, t_end, **kwargs):
+    return solve_ivp(fun, (0.0, t_end), y0, rtol=1e-11, atol=1e-13, dense_output=True, **kwargs)
+
+
+def _contact(t_c, stride=0.1):
+    """A contact during steady walking: the COG state t_c into a periodic step."""
+    w = np.sqrt(lipm.G / Z_B)
+    v0 = 0.5 * stride * w / np.tanh(0.5 * w * T)
+    return (float(a) for a in lipm.lipm_state(-0.5 * stride, v0, t_c, Z_B))
+
+
+@pytest.mark.parametrize("t_c", [0.55, 0.7, 0.9])
+@pytest.mark.parametrize("tip_ratio", [0.9, 1.0, 1.3])
+def test_step_plan_brings_cog_to_rest_above_new_foot(t_c, tip_ratio):
+    x_c, v_c = _contact(t_c)
+    push = PushParams()
+    plan = plan_stop(x_c, v_c, t_c, T, Z_B, M, x_obstacle=x_c + push.front_surface_m + 0.1, z_tip=tip_ratio * Z_B)
+    assert plan.mode == STEP and not plan.used_k_stop
+    assert plan.k_arm_n_m == pytest.approx(push.f_max_n / 0.1)
+    assert plan.k_n_m == pytest.approx(tip_ratio * plan.k_arm_n_m)
+    first = _integrate(_pushed(Z_B, plan.k_n_m, M, x_c), [x_c, v_c], plan.t_rest_s)
+    np.testing.assert_allclose(first.y[:, -1], [plan.x_rest_m, plan.v_rest_m_s], rtol=1e-8, atol=1e-10)
+    assert plan.l_rest_m == pytest.approx(plan.x_rest_m - x_c)
+    # The next step, in the new foot's frame, with the spring still anchored at the contact point.
+    foot = plan.next_foot_x_m
+    assert foot == pytest.approx(plan.x_rest_m + plan.l_stop_m)
+    stopped = lambda t, y: y[1]  # noqa: E731
+    stopped.terminal = True
+    second = _integrate(_pushed(Z_B, plan.k_n_m, M, x_c - foot), [plan.x_rest_m - foot, plan.v_rest_m_s], 5.0,
+                        events=stopped)
+    assert second.status == 1, "the COG never came to rest"
+    assert second.y_events[0][0][0] == pytest.approx(0.0, abs=1e-7)  # at rest right above the new ankle
+
+
+def test_contact_before_the_ankle_with_a_stiff_arm_uses_k_stop():
+    x_c, v_c = _contact(0.2)
+    assert x_c < 0
+    # The hand touches close ahead of the front surface: a stiff spring that would push the COG back.
+    plan = plan_stop(x_c, v_c, 0.2, T, Z_B, M, x_obstacle=x_c + 0.2 + 0.02, z_tip=Z_B)
+    assert plan.mode == STOP_ON_STANCE and plan.used_k_stop
+    assert plan.k_n_m == pytest.approx(float(lipm.stop_stiffness(x_c, v_c, Z_B, M)))
+    assert plan.orbital_energy == pytest.approx(0.0, abs=1e-12)
+    assert plan.next_foot_x_m == 0.0 and plan.l_stop_m == 0.0
+    stopped = lambda t, y: y[1]  # noqa: E731
+    stopped.terminal = True
+    sol = _integrate(_pushed(Z_B, plan.k_n_m, M, x_c), [x_c, v_c], 10.0, events=stopped)
+    assert sol.status == 1
+    assert sol.y_events[0][0][0] == pytest.approx(0.0, abs=1e-7)
+
+
+def test_contact_past_the_ankle_with_a_stiff_arm_stops_on_stance_without_k_stop():
+    x_c, v_c = _contact(0.8)
+    assert x_c > 0
+    plan = plan_stop(x_c, v_c, 0.8, T, Z_B, M, x_obstacle=x_c + 0.2 + 0.005, z_tip=Z_B)
+    assert plan.k_n_m / M > lipm.G / Z_B  # harmonic: the spring always wins
+    assert plan.mode == STOP_ON_STANCE and not plan.used_k_stop
+
+
+def test_no_arm_force_stops_at_the_capture_point():
+    x_c, v_c = _contact(0.55)
+    plan = plan_stop(x_c, v_c, 0.55, T, Z_B, M, x_obstacle=x_c + 0.3, z_tip=Z_B, push=PushParams(use_arm_force=False))
+    assert plan.k_arm_n_m == 0.0 and plan.k_n_m == 0.0
+    x_T, v_T = lipm.lipm_state(x_c, v_c, T - 0.55, Z_B)
+    assert plan.x_rest_m == pytest.approx(float(x_T))
+    assert plan.l_stop_m == pytest.approx(float(v_T) / np.sqrt(lipm.G / Z_B))
+
+
+def test_residual_scales_k_arm_and_shifts_l_stop():
+    x_c, v_c = _contact(0.55)
+    args = (x_c, v_c, 0.55, T, Z_B, M)
+    kw = dict(x_obstacle=x_c + 0.3, z_tip=Z_B)
+    base = plan_stop(*args, **kw)
+    assert plan_stop(*args, **kw, residual=Residual()) == base
+    scaled = plan_stop(*args, **kw, residual=Residual(k_arm_scale=1.5))
+    assert scaled.k_arm_n_m == pytest.approx(1.5 * base.k_arm_n_m)
+    reference = plan_stop(*args, **kw, push=PushParams(f_max_n=1.5 * PushParams().f_max_n))
+    assert scaled.l_stop_m == pytest.approx(reference.l_stop_m)
+    shifted = plan_stop(*args, **kw, residual=Residual(l_stop_shift_m=0.02))
+    assert shifted.l_stop_m == pytest.approx(base.l_stop_m + 0.02)
+    assert shifted.next_foot_x_m == pytest.approx(base.next_foot_x_m + 0.02)
+
+
+@pytest.mark.parametrize("t_in_step", [-0.01, 1.01])
+def test_contact_time_outside_the_step_is_rejected(t_in_step):
+    with pytest.raises(ValueError, match="t_in_step_s"):
+        plan_stop(0.0, 0.3, t_in_step, T, Z_B, M, x_obstacle=0.5, z_tip=Z_B)
+
+
+def test_obstacle_inside_the_front_surface_is_rejected():
+    with pytest.raises(ValueError):
+        plan_stop(0.0, 0.3, 0.5, T, Z_B, M, x_obstacle=0.15, z_tip=Z_B)
+
+
+@pytest.mark.parametrize("f_v", [0.0, 5.0, 12.0])
+def test_constant_force_foothold_restores_the_nominal_orbit(f_v):
+    stride = 0.1
+    w2 = lipm.G / Z_B
+    w = np.sqrt(w2)
+    v0 = 0.5 * stride * w / np.tanh(0.5 * w * T)
+    nominal_energy = 0.5 * v0**2 - 0.5 * w2 * (0.5 * stride) ** 2
+    d = f_v / (M * w2)
+    # A step that starts off the nominal orbit (too slow), under the constant force.
+    sol = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [-0.04 + d, 0.25], T)
+    x_end, v_end = sol.y[:, -1]
+    foot = constant_force_foothold(x_end, v_end, Z_B, f_v, M, stride, T)
+    y0 = x_end - foot - d
+    assert y0 < 0
+    assert 0.5 * v_end**2 - 0.5 * w2 * y0**2 == pytest.approx(nominal_energy, rel=1e-9)
+    # On the nominal orbit already, the foothold repeats the nominal stride.
+    x_on, v_on = lipm.constant_force_state(d - 0.5 * stride, v0, T, Z_B, f_v, M)
+    assert constant_force_foothold(float(x_on), float(v_on), Z_B, f_v, M, stride, T) == pytest.approx(stride)
