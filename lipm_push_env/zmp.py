@@ -42,7 +42,12 @@ def zmp_x_from_contacts(points_x, points_z, forces) -> float:
     total_normal = float(np.sum(f[:, 2]))
     if not total_normal > 0.0:
         raise ValueError(f"the total normal force must be > 0 for a ZMP to exist, got {total_normal!r} N")
-    return float(np.sum(x * f[:, 2] - z * f[:, 0]) / total_normal)
+    return _zmp_x(x.tolist(), z.tolist(), f[:, 0].tolist(), f[:, 2].tolist())
+
+
+def _zmp_x(xs: list[float], zs: list[float], fxs: list[float], fzs: list[float]) -> float:
+    """The ZMP of :func:`zmp_x_from_contacts`, for checked input with a positive total normal force."""
+    return sum(x * fz - z * fx for x, z, fx, fz in zip(xs, zs, fxs, fzs)) / sum(fzs)
 
 
 def support_interval(sole_centres_x, sole_length_m: float) -> tuple[float, float]:
@@ -56,10 +61,18 @@ def support_interval(sole_centres_x, sole_length_m: float) -> tuple[float, float
         raise ValueError("sole_centres_x is empty: no sole is in contact, so there is no support interval")
     if not np.all(np.isfinite(centres)):
         raise ValueError(f"sole_centres_x must be finite, got {sole_centres_x!r}")
+    _check_sole_length(sole_length_m)
+    return _interval(centres.tolist(), sole_length_m)
+
+
+def _check_sole_length(sole_length_m: float) -> None:
     if not (math.isfinite(sole_length_m) and sole_length_m > 0):
         raise ValueError(f"sole_length_m must be > 0, got {sole_length_m!r}")
+
+
+def _interval(centres: list[float], sole_length_m: float) -> tuple[float, float]:
     half = 0.5 * sole_length_m
-    return float(centres.min() - half), float(centres.max() + half)
+    return float(min(centres) - half), float(max(centres) + half)
 
 
 def zmp_margin(zmp_x: float, interval: tuple[float, float]) -> float:
@@ -111,6 +124,7 @@ def read_zmp(
     Returns:
         A :class:`ZmpReading`; ``normal_force`` is each foot's total vertical force, N.
     """
+    _check_sole_length(sole_length_m)
     if not (math.isfinite(min_normal_force_n) and min_normal_force_n >= 0):
         raise ValueError(f"min_normal_force_n must be >= 0, got {min_normal_force_n!r}")
     foot_of_geom: dict[int, str] = {}
@@ -121,34 +135,37 @@ def read_zmp(
             if not 0 <= geom < model.ngeom:
                 raise ValueError(f"foot_geom_ids[{name!r}] holds {geom}, outside the model's {model.ngeom} geoms")
             foot_of_geom[int(geom)] = name
-    normal = dict.fromkeys(foot_geom_ids, 0.0)
-    points_x, points_z, forces = [], [], []
-    local = np.zeros(6)
     contacts = data.contact
-    for i in range(data.ncon):
-        foot1 = foot_of_geom.get(int(contacts.geom1[i]))
-        foot2 = foot_of_geom.get(int(contacts.geom2[i]))
+    normal = dict.fromkeys(foot_geom_ids, 0.0)
+    xs, zs, fxs, fzs = [], [], [], []
+    local = np.zeros(6)
+    frames, points = contacts.frame.tolist(), contacts.pos.tolist()
+    for i, (g1, g2) in enumerate(zip(contacts.geom1.tolist(), contacts.geom2.tolist())):
+        foot1, foot2 = foot_of_geom.get(g1), foot_of_geom.get(g2)
         if (foot1 is None) == (foot2 is None):
             continue
         mujoco.mj_contactForce(model, data, i, local)
-        # mj_contactForce gives geom1's force on geom2 in the contact frame (rows: normal,
-        # tangents); the force on the foot flips sign when the foot is geom1.
-        world = contacts.frame[i].reshape(3, 3).T @ local[:3]
-        if foot1 is not None:
-            world = -world
-        normal[foot1 or foot2] += float(world[2])
-        points_x.append(contacts.pos[i, 0])
-        points_z.append(contacts.pos[i, 2])
-        forces.append(world)
+        # geom1's force on geom2 in the contact frame (rows: the normal, two tangents); the force
+        # on the foot flips when the foot is geom1.
+        sign = -1.0 if foot1 is not None else 1.0
+        fn, t1, t2 = local[:3].tolist()
+        frame = frames[i]
+        fz = sign * (fn * frame[2] + t1 * frame[5] + t2 * frame[8])
+        fxs.append(sign * (fn * frame[0] + t1 * frame[3] + t2 * frame[6]))
+        fzs.append(fz)
+        xs.append(points[i][0])
+        zs.append(points[i][2])
+        normal[foot1 or foot2] += fz
     in_contact = {name: force > min_normal_force_n for name, force in normal.items()}
     touching = [name for name, flag in in_contact.items() if flag]
-    if not touching:
+    if not touching or not sum(fzs) > 0.0:
         nan = float("nan")
         return ZmpReading(nan, (nan, nan), -math.inf, in_contact, normal)
     if sole_centres_x is None:
-        centres = [float(np.mean(data.geom_xpos[list(foot_geom_ids[name]), 0])) for name in touching]
+        xpos = data.geom_xpos
+        centres = [sum(float(xpos[g, 0]) for g in ids) / len(ids) for ids in (foot_geom_ids[n] for n in touching)]
     else:
         centres = [sole_centres_x[name] for name in touching]
-    interval = support_interval(centres, sole_length_m)
-    zmp = zmp_x_from_contacts(points_x, points_z, forces)
+    interval = _interval(centres, sole_length_m)
+    zmp = _zmp_x(xs, zs, fxs, fzs)
     return ZmpReading(zmp, interval, zmp_margin(zmp, interval), in_contact, normal)
