@@ -99,3 +99,45 @@ class GaitParams(Params):
                 f"GaitParams.start_shift_s must be <= stand_time_s ({self.stand_time_s!r}), got {self.start_shift_s!r}: "
                 "the ZMP shift happens while standing"
             )
+
+
+SCENARIO_KINDS = ("wall", "sliding", "viscous")
+"""Obstacle kinds a scenario can draw ("none" is for walking without an obstacle, never drawn)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioRanges(Params):
+    """Where scenarios are drawn from: the obstacle kind's weights and (low, high) ranges.
+
+    The defaults suit the 35.6 kg robot whose arm pushes with at most f_max = 15 N: a sliding box
+    gives way only where its Coulomb friction ``friction * mass * g`` is below the push, so in
+    these ranges only the lighter, slipperier boxes move. Widen a range (heavier, stickier boxes,
+    later contact) with :meth:`replace` for a harder set; every value is drawn uniformly.
+    """
+
+    wall_weight: float = bounded(1.0, ge=0, doc="relative probability of a fixed wall")
+    sliding_weight: float = bounded(1.0, ge=0, doc="relative probability of a box sliding with Coulomb friction")
+    viscous_weight: float = bounded(1.0, ge=0, doc="relative probability of a box with viscous resistance")
+    mass_range_kg: tuple[float, float] = bounded((1.0, 20.0), gt=0, doc="(low, high) mass of a movable box [kg]")
+    friction_range: tuple[float, float] = bounded((0.05, 0.6), ge=0, doc="(low, high) Coulomb friction coefficient of a box on the floor (dimensionless)")
+    damping_range_n_s_m: tuple[float, float] = bounded((5.0, 80.0), ge=0, doc="(low, high) viscous resistance of a box [N s/m]")
+    contact_phase_range: tuple[float, float] = bounded((0.0, 1.0), ge=0, le=1, doc="(low, high) fraction of the step period elapsed when the hand touches")
+
+    def __post_init__(self) -> None:
+        ranges = [f.name for f in dataclasses.fields(self) if isinstance(f.default, tuple)]
+        for name in ranges:
+            value = getattr(self, name)
+            if not isinstance(value, tuple) or len(value) != 2:
+                raise ValueError(f"ScenarioRanges.{name} must be a (low, high) tuple, got {value!r}")
+        super().__post_init__()
+        for name in ranges:
+            low, high = getattr(self, name)
+            if low > high:
+                raise ValueError(f"ScenarioRanges.{name} must have low <= high, got {(low, high)!r}")
+        if sum(self.kind_weights.values()) == 0:
+            raise ValueError("ScenarioRanges: at least one of wall_weight, sliding_weight, viscous_weight must be > 0")
+
+    @property
+    def kind_weights(self) -> dict[str, float]:
+        """Sampling weight of each of :data:`SCENARIO_KINDS`, in that order (not normalised)."""
+        return dict(zip(SCENARIO_KINDS, (self.wall_weight, self.sliding_weight, self.viscous_weight)))

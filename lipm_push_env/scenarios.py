@@ -1,0 +1,109 @@
+"""Scenarios: which obstacle the robot meets, how heavy, sticky and damped it is, and when it is touched.
+
+A :class:`Scenario` is what ``LipmPushEnv.reset`` draws with :func:`sample_scenario` from
+:class:`~lipm_push_env.params.ScenarioRanges`, and what ``reset(options=...)`` pins key by key
+through :func:`pin_scenario`. Its five fields are the reset options' keys:
+
+================  ==========================================================================
+key               meaning
+================  ==========================================================================
+obstacle_kind     "wall" (fixed), "sliding" (Coulomb friction) or "viscous" (damped) box
+obstacle_mass_kg  mass of a movable box [kg], > 0
+friction          Coulomb friction coefficient of a box on the floor, >= 0
+damping_n_s_m     viscous resistance of a box [N s/m], >= 0
+contact_phase     fraction of the step period elapsed when the hand touches, in [0, 1]
+                  (the environment sets it through the obstacle's initial distance)
+================  ==========================================================================
+
+Every scenario carries all five; which of mass, friction and damping act is the environment's
+to say from the kind (a wall ignores all three). Carrying them all keeps pinning, sampling and
+the evaluation's stratification the same for every kind.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from lipm_push_env.params import SCENARIO_KINDS, Params, ScenarioRanges, bounded
+
+OBSTACLE_KINDS = SCENARIO_KINDS
+"""The obstacle kinds a scenario can have."""
+
+OUTCOMES = ("stopped", "pushed_through", "collided", "fell", "timeout")
+"""How an episode ends (``info["outcome"]``): stopped short of the obstacle; kept walking while
+pushing a box that gives way; the body hit the obstacle; the robot fell; the time limit came first."""
+
+__all__ = ["OBSTACLE_KINDS", "OUTCOMES", "Scenario", "ScenarioRanges", "pin_scenario", "sample_scenario"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Scenario(Params):
+    """One obstacle encounter; the field names are the keys of ``reset(options=...)``."""
+
+    obstacle_kind: str = "wall"
+    """One of :data:`OBSTACLE_KINDS`."""
+    obstacle_mass_kg: float = bounded(5.0, gt=0, doc="mass of a movable box [kg]")
+    friction: float = bounded(0.3, ge=0, doc="Coulomb friction coefficient of a box on the floor (dimensionless)")
+    damping_n_s_m: float = bounded(20.0, ge=0, doc="viscous resistance of a box [N s/m]")
+    contact_phase: float = bounded(0.5, ge=0, le=1, doc="fraction of the step period elapsed when the hand touches")
+
+    def __post_init__(self) -> None:
+        if self.obstacle_kind not in OBSTACLE_KINDS:
+            raise ValueError(f"Scenario.obstacle_kind must be one of {OBSTACLE_KINDS}, got {self.obstacle_kind!r}")
+        super().__post_init__()
+
+    def as_options(self) -> dict[str, Any]:
+        """The scenario as ``reset(options=...)`` takes it."""
+        return dataclasses.asdict(self)
+
+
+SCENARIO_KEYS = tuple(f.name for f in dataclasses.fields(Scenario))
+"""The keys of :meth:`Scenario.as_options`, in field order."""
+
+
+def sample_scenario(rng: np.random.Generator, ranges: ScenarioRanges) -> Scenario:
+    """A scenario drawn from ``ranges``: the kind by its weights, each number uniformly in its range.
+
+    Every call draws the kind and all four numbers in the same order, whatever the kind, so one
+    generator gives the same sequence of numbers for every set of weights.
+    """
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
+    if not isinstance(ranges, ScenarioRanges):
+        raise ValueError(f"ranges must be a ScenarioRanges, got {type(ranges).__name__}")
+    weights = np.array(list(ranges.kind_weights.values()))
+    kind = OBSTACLE_KINDS[int(rng.choice(len(OBSTACLE_KINDS), p=weights / weights.sum()))]
+    mass, friction, damping, phase = (
+        float(rng.uniform(*r))
+        for r in (ranges.mass_range_kg, ranges.friction_range, ranges.damping_range_n_s_m, ranges.contact_phase_range)
+    )
+    return Scenario(kind, mass, friction, damping, phase)
+
+
+def pin_scenario(scenario: Scenario, options: Mapping[str, Any] | None) -> Scenario:
+    """``scenario`` with the keys given in ``options`` pinned to their values (``reset(options=...)``).
+
+    Unknown keys, a kind outside :data:`OBSTACLE_KINDS` and numbers outside their physical range
+    raise ValueError naming the key, the value and what is allowed. ``None`` or an empty mapping
+    leaves the scenario as it is.
+    """
+    if options is None:
+        return scenario
+    if not isinstance(options, Mapping):
+        raise ValueError(f"scenario options must be a mapping of {SCENARIO_KEYS}, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(SCENARIO_KEYS), key=str)
+    if unknown:
+        raise ValueError(f"unknown scenario option(s) {unknown}; the options are {SCENARIO_KEYS}")
+    pinned = {}
+    for key, value in options.items():
+        if key != "obstacle_kind":
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"scenario option {key} must be a number, got {value!r}")
+            value = float(value)
+        pinned[key] = value
+    return dataclasses.replace(scenario, **pinned)
