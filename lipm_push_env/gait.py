@@ -485,7 +485,8 @@ class WalkPlan:
 
     @property
     def steps(self) -> tuple[StepRecord, ...]:
-        """All single-support steps: the walking steps, then the stop step."""
+        """All single-support steps: the walking steps, then the stop step (absent when a replan
+        leaves the feet together, so that the stop is in double support)."""
         return tuple(self._steps)
 
     @property
