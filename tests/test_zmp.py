@@ -89,7 +89,9 @@ SCENE_XML = """
 
 
 def _scene(x_left=0.0, x_right=0.6, load_dx=0.05, load_kg=1.0, z_left=0.02):
-    xml = SCENE_XML.format(g=G, half=SOLE / 2, x_left=x_left, x_right=x_right, load_dx=load_dx, load_kg=load_kg, z_left=z_left)
+    xml = SCENE_XML.format(
+        g=G, half=SOLE / 2, x_left=x_left, x_right=x_right, load_dx=load_dx, load_kg=load_kg, z_left=z_left
+    )
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     feet = {"left": [model.geom("left_sole").id], "right": [model.geom("right_sole").id]}
