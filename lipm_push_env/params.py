@@ -101,6 +101,107 @@ class GaitParams(Params):
             )
 
 
+@dataclasses.dataclass(frozen=True)
+class ServoParams(Params):
+    """Position servos of the six leg joints (hip, knee and ankle pitch of both legs)."""
+
+    kp_nm_per_rad: float = bounded(8000.0, gt=0, doc="servo stiffness [N m/rad]")
+    kv_nm_s_per_rad: float = bounded(80.0, ge=0, doc="servo damping [N m s/rad]")
+    hip_torque_max_nm: float = bounded(150.0, gt=0, doc="torque limit of each hip pitch motor [N m]")
+    knee_torque_max_nm: float = bounded(150.0, gt=0, doc="torque limit of each knee motor [N m]")
+    ankle_torque_max_nm: float = bounded(100.0, gt=0, doc="torque limit of each ankle pitch motor [N m]")
+
+
+@dataclasses.dataclass(frozen=True)
+class ArmParams(Params):
+    """The two arms: torque motors, the posture held before contact and its hold gains.
+
+    Both arms mirror each other, so the arm force of the paper (eqs. 7-9, 18-20) is the sum of the
+    two hands' forces; each arm supplies half. The motors also carry the arm's own weight: the
+    default limits are the eq. 9 torques of 7.5 N per hand at the contact posture plus the
+    gravity torques there, so the force left for pushing is f_max ~= 15 N for both arms together.
+    """
+
+    shoulder_torque_max_nm: float = bounded(2.64, gt=0, doc="torque limit of each shoulder pitch motor [N m]")
+    elbow_torque_max_nm: float = bounded(1.11, gt=0, doc="torque limit of each elbow motor [N m]")
+    hand_ahead_of_front_m: float = bounded(0.10, gt=0, doc="reach of the hand's front beyond the robot's front surface in the contact posture [m]")
+    hand_below_shoulder_m: float = bounded(0.30, ge=0, doc="height of the arm tip (hand centre) below the shoulder axis in the contact posture [m]")
+    hold_kp_nm_per_rad: float = bounded(40.0, ge=0, doc="stiffness holding the contact posture while walking [N m/rad]")
+    hold_kv_nm_s_per_rad: float = bounded(1.0, ge=0, doc="damping holding the contact posture while walking [N m s/rad]")
+
+
+_INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
+
+
+@dataclasses.dataclass(frozen=True)
+class SimParams(Params):
+    """Physics timestep and integrator, and the rate of the controller above them."""
+
+    timestep_s: float = bounded(0.001, gt=0, le=0.01, doc="MuJoCo physics timestep [s]")
+    control_rate_hz: float = bounded(200.0, gt=0, doc="controller update rate; the control period must be a whole number of timesteps [Hz]")
+    integrator: str = "implicitfast"
+    """MuJoCo integrator name: one of "Euler", "implicit", "implicitfast", "RK4"."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.integrator not in _INTEGRATORS:
+            raise ValueError(f"SimParams.integrator must be one of {_INTEGRATORS}, got {self.integrator!r}")
+        steps = 1.0 / (self.control_rate_hz * self.timestep_s)
+        if steps < 1.0 - 1e-9 or abs(steps - round(steps)) > 1e-6:
+            raise ValueError(
+                f"SimParams.control_rate_hz ({self.control_rate_hz!r}) must make the control period a whole number "
+                f"(>= 1) of timesteps of {self.timestep_s!r} s, got {steps:.6g}"
+            )
+
+    @property
+    def steps_per_control(self) -> int:
+        """Physics steps between two controller updates."""
+        return round(1.0 / (self.control_rate_hz * self.timestep_s))
+
+
+@dataclasses.dataclass(frozen=True)
+class TrackingParams(Params):
+    """The walking tracker: how the commanded posture brings the robot's COG onto the plan."""
+
+    com_iterations: int = bounded(1, ge=1, doc="fixed-point iterations that put the commanded posture's COM on the plan")
+    fall_pitch_rad: float = bounded(0.6, gt=0, doc="upper-body pitch beyond which the robot has fallen [rad]")
+    fall_height_drop_m: float = bounded(0.15, gt=0, doc="drop of the COG below its planned height beyond which the robot has fallen [m]")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.com_iterations != int(self.com_iterations):
+            raise ValueError(f"TrackingParams.com_iterations must be a whole number, got {self.com_iterations!r}")
+
+
+OBSTACLE_KINDS = ("none", "wall", "sliding", "viscous")
+
+
+@dataclasses.dataclass(frozen=True)
+class ObstacleParams(Params):
+    """The obstacle body: a fixed wall, a box sliding with Coulomb friction, or a viscous box.
+
+    A movable box ("sliding", "viscous") slides along x on its own joint with the given mass,
+    Coulomb friction ``friction * mass * g`` and viscous damping; a "wall" is locked in place
+    (mass, friction and damping do not matter); "none" parks a locked obstacle far away.
+    """
+
+    kind: str = "none"
+    """One of "none", "wall", "sliding", "viscous"."""
+    x_m: float = bounded(1.0, doc="world x of the obstacle's rear face, the one the robot walks into [m]")
+    mass_kg: float = bounded(5.0, gt=0, doc="mass of a movable box [kg]")
+    friction: float = bounded(0.3, ge=0, doc="Coulomb friction coefficient of a movable box on the floor (dimensionless)")
+    damping_n_s_per_m: float = bounded(0.0, ge=0, doc="viscous resistance of a movable box [N s/m]")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.kind not in OBSTACLE_KINDS:
+            raise ValueError(f"ObstacleParams.kind must be one of {OBSTACLE_KINDS}, got {self.kind!r}")
+        if self.kind == "sliding" and self.friction == 0:
+            raise ValueError("ObstacleParams.friction must be > 0 for a sliding box (its Coulomb friction)")
+        if self.kind == "viscous" and self.damping_n_s_per_m == 0:
+            raise ValueError("ObstacleParams.damping_n_s_per_m must be > 0 for a viscous box")
+
+
 SCENARIO_KINDS = ("wall", "sliding", "viscous")
 """Obstacle kinds a scenario can draw ("none" is for walking without an obstacle, never drawn)."""
 

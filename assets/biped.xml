@@ -1,0 +1,154 @@
+<!--
+The humanoid biped of "Collision Avoidance Method of Humanoid Robot with Arm Force", in the sagittal
+plane. Sizes and masses are the paper's Table 1 (total 35.6 kg).
+
+Axes: x forward, y to the left, z up; the floor is z = 0. Table 1 gives box sizes as
+width (y) x depth (x) x height (z), the order that makes the foot's 270 mm its length along the
+walking direction: upper body 0.200 deep, 0.173 wide, 0.560 tall; lower body 0.472 deep, 0.519 wide,
+0.132 tall; foot 0.270 long, 0.142 wide, 0.055 tall. Links are capsules of the stated length.
+
+Layout (all in the lower body's frame, whose origin is on the hip axis):
+- the hips sit under the centre of the lower body; the upper body stands on the lower body's front
+  half, flush with its front face, so the robot's front surface is one vertical plane at x = 0.236
+  and lies l_r = 0.20 m ahead of the whole robot's COG in the nominal posture (the paper's l_r);
+- the shoulders are 0.05 m below the top of the upper body, beside it;
+- each ankle axis is at the top of its foot, above the centre of the sole, 0.055 m above the floor.
+
+Planar root as in Gymnasium's Walker2d: root_x, root_z slides and the root_pitch hinge. Leg joints
+turn about -y, so a positive hip angle swings the leg forward and a bent knee is negative. Arm joints
+turn about +y, so their angles are the paper's (eq. 5): from the forward horizontal, positive downward.
+
+Servo gains, force limits, the timestep and the integrator are not set here: lipm_push_env.model
+applies them from the parameter dataclasses when it builds the model (the leg servos below are
+inert until then). Leg servos are position servos whose set-point is the actuator's activation:
+force = kp (act - q) - kv qdot with act' = ctrl, so the controller can set the set-point and its
+rate at each update and MuJoCo interpolates between updates.
+
+Collision bits (a pair collides when contype of one meets conaffinity of the other):
+1 floor, 2 robot body (links, hands, feet boxes), 4 soles, 8 obstacle. Soles and robot links touch
+the floor (links only in a fall); the robot never touches itself; the obstacle touches every robot
+geom (so a body collision can be detected) but not the floor: it moves on its own slide joint.
+-->
+<mujoco model="lipm_biped">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.001" integrator="implicitfast"/>
+
+  <visual>
+    <global offwidth="640" offheight="480"/>
+  </visual>
+
+  <default>
+    <geom contype="2" conaffinity="1" friction="1.0 0.005 0.0001" rgba="0.7 0.7 0.75 1"/>
+    <default class="leg">
+      <joint type="hinge" axis="0 -1 0" armature="0.05" damping="0.5"/>
+      <general dyntype="integrator" gaintype="fixed" biastype="affine" actearly="true"/>
+    </default>
+    <default class="arm">
+      <joint type="hinge" axis="0 1 0" armature="0.005" damping="0.05"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light pos="0 -2 3" dir="0 0.5 -1" directional="true"/>
+    <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="0" rgba="0.85 0.85 0.8 1"/>
+
+    <body name="lower_body" pos="0 0 0.655">
+      <camera name="side" mode="trackcom" pos="0 -2.6 0.1" xyaxes="1 0 0 0 0 1"/>
+      <joint name="root_x" type="slide" axis="1 0 0"/>
+      <joint name="root_z" type="slide" axis="0 0 1"/>
+      <joint name="root_pitch" type="hinge" axis="0 -1 0"/>
+      <geom name="lower_body" type="box" pos="0 0 0.066" size="0.236 0.2595 0.066" mass="19.4"/>
+      <site name="front_surface" pos="0.236 0 0.066" size="0.01"/>
+
+      <body name="upper_body" pos="0.098 0 0.132">
+        <geom name="upper_body" type="box" pos="0 0 0.28" size="0.1 0.0865 0.28" mass="6.0"/>
+
+        <body name="left_upper_arm" pos="0 0.1215 0.51">
+          <joint name="left_shoulder" class="arm" range="-1.6 2.6"/>
+          <geom name="left_upper_arm" type="capsule" fromto="0 0 0 0.2 0 0" size="0.02" mass="0.7"/>
+          <body name="left_lower_arm" pos="0.2 0 0">
+            <joint name="left_elbow" class="arm" range="-2.6 0.2"/>
+            <geom name="left_lower_arm" type="capsule" fromto="0 0 0 0.23 0 0" size="0.018" mass="0.25"/>
+            <body name="left_hand" pos="0.23 0 0">
+              <geom name="left_hand" type="sphere" size="0.025" mass="0.05" rgba="0.9 0.5 0.2 1"/>
+              <site name="left_hand" size="0.01"/>
+            </body>
+          </body>
+        </body>
+
+        <body name="right_upper_arm" pos="0 -0.1215 0.51">
+          <joint name="right_shoulder" class="arm" range="-1.6 2.6"/>
+          <geom name="right_upper_arm" type="capsule" fromto="0 0 0 0.2 0 0" size="0.02" mass="0.7"/>
+          <body name="right_lower_arm" pos="0.2 0 0">
+            <joint name="right_elbow" class="arm" range="-2.6 0.2"/>
+            <geom name="right_lower_arm" type="capsule" fromto="0 0 0 0.23 0 0" size="0.018" mass="0.25"/>
+            <body name="right_hand" pos="0.23 0 0">
+              <geom name="right_hand" type="sphere" size="0.025" mass="0.05" rgba="0.9 0.5 0.2 1"/>
+              <site name="right_hand" size="0.01"/>
+            </body>
+          </body>
+        </body>
+      </body>
+
+      <body name="left_thigh" pos="0 0.12 0">
+        <joint name="left_hip" class="leg" range="-1.6 1.6"/>
+        <geom name="left_thigh" type="capsule" fromto="0 0 0 0 0 -0.3" size="0.035" mass="1.5"/>
+        <body name="left_shin" pos="0 0 -0.3">
+          <joint name="left_knee" class="leg" range="-2.6 0"/>
+          <geom name="left_shin" type="capsule" fromto="0 0 0 0 0 -0.3" size="0.03" mass="0.5"/>
+          <body name="left_foot" pos="0 0 -0.3">
+            <joint name="left_ankle" class="leg" range="-1.0 1.0"/>
+            <geom name="left_foot" type="box" pos="0 0 -0.0275" size="0.135 0.071 0.0275" mass="2.1" conaffinity="0"/>
+            <geom name="left_sole" type="capsule" fromto="-0.135 0 -0.05 0.135 0 -0.05" size="0.005" mass="0"
+                  contype="4" conaffinity="1" rgba="0.3 0.3 0.3 1"/>
+          </body>
+        </body>
+      </body>
+
+      <body name="right_thigh" pos="0 -0.12 0">
+        <joint name="right_hip" class="leg" range="-1.6 1.6"/>
+        <geom name="right_thigh" type="capsule" fromto="0 0 0 0 0 -0.3" size="0.035" mass="1.5"/>
+        <body name="right_shin" pos="0 0 -0.3">
+          <joint name="right_knee" class="leg" range="-2.6 0"/>
+          <geom name="right_shin" type="capsule" fromto="0 0 0 0 0 -0.3" size="0.03" mass="0.5"/>
+          <body name="right_foot" pos="0 0 -0.3">
+            <joint name="right_ankle" class="leg" range="-1.0 1.0"/>
+            <geom name="right_foot" type="box" pos="0 0 -0.0275" size="0.135 0.071 0.0275" mass="2.1" conaffinity="0"/>
+            <geom name="right_sole" type="capsule" fromto="-0.135 0 -0.05 0.135 0 -0.05" size="0.005" mass="0"
+                  contype="4" conaffinity="1" rgba="0.3 0.3 0.3 1"/>
+          </body>
+        </body>
+      </body>
+    </body>
+
+    <body name="obstacle" pos="100 0 0.705">
+      <!-- Stiff, nearly hard dry friction: below mu m g the box creeps < 0.1 mm/s. -->
+      <joint name="obstacle_x" type="slide" axis="1 0 0" solreffriction="0.004 1" solimpfriction="0.99 0.999 0.001 0.5 2"/>
+      <geom name="obstacle" type="box" size="0.025 0.4 0.7" mass="5" contype="8" conaffinity="6" rgba="0.6 0.65 0.8 1"/>
+    </body>
+  </worldbody>
+
+  <equality>
+    <joint name="obstacle_lock" joint1="obstacle_x" polycoef="0 0 0 0 0"/>
+  </equality>
+
+  <actuator>
+    <general name="left_hip" joint="left_hip" class="leg"/>
+    <general name="left_knee" joint="left_knee" class="leg"/>
+    <general name="left_ankle" joint="left_ankle" class="leg"/>
+    <general name="right_hip" joint="right_hip" class="leg"/>
+    <general name="right_knee" joint="right_knee" class="leg"/>
+    <general name="right_ankle" joint="right_ankle" class="leg"/>
+    <motor name="left_shoulder" joint="left_shoulder"/>
+    <motor name="left_elbow" joint="left_elbow"/>
+    <motor name="right_shoulder" joint="right_shoulder"/>
+    <motor name="right_elbow" joint="right_elbow"/>
+  </actuator>
+
+  <sensor>
+    <force name="left_hand_force" site="left_hand"/>
+    <force name="right_hand_force" site="right_hand"/>
+    <contact name="left_foot_contact" geom1="floor" geom2="left_sole" data="found force pos" reduce="netforce" num="1"/>
+    <contact name="right_foot_contact" geom1="floor" geom2="right_sole" data="found force pos" reduce="netforce" num="1"/>
+  </sensor>
+</mujoco>
