@@ -86,7 +86,7 @@ class GaitParams(Params):
 
     stride_m: float = bounded(0.1, gt=0, doc="distance between successive footholds of steady walking [m]")
     step_period_s: float = bounded(1.0, gt=0, doc="T: duration of one single-support step; also of the stop step [s]")
-    cog_height_m: float = bounded(0.55, gt=0, doc="z_b: constant COG height above the ankle joint axis (eq. 10) [m]")
+    cog_height_m: float = bounded(0.60, gt=0, doc="z_b: constant COG height above the ankle joint axis (eq. 10); 0.60 suits the biped of assets/ (knees bent ~42 deg) [m]")
     swing_height_m: float = bounded(0.03, gt=0, doc="peak lift of the swing foot's ankle above its height on the floor [m]")
     stand_time_s: float = bounded(2.0, gt=0, doc="time of the first lift-off (the paper starts walking at 2 s); the start's ZMP shift ends it [s]")
     start_shift_s: float = bounded(0.5, gt=0, doc="duration of the ZMP shift, feet together, that sets the COG moving before the first lift-off [s]")
