@@ -1,0 +1,328 @@
+"""The PPO pipeline on Pendulum-v1: artefacts, loading, resume, seeds, config errors, zero-residual start."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+from lipm_push_env import cli, training
+from lipm_push_env.training import DEFAULT_CONFIG_PATH, QUICK_SETTINGS, TrainConfig, load_config
+
+ENV_ID = "Pendulum-v1"
+CONFIG = load_config(DEFAULT_CONFIG_PATH, ENV_ID)
+QUICK = CONFIG.quick()
+ROLLOUT = QUICK_SETTINGS["n_steps"] * QUICK_SETTINGS["n_envs"]
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory) -> training.TrainResult:
+    return training.train(CONFIG, tmp_path_factory.mktemp("runs") / "quick", seed=0, quick=True, progress=False)
+
+
+def policy_parameters(model_path: Path) -> list[np.ndarray]:
+    return [p.detach().numpy().copy() for p in PPO.load(model_path, device="cpu").policy.parameters()]
+
+
+def obs_count(vecnormalize_path: Path) -> float:
+    with vecnormalize_path.open("rb") as stream:
+        return pickle.load(stream).obs_rms.count
+
+
+def expected_obs_count(timesteps: int, segments: int) -> int:
+    """VecNormalize counts every step's observations and those of each segment's first reset."""
+    return timesteps + segments * QUICK_SETTINGS["n_envs"]
+
+
+def resume_copy(quick_run, tmp_path: Path) -> Path:
+    out = tmp_path / "resumed"
+    shutil.copytree(quick_run.out_dir, out)
+    return out
+
+
+# --- a quick run and its artefacts ---------------------------------------------------------------
+
+
+def test_quick_run_writes_model_statistics_record_checkpoints_and_tensorboard(quick_run):
+    out = quick_run.out_dir
+    assert quick_run.total_timesteps == QUICK_SETTINGS["n_timesteps"]
+    for path in (quick_run.model_path, quick_run.vecnormalize_path, quick_run.run_path):
+        assert path.is_file() and path.parent == out
+    steps = range(ROLLOUT, QUICK_SETTINGS["n_timesteps"] + 1, ROLLOUT)
+    for n in steps:
+        assert (out / "checkpoints" / f"ppo_{n}_steps.zip").is_file()
+        assert (out / "checkpoints" / f"ppo_vecnormalize_{n}_steps.pkl").is_file()
+    assert list((out / "tb" / "PPO_1").glob("events.out.tfevents.*"))
+    assert PPO.load(quick_run.model_path).num_timesteps == QUICK_SETTINGS["n_timesteps"]
+    assert obs_count(quick_run.vecnormalize_path) == pytest.approx(expected_obs_count(384, 1), abs=1e-3)
+
+
+def test_run_record_says_how_the_run_was_made(quick_run):
+    record = json.loads(quick_run.run_path.read_text())
+    assert record["env_id"] == ENV_ID and record["seed"] == 0 and record["finished"]
+    assert record["config"] == QUICK.as_json()
+    assert record["total_timesteps"] == QUICK_SETTINGS["n_timesteps"]
+    (segment,) = record["segments"]
+    assert segment["command"] and segment["quick"] and segment["resumed_from"] is None
+    assert (segment["start_timesteps"], segment["end_timesteps"]) == (0, QUICK_SETTINGS["n_timesteps"])
+    assert record["wall_time_s"] == segment["wall_time_s"] == quick_run.wall_time_s > 0
+    machine = segment["machine"]
+    assert machine["cpu_count"] >= 1 and machine["torch_threads"] == training.TORCH_THREADS
+    assert machine["stable-baselines3"] != "not installed" and machine["mujoco"] != "not installed"
+
+
+def test_checkpoint_weights_match_their_timestep_count(quick_run):
+    # Saved between an update and the next rollout: the checkpoint at the last step count and the
+    # final model hold the same weights and the same statistics.
+    last = quick_run.out_dir / "checkpoints" / f"ppo_{QUICK_SETTINGS['n_timesteps']}_steps.zip"
+    for a, b in zip(policy_parameters(last), policy_parameters(quick_run.model_path)):
+        np.testing.assert_array_equal(a, b)
+    assert PPO.load(last).num_timesteps == QUICK_SETTINGS["n_timesteps"]
+
+
+# --- loading for evaluation ------------------------------------------------------------------------
+
+
+def test_loaded_policy_acts_on_single_observations_and_batches(quick_run):
+    env = gym.make(ENV_ID)
+    policy = training.load_policy(quick_run.out_dir, env=env)
+    obs, _ = env.reset(seed=3)
+    action = policy.predict(obs)
+    assert action.shape == env.action_space.shape and action.dtype == np.float32
+    assert env.action_space.contains(action)
+    batch = policy.predict(np.stack([obs, -obs, 2 * obs, obs]))
+    assert batch.shape == (4, *env.action_space.shape)
+    # A row of a batch and a single observation differ only by float32 matmul rounding.
+    np.testing.assert_allclose(batch[[0, 3]], [action, action], rtol=1e-5, atol=1e-8)
+    env.step(action)
+
+
+def test_loaded_policy_gives_sb3_actions_on_the_vecnormalize_env(quick_run):
+    policy = training.load_policy(quick_run.out_dir)
+    model = PPO.load(quick_run.model_path, device="cpu")
+    venv = VecNormalize.load(str(quick_run.vecnormalize_path), make_vec_env(ENV_ID, n_envs=3, seed=11))
+    venv.training, venv.norm_reward = False, False
+    obs = venv.reset()
+    for _ in range(30):
+        expected, _ = model.predict(obs, deterministic=True)
+        raw = venv.get_original_obs()
+        np.testing.assert_array_equal(policy.predict(raw), expected)
+        np.testing.assert_allclose(policy.predict(raw[1]), expected[1], rtol=1e-5, atol=1e-8)
+        obs, *_ = venv.step(expected)
+    # The statistics matter: the raw observations would give other actions.
+    assert not np.array_equal(model.predict(raw, deterministic=True)[0], expected)
+    venv.close()
+
+
+def test_load_policy_rejects_other_spaces_and_missing_files(quick_run, tmp_path):
+    with pytest.raises(ValueError, match="[Ss]pace"):
+        training.load_policy(quick_run.out_dir, env=gym.make("MountainCarContinuous-v0"))
+    shutil.copy(quick_run.model_path, tmp_path / "model.zip")
+    with pytest.raises(ValueError, match="vecnormalize.pkl"):
+        training.load_policy(tmp_path)
+
+
+# --- resume ----------------------------------------------------------------------------------------
+
+
+def test_resume_continues_from_the_final_model(quick_run, tmp_path):
+    out = resume_copy(quick_run, tmp_path)
+    target = QUICK_SETTINGS["n_timesteps"] + ROLLOUT
+    result = training.train(QUICK.replace(n_timesteps=target), out, seed=0, resume=True, progress=False)
+    assert result.total_timesteps == target
+    assert result.resumed_from == out / "checkpoints" / f"ppo_{QUICK_SETTINGS['n_timesteps']}_steps.zip"
+    model = PPO.load(result.model_path)
+    # Started over, it would have run one rollout: one update of n_epochs and ROLLOUT observations.
+    rollouts = target // ROLLOUT
+    assert model.num_timesteps == target and model._n_updates == rollouts * QUICK_SETTINGS["n_epochs"]
+    assert obs_count(result.vecnormalize_path) == pytest.approx(expected_obs_count(target, 2), abs=1e-3)
+    assert (out / "checkpoints" / f"ppo_{target}_steps.zip").is_file()
+    assert sorted(p.name for p in (out / "tb").iterdir()) == ["PPO_1"]
+    assert len(list((out / "tb" / "PPO_1").glob("events.out.tfevents.*"))) == 2
+    record = json.loads(result.run_path.read_text())
+    first, second = record["segments"]
+    assert (first["end_timesteps"], second["start_timesteps"], second["end_timesteps"]) == (384, 384, target)
+    assert second["resumed_from"] == f"checkpoints/ppo_{QUICK_SETTINGS['n_timesteps']}_steps.zip"
+    assert second["seed_used"] != 0
+    assert record["total_timesteps"] == target
+    assert record["wall_time_s"] == pytest.approx(first["wall_time_s"] + second["wall_time_s"], abs=2e-3)
+
+
+def test_resume_after_an_interruption_starts_at_the_latest_complete_checkpoint(quick_run, tmp_path):
+    out = resume_copy(quick_run, tmp_path)
+    # As if killed after the second checkpoint: no final artefacts, the last checkpoint half written.
+    for name in ("model.zip", "vecnormalize.pkl", "checkpoints/ppo_vecnormalize_384_steps.pkl"):
+        (out / name).unlink()
+    result = training.train(QUICK, out, seed=0, resume=True, progress=False)
+    assert result.resumed_from == out / "checkpoints" / "ppo_256_steps.zip"
+    model = PPO.load(result.model_path)
+    assert model.num_timesteps == 384 and model._n_updates == 3 * QUICK_SETTINGS["n_epochs"]
+    assert obs_count(result.vecnormalize_path) == pytest.approx(expected_obs_count(384, 2), abs=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("config", "seed", "message"),
+    [
+        (QUICK.replace(n_timesteps=1000), 1, "seed 0, not 1"),
+        (QUICK.replace(n_timesteps=1000, n_steps=32), 0, "n_steps: 64 -> 32"),
+        (QUICK, 0, "already has 384 timesteps"),
+    ],
+)
+def test_resume_refuses_what_would_not_continue_the_run(quick_run, tmp_path, config, seed, message):
+    with pytest.raises(ValueError, match=message):
+        training.train(config, resume_copy(quick_run, tmp_path), seed=seed, resume=True, progress=False)
+
+
+def test_resume_needs_a_run_and_a_new_run_needs_an_empty_directory(quick_run, tmp_path):
+    with pytest.raises(ValueError, match="nothing to resume"):
+        training.train(QUICK, tmp_path / "empty", seed=0, resume=True, progress=False)
+    with pytest.raises(ValueError, match="already holds a run"):
+        training.train(QUICK, quick_run.out_dir, seed=0, progress=False)
+    with pytest.raises(ValueError, match="seed"):
+        training.train(QUICK, tmp_path / "new", seed=-1, progress=False)
+
+
+# --- seeds, the command line, vector envs ----------------------------------------------------------
+
+
+def test_the_command_line_reproduces_a_run_with_the_same_seed(quick_run, tmp_path):
+    out = tmp_path / "cli"
+    assert cli.main(["train", "--env-id", ENV_ID, "--out", str(out), "--seed", "0", "--quick", "--no-progress"]) == 0
+    for a, b in zip(policy_parameters(out / "model.zip"), policy_parameters(quick_run.model_path)):
+        np.testing.assert_array_equal(a, b)
+    assert json.loads((out / "run.json").read_text())["segments"][0]["quick"]
+
+
+def test_another_seed_gives_another_policy(quick_run, tmp_path):
+    result = training.train(CONFIG, tmp_path / "seed1", seed=1, quick=True, progress=False)
+    pairs = zip(policy_parameters(result.model_path), policy_parameters(quick_run.model_path))
+    assert not all(np.array_equal(a, b) for a, b in pairs)
+
+
+def test_command_line_errors_are_messages(tmp_path, capsys):
+    assert cli.main(["train", "--env-id", ENV_ID, "--out", str(tmp_path), "--quick", "--timesteps", "5"]) == 2
+    assert "--quick sets its own timesteps" in capsys.readouterr().err
+    missing = tmp_path / "missing.yaml"
+    assert cli.main(["train", "--env-id", ENV_ID, "--config", str(missing), "--out", str(tmp_path)]) == 2
+    assert f"config file {missing} does not exist" in capsys.readouterr().err
+
+
+def test_subproc_envs_are_seeded_like_dummy_envs():
+    envs = {kind: training.build_vec_env(QUICK.replace(vec_env=kind), seed=4) for kind in ("dummy", "subproc")}
+    try:
+        assert isinstance(envs["dummy"].venv, DummyVecEnv) and isinstance(envs["subproc"].venv, SubprocVecEnv)
+        first = {kind: (env.reset(), env.get_original_obs()) for kind, env in envs.items()}
+        np.testing.assert_array_equal(first["dummy"][1], first["subproc"][1])
+        assert first["subproc"][1].shape == (QUICK.n_envs, 3)
+        assert not np.array_equal(first["subproc"][1][0], first["subproc"][1][1])
+    finally:
+        for env in envs.values():
+            env.close()
+
+
+# --- the zero-residual start -----------------------------------------------------------------------
+
+
+def fresh_model(config: TrainConfig) -> PPO:
+    env = training.build_vec_env(config, seed=0)
+    return training.build_model(config, env, seed=0, tensorboard_log=None)
+
+
+def random_observations(n: int) -> np.ndarray:
+    return np.random.default_rng(0).normal(scale=3.0, size=(n, 3)).astype(np.float32)
+
+
+def test_fresh_policy_acts_exactly_zero_with_the_configured_std():
+    model = fresh_model(QUICK)
+    assert QUICK.zero_init_action and QUICK.log_std_init == -2.0
+    obs = random_observations(200)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], 0.0)
+    # The std of sampled actions, against exp(log_std_init): std error 1/sqrt(2n) ~ 0.4 %.
+    samples, _ = model.predict(np.repeat(obs[:1], 30_000, axis=0), deterministic=False)
+    assert samples.mean() == pytest.approx(0.0, abs=4 * np.exp(-2.0) / np.sqrt(30_000))
+    assert samples.std() == pytest.approx(np.exp(-2.0), rel=0.02)
+
+
+def test_without_zeroing_sb3s_orthogonal_head_keeps_the_mean_action_small():
+    model = fresh_model(QUICK.replace(zero_init_action=False))
+    weight = model.policy.action_net.weight.detach().numpy()
+    np.testing.assert_allclose(np.linalg.norm(weight, axis=1), 0.01, rtol=1e-5)
+    actions = model.predict(random_observations(200), deterministic=True)[0]
+    # |a| <= |w| |latent| with tanh latents in [-1, 1]^64.
+    assert np.abs(actions).max() <= 0.01 * np.sqrt(QUICK.net_arch_pi[-1])
+    assert np.abs(actions).max() > 0
+    np.testing.assert_allclose(torch.exp(model.policy.log_std).detach().numpy(), np.exp(-2.0), rtol=1e-6)
+
+
+# --- the YAML config -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("env_id", ["LipmPush-v0", ENV_ID])
+def test_shipped_entries_start_the_residual_at_zero(env_id):
+    config = load_config(DEFAULT_CONFIG_PATH, env_id)
+    assert config.zero_init_action and config.log_std_init == -2.0
+    assert config.normalize_obs and config.normalize_reward and config.env_kwargs == {}
+    assert config.batch_size <= config.n_steps * config.n_envs
+
+
+def test_policy_kwargs_come_from_the_yaml_mapping():
+    config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v0")
+    kwargs = config.policy_kwargs()
+    assert kwargs["net_arch"] == {"pi": list(config.net_arch_pi), "vf": list(config.net_arch_vf)}
+    assert kwargs["activation_fn"] is torch.nn.Tanh and kwargs["log_std_init"] == -2.0
+
+
+def test_overrides_replace_yaml_values_and_none_keeps_them():
+    config = load_config(DEFAULT_CONFIG_PATH, ENV_ID, n_envs=3, n_timesteps=None, vec_env="subproc")
+    assert (config.n_envs, config.vec_env, config.n_timesteps) == (3, "subproc", CONFIG.n_timesteps)
+
+
+def write_config(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "ppo.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ("n_step: 64", "unknown key 'n_step'"),
+        ("policy_kwargs: {log_std: -2.0}", r"policy_kwargs: unknown key 'log_std'"),
+        ("normalize: {observations: true}", r"normalize: unknown key 'observations'"),
+        ("policy_kwargs: {net_arch: {pi: [64]}}", r"net_arch.vf must be a list"),
+        ("policy_kwargs: {net_arch: [64, 0]}", r"net_arch_pi must be >= 1"),
+        ("policy_kwargs: {activation_fn: torch.nn.Tanh}", "activation_fn must be one of"),
+        ("vec_env: threads", "vec_env must be one of"),
+        ("learning_rate: 3e-4", "learning_rate must be a number, got '3e-4'"),
+        ("n_steps: 64.0", "n_steps must be an integer"),
+        ("zero_init_action: 1", "zero_init_action must be true or false"),
+        ("n_steps: 16\n  batch_size: 64", r"batch_size \(64\) must be <= n_steps \* n_envs \(16\)"),
+        ("gamma: 1.5", "gamma must be <= 1"),
+        ("env_kwargs: [1]", "env_kwargs must be a mapping"),
+    ],
+)
+def test_bad_entries_name_the_key_and_the_file(tmp_path, entry, message):
+    path = write_config(tmp_path, f"{ENV_ID}:\n  {entry}\n")
+    with pytest.raises(ValueError, match=message) as error:
+        load_config(path, ENV_ID)
+    assert str(path) in str(error.value)
+
+
+def test_missing_file_or_env_id_and_bad_overrides_raise(tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        load_config(tmp_path / "none.yaml", ENV_ID)
+    with pytest.raises(ValueError, match=r"no entry for env id 'CartPole-v1' \(entries: LipmPush-v0, Pendulum-v1\)"):
+        load_config(DEFAULT_CONFIG_PATH, "CartPole-v1")
+    with pytest.raises(ValueError, match="vec_env must be one of"):
+        load_config(DEFAULT_CONFIG_PATH, ENV_ID, vec_env="process")
+    with pytest.raises(ValueError, match="entries: none"):
+        load_config(write_config(tmp_path, "- a list\n"), ENV_ID)
