@@ -10,6 +10,7 @@ from collections.abc import Sequence
 # ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "paper-check": ("lipm_push_env.paper_check", "pure-LIPM consistency check against the paper's section 5"),
+    "walk": ("lipm_push_env.walking", "walk N steps on flat ground: walk.json, plots, optional video"),
     "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from train/ppo.yaml)"),
 }
 

@@ -22,19 +22,21 @@ from .model import SIDES, Biped
 from .params import ArmParams
 
 
-def two_link_ik(x: float, z: float, l1: float, l2: float, bend: int) -> tuple[float, float]:
+def two_link_ik(x: float, z: float, l1: float, l2: float, bend: int, clamp: bool = False) -> tuple[float, float]:
     """Angles (a1, a2) with ``(x, z) = l1 u(a1) + l2 u(a1 + a2)``, ``u(a) = (cos a, sin a)``.
 
     a1 is measured counter-clockwise from +x in the x-z plane and a2 relative to the first link;
     ``bend`` (+1 or -1) is the sign of a2, which picks one of the two mirror solutions.
-    Raises ValueError when the target is out of reach (farther than l1 + l2 or nearer than
-    |l1 - l2|).
+    A target out of reach (farther than l1 + l2 or nearer than |l1 - l2|) raises ValueError, or
+    with ``clamp`` gets the stretched (or folded) arm pointing at it.
     """
     if bend not in (1, -1):
         raise ValueError(f"bend must be +1 or -1, got {bend!r}")
     reach2 = x * x + z * z
     cos_a2 = (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if not -1.0 <= cos_a2 <= 1.0:
+    if clamp:
+        cos_a2 = min(1.0, max(-1.0, cos_a2))
+    elif not -1.0 <= cos_a2 <= 1.0:
         raise ValueError(
             f"target ({x:.4f}, {z:.4f}) m is {math.sqrt(reach2):.4f} m away, outside the reach "
             f"[{abs(l1 - l2):.4f}, {l1 + l2:.4f}] m of links {l1} and {l2} m"
@@ -53,13 +55,15 @@ def leg_angles(
     shin: float,
     pelvis_pitch: float = 0.0,
     foot_pitch: float = 0.0,
+    clamp: bool = False,
 ) -> tuple[float, float, float]:
     """Hip, knee and ankle angles that put the ankle axis at (ankle_x, ankle_z), knee forward.
 
     Positions in the world's x-z plane; ``pelvis_pitch`` is the root's pitch and ``foot_pitch``
-    the foot's (0: sole parallel to the floor), both about -y like the joints.
+    the foot's (0: sole parallel to the floor), both about -y like the joints. ``clamp`` as in
+    :func:`two_link_ik`: a stretched leg pointing at an ankle out of reach instead of an error.
     """
-    a1, knee = two_link_ik(ankle_x - hip_x, ankle_z - hip_z, thigh, shin, bend=-1)
+    a1, knee = two_link_ik(ankle_x - hip_x, ankle_z - hip_z, thigh, shin, bend=-1, clamp=clamp)
     # A link hanging straight down has a1 = -pi/2 and joint angle 0.
     thigh_angle = a1 + 0.5 * math.pi
     return thigh_angle - pelvis_pitch, knee, foot_pitch - thigh_angle - knee
@@ -128,14 +132,15 @@ class PostureSolver:
             biped.pelvis_offset_m[1] - float(self._com[2]),
         )
 
-    def leg_angles(self, pelvis_x: float, pelvis_z: float, feet) -> tuple[float, ...]:
+    def leg_angles(self, pelvis_x: float, pelvis_z: float, feet, clamp: bool = False) -> tuple[float, ...]:
         """The six leg angles (left hip, knee, ankle, right hip, knee, ankle) with the pelvis upright
-        at (pelvis_x, pelvis_z) and each foot flat, its ankle at ``feet`` = ((x, z) left, (x, z) right)."""
+        at (pelvis_x, pelvis_z) and each foot flat, its ankle at ``feet`` = ((x, z) left, (x, z) right).
+        ``clamp``: see :func:`leg_angles`."""
         b = self._biped
         hip_x, hip_z = pelvis_x + b.hip_offset_m[0], pelvis_z + b.hip_offset_m[1]
         (left_x, left_z), (right_x, right_z) = feet
-        return leg_angles(hip_x, hip_z, left_x, left_z, b.thigh_m, b.shin_m) + leg_angles(
-            hip_x, hip_z, right_x, right_z, b.thigh_m, b.shin_m
+        return leg_angles(hip_x, hip_z, left_x, left_z, b.thigh_m, b.shin_m, clamp=clamp) + leg_angles(
+            hip_x, hip_z, right_x, right_z, b.thigh_m, b.shin_m, clamp=clamp
         )
 
     def com(self, pelvis_x: float, pelvis_z: float, legs) -> tuple[float, float]:
@@ -148,22 +153,23 @@ class PostureSolver:
         mujoco.mj_comPos(self._model, self._data)
         return float(self._com[0]), float(self._com[2])
 
-    def solve(self, com_x: float, com_z: float, feet) -> tuple[float, float, tuple[float, ...]]:
+    def solve(self, com_x: float, com_z: float, feet, clamp: bool = False) -> tuple[float, float, tuple[float, ...]]:
         """(pelvis_x, pelvis_z, leg angles) of the upright posture with its COM at (com_x, com_z).
 
         ``feet`` holds the world (x, z) of each ankle axis, left then right (the order of
-        :data:`~lipm_push_env.model.SIDES`); the feet are flat.
-        Raises ValueError (from :func:`two_link_ik`) when a foot is out of the legs' reach.
+        :data:`~lipm_push_env.model.SIDES`); the feet are flat. A foot out of the legs' reach
+        raises ValueError (from :func:`two_link_ik`), or with ``clamp`` gets a stretched leg: a
+        controller tracking a robot that is falling must still return a command.
         """
         dx, dz = self._pelvis_from_com
         for _ in range(self._iterations):
             pelvis_x, pelvis_z = com_x + dx, com_z + dz
-            legs = self.leg_angles(pelvis_x, pelvis_z, feet)
+            legs = self.leg_angles(pelvis_x, pelvis_z, feet, clamp)
             cx, cz = self.com(pelvis_x, pelvis_z, legs)
             dx, dz = pelvis_x - cx, pelvis_z - cz
         self._pelvis_from_com = (dx, dz)
         pelvis_x, pelvis_z = com_x + dx, com_z + dz
-        return pelvis_x, pelvis_z, self.leg_angles(pelvis_x, pelvis_z, feet)
+        return pelvis_x, pelvis_z, self.leg_angles(pelvis_x, pelvis_z, feet, clamp)
 
     def qpos(self, com_x: float, com_z: float, feet, tolerance_m: float = 1e-9) -> np.ndarray:
         """A full qpos vector of the solved posture (obstacle joint at 0), solved to ``tolerance_m``.

@@ -137,8 +137,8 @@ _INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
 class SimParams(Params):
     """Physics timestep and integrator, and the rate of the controller above them."""
 
-    timestep_s: float = bounded(0.001, gt=0, le=0.01, doc="MuJoCo physics timestep [s]")
-    control_rate_hz: float = bounded(200.0, gt=0, doc="controller update rate; the control period must be a whole number of timesteps [Hz]")
+    timestep_s: float = bounded(0.002, gt=0, le=0.01, doc="MuJoCo physics timestep; 2 ms is stable with implicitfast and the default servos [s]")
+    control_rate_hz: float = bounded(100.0, gt=0, doc="controller update rate; the control period must be a whole number of timesteps [Hz]")
     integrator: str = "implicitfast"
     """MuJoCo integrator name: one of "Euler", "implicit", "implicitfast", "RK4"."""
 

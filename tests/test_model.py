@@ -301,7 +301,7 @@ def test_hand_force_sensor_reads_the_hand_weight_at_rest(model, biped):
         site = biped.hand_sites[side]
         world = data.site_xmat[site].reshape(3, 3) @ data.sensordata[adr : adr + 3]
         hand_mass = model.body(biped_model.body(side, "hand")).mass[0]
-        np.testing.assert_allclose(np.abs(world), [0.0, 0.0, hand_mass * G], atol=2e-3)
+        np.testing.assert_allclose(np.abs(world), [0.0, 0.0, hand_mass * G], atol=5e-3)
 
 
 # --- Obstacle ------------------------------------------------------------------------------

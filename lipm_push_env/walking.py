@@ -1,0 +1,370 @@
+"""Walk the biped on flat ground: the loop, its metrics, plots, an optional video, and ``lipm-push walk``.
+
+The loop owns the MuJoCo data: each control period it reads the robot's state, asks the
+controller for commands, writes them and runs the physics for the period in one
+``mj_step(..., nstep=n)`` call; then it measures the ZMP (:func:`lipm_push_env.zmp.read_zmp`)
+and logs. ``eval/walk.py`` and the ``walk`` subcommand run :func:`run` with :func:`add_arguments`.
+
+MuJoCo computes positions, contacts and the COM at the start of each physics step, so after
+``mj_step`` they describe the state one timestep before ``data.time``; the log stamps them so
+(``WalkLog.t_s``) and compares them with the plan at that time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from . import zmp
+from .controller import ActuatorCommand, BipedController, RobotState
+from .gait import WalkPlan
+from .model import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS, build_model
+from .params import ArmParams, GaitParams, Params, ServoParams, SimParams, TrackingParams
+
+SETTLE_S = 0.1
+"""Time the robot stands on its soles before the run's clock starts, so that it starts loaded."""
+STAND_AFTER_S = 1.0
+"""Time simulated after the plan's stop, to see that the robot stays standing."""
+
+
+@dataclasses.dataclass
+class WalkLog:
+    """Per-control-update records of one walk; every array has one row per update."""
+
+    t_s: np.ndarray
+    """Time of MuJoCo's last forward pass, to which COM and ZMP refer [s]."""
+    com_x_m: np.ndarray
+    com_z_m: np.ndarray
+    zmp_x_m: np.ndarray
+    support_m: np.ndarray
+    """(n, 2): rear and front edge of the support interval (the soles in contact)."""
+    zmp_margin_m: np.ndarray
+    legs_rad: np.ndarray
+    """(n, 6) measured leg angles at ``t_s`` + one timestep, in the order of ``LEG_ACTUATORS``."""
+    legs_setpoint_rad: np.ndarray
+    """(n, 6) leg servo set-points at the same instants (the posture the controller commanded)."""
+    arms_rad: np.ndarray
+    pitch_rad: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class WalkMetrics:
+    """The figures of one walk, as written to ``walk.json``."""
+
+    steps_completed: int
+    fell: bool
+    cog_tracking_rms_m: float
+    """RMS of the measured COM x minus the planned COG x, over the whole run."""
+    cog_height_rms_m: float
+    """RMS of the measured COM height minus the planned one (z_b above the ankles)."""
+    min_zmp_margin_m: float
+    """Smallest distance from the ZMP to the support interval's nearest edge over all updates."""
+    mean_speed_m_s: float
+    """COM travel over the walking steps (first lift-off to the last landing) divided by their time."""
+    sim_time_s: float
+    wall_time_s: float
+    """Wall time of the simulation loop (physics, control, ZMP reading), without plots or video."""
+    physics_wall_time_s: float
+    """Part of ``wall_time_s`` spent in ``mj_step``."""
+    control_rate_hz: float
+    physics_timestep_s: float
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s
+
+    @property
+    def physics_real_time_factor(self) -> float:
+        return self.sim_time_s / self.physics_wall_time_s
+
+
+@dataclasses.dataclass(frozen=True)
+class WalkResult:
+    metrics: WalkMetrics
+    log: WalkLog
+    plan: WalkPlan
+    params: dict[str, Params]
+    """The parameter sets of the run: gait, servo, arm, sim, tracking."""
+    frames: list[np.ndarray]
+    """rgb_array video frames, empty unless asked for."""
+
+
+def place_standing(model: mujoco.MjModel, data: mujoco.MjData, controller: BipedController) -> None:
+    """Reset ``data`` to the plan's standing posture at t = 0, loaded on the soles, clock at 0.
+
+    The posture is placed with the soles just touching the floor, held for :data:`SETTLE_S`
+    so that the contacts carry the robot's weight, and the clock is then set back to zero.
+    """
+    mujoco.mj_resetData(model, data)
+    data.qpos[:] = controller.initial_qpos(0.0)
+    mujoco.mj_forward(model, data)
+    controller.reset(0.0)
+    b = controller.biped
+    hold = controller.step(RobotState.read(b, data))
+    ActuatorCommand(hold.leg_setpoint, np.zeros_like(hold.leg_setpoint_rate), hold.arm_torque).apply(b, data)
+    mujoco.mj_step(model, data, nstep=round(SETTLE_S / model.opt.timestep))
+    data.time = 0.0
+    controller.reset(0.0)
+
+
+def simulate_walk(
+    n_steps: int,
+    gait: GaitParams = GaitParams(),
+    servo: ServoParams = ServoParams(),
+    arm: ArmParams = ArmParams(),
+    sim: SimParams = SimParams(),
+    tracking: TrackingParams = TrackingParams(),
+    video_fps: float = 0.0,
+    video_size: tuple[int, int] = (480, 360),
+) -> WalkResult:
+    """Walk ``n_steps`` steps on flat ground from standing, then stop and stand; measure it.
+
+    The run ends :data:`STAND_AFTER_S` after the plan's stop, or when the robot falls (its
+    upper body pitches beyond ``tracking.fall_pitch_rad`` or its COM drops more than
+    ``tracking.fall_height_drop_m`` below the plan). With ``video_fps`` > 0, rgb frames of the
+    side camera are rendered at that rate (set ``MUJOCO_GL=egl`` or ``osmesa`` when headless);
+    their rendering time is not counted in the wall time.
+    """
+    if n_steps < 0 or n_steps != int(n_steps):
+        raise ValueError(f"n_steps must be a whole number >= 0, got {n_steps!r}")
+    model = build_model(servo, arm, sim)
+    data = mujoco.MjData(model)
+    plan = WalkPlan(gait, int(n_steps))
+    controller = BipedController(model, plan, gait, servo, arm, sim, tracking)
+    b = controller.biped
+    place_standing(model, data, controller)
+
+    feet = b.foot_geom_ids()
+    dt = model.opt.timestep
+    nstep = sim.steps_per_control
+    n_updates = math.ceil((plan.end_time_s + STAND_AFTER_S) / controller.period_s)
+    rows = {name: [] for name in ("t", "com", "zmp", "support", "margin", "legs", "setpoint", "arms", "pitch")}
+    renderer = mujoco.Renderer(model, video_size[1], video_size[0]) if video_fps > 0 else None
+    frames: list[np.ndarray] = []
+    render_wall = physics_wall = 0.0
+    fell = False
+    start = time.perf_counter()
+    for _ in range(n_updates):
+        command = controller.step(RobotState.read(b, data))
+        command.apply(b, data)
+        tick = time.perf_counter()
+        mujoco.mj_step(model, data, nstep=nstep)
+        physics_wall += time.perf_counter() - tick
+        t = data.time - dt
+        com_x, com_z = b.com(data)
+        reading = zmp.read_zmp(model, data, feet, b.sole_length_m)
+        rows["t"].append(t)
+        rows["com"].append((com_x, com_z))
+        rows["zmp"].append(reading.zmp_x)
+        rows["support"].append(reading.support)
+        rows["margin"].append(reading.margin_m)
+        rows["legs"].append(data.qpos[b.leg_qpos].copy())
+        rows["setpoint"].append(data.act[b.leg_act].copy())
+        rows["arms"].append(data.qpos[b.arm_qpos].copy())
+        pitch = b.pelvis_pose(data)[2]
+        rows["pitch"].append(pitch)
+        if renderer is not None and len(frames) < data.time * video_fps:
+            tick = time.perf_counter()
+            renderer.update_scene(data, camera=CAMERA)
+            frames.append(renderer.render())
+            render_wall += time.perf_counter() - tick
+        if abs(pitch) > tracking.fall_pitch_rad or com_z < controller.cog_z_m - tracking.fall_height_drop_m:
+            fell = True
+            break
+    wall = time.perf_counter() - start - render_wall
+    if renderer is not None:
+        renderer.close()
+
+    log = WalkLog(
+        t_s=np.array(rows["t"]),
+        com_x_m=np.array(rows["com"])[:, 0],
+        com_z_m=np.array(rows["com"])[:, 1],
+        zmp_x_m=np.array(rows["zmp"]),
+        support_m=np.array(rows["support"]),
+        zmp_margin_m=np.array(rows["margin"]),
+        legs_rad=np.array(rows["legs"]),
+        legs_setpoint_rad=np.array(rows["setpoint"]),
+        arms_rad=np.array(rows["arms"]),
+        pitch_rad=np.array(rows["pitch"]),
+    )
+    metrics = walk_metrics(log, plan, controller.cog_z_m, fell, float(data.time), wall, physics_wall, sim)
+    params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking}
+    return WalkResult(metrics, log, plan, params, frames)
+
+
+def walk_metrics(
+    log: WalkLog,
+    plan: WalkPlan,
+    cog_z_m: float,
+    fell: bool,
+    sim_time_s: float,
+    wall_time_s: float,
+    physics_wall_time_s: float,
+    sim: SimParams,
+) -> WalkMetrics:
+    """The figures of a walk from its log and plan (see :class:`WalkMetrics`)."""
+    planned = plan.sample(log.t_s)
+    walking = [s for s in plan.steps if s.kind == "walk"]
+    t_end = log.t_s[-1]
+    if walking:
+        t0, t1 = walking[0].t_start_s, min(walking[-1].t_end_s, t_end)
+        x0, x1 = np.interp([t0, t1], log.t_s, log.com_x_m)
+        speed = float((x1 - x0) / (t1 - t0)) if t1 > t0 else 0.0
+    else:
+        speed = 0.0
+    return WalkMetrics(
+        steps_completed=sum(1 for s in walking if s.t_end_s <= t_end + 1e-9),
+        fell=bool(fell),
+        cog_tracking_rms_m=_rms(log.com_x_m - planned.cog_x),
+        cog_height_rms_m=_rms(log.com_z_m - cog_z_m),
+        min_zmp_margin_m=float(np.min(log.zmp_margin_m)),
+        mean_speed_m_s=speed,
+        sim_time_s=sim_time_s,
+        wall_time_s=wall_time_s,
+        physics_wall_time_s=physics_wall_time_s,
+        control_rate_hz=sim.control_rate_hz,
+        physics_timestep_s=sim.timestep_s,
+    )
+
+
+def _rms(values: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+def write_plots(result: WalkResult, out_dir: Path) -> list[Path]:
+    """PNG plots of a walk: COG plan vs measured, ZMP in the support interval, joint angles."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    log = result.log
+    planned = result.plan.sample(log.t_s)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+
+    fig, (ax_x, ax_err, ax_z) = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
+    ax_x.plot(log.t_s, planned.cog_x, label="plan")
+    ax_x.plot(log.t_s, log.com_x_m, "--", label="measured COM")
+    ax_x.set_ylabel("COG x [m]")
+    ax_x.legend()
+    ax_err.plot(log.t_s, 1000 * (log.com_x_m - planned.cog_x))
+    ax_err.set_ylabel("x error [mm]")
+    gait = result.params["gait"]
+    ax_z.plot(log.t_s, 1000 * (log.com_z_m - (gait.ankle_height_m + gait.cog_height_m)))
+    ax_z.set_ylabel("height error [mm]")
+    ax_z.set_xlabel("time [s]")
+    fig.suptitle(f"COG: RMS {1000 * result.metrics.cog_tracking_rms_m:.2f} mm (x), {1000 * result.metrics.cog_height_rms_m:.2f} mm (z)")
+    paths.append(_save(fig, out_dir / "cog.png"))
+
+    fig, (ax, ax_m) = plt.subplots(2, 1, figsize=(10, 7), sharex=True, height_ratios=(3, 1))
+    ax.fill_between(log.t_s, log.support_m[:, 0], log.support_m[:, 1], color="0.85", label="support (soles in contact)")
+    ax.plot(log.t_s, planned.zmp_x, label="planned ZMP")
+    ax.plot(log.t_s, log.zmp_x_m, lw=0.8, label="measured ZMP")
+    ax.set_ylabel("x [m]")
+    ax.legend()
+    ax_m.plot(log.t_s, 1000 * log.zmp_margin_m)
+    ax_m.set_ylabel("margin [mm]")
+    ax_m.set_xlabel("time [s]")
+    fig.suptitle(f"ZMP: smallest margin {1000 * result.metrics.min_zmp_margin_m:.1f} mm")
+    paths.append(_save(fig, out_dir / "zmp.png"))
+
+    fig, axes = plt.subplots(4, 2, figsize=(10, 9), sharex=True)
+    joint_t = log.t_s + result.metrics.physics_timestep_s
+    for i, name in enumerate(LEG_ACTUATORS):
+        ax = axes[i % 3, i // 3]
+        ax.plot(joint_t, log.legs_setpoint_rad[:, i], label="set-point")
+        ax.plot(joint_t, log.legs_rad[:, i], "--", label="measured")
+        ax.set_ylabel(f"{name} [rad]")
+    axes[0, 0].legend()
+    for i, name in enumerate(ARM_ACTUATORS):
+        axes[3, i // 2].plot(joint_t, log.arms_rad[:, i], label=name)
+    for ax in axes[3]:
+        ax.set_ylabel("arms [rad]")
+        ax.legend()
+        ax.set_xlabel("time [s]")
+    paths.append(_save(fig, out_dir / "joints.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def write_video(frames: list[np.ndarray], path: Path, fps: float) -> Path:
+    """Write rgb frames as an animated GIF (Pillow, which matplotlib brings along)."""
+    from PIL import Image
+
+    images = [Image.fromarray(frame) for frame in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0)
+    return path
+
+
+def report(result: WalkResult, n_steps: int) -> dict:
+    """The content of ``walk.json``: the metrics, derived rates and every parameter used."""
+    m = result.metrics
+    return {
+        **dataclasses.asdict(m),
+        "n_steps": n_steps,
+        "real_time_factor": m.real_time_factor,
+        "physics_real_time_factor": m.physics_real_time_factor,
+        "params": {name: dataclasses.asdict(p) for name, p in result.params.items()},
+    }
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    gait, sim = GaitParams(), SimParams()
+    parser.add_argument("--steps", type=int, default=20, help="walking steps (default 20)")
+    parser.add_argument("--out", type=Path, default=Path("out/walk"), help="output directory (default out/walk)")
+    parser.add_argument("--stride", type=float, default=gait.stride_m, help=f"stride [m] (default {gait.stride_m})")
+    parser.add_argument("--period", type=float, default=gait.step_period_s, help=f"step period T [s] (default {gait.step_period_s})")
+    parser.add_argument("--cog-height", type=float, default=gait.cog_height_m, help=f"COG height above the ankles [m] (default {gait.cog_height_m})")
+    parser.add_argument("--timestep", type=float, default=sim.timestep_s, help=f"physics timestep [s] (default {sim.timestep_s})")
+    parser.add_argument("--control-rate", type=float, default=sim.control_rate_hz, help=f"control rate [Hz] (default {sim.control_rate_hz})")
+    parser.add_argument("--video", action="store_true", help="also write walk.gif (headless: MUJOCO_GL=egl or osmesa)")
+    parser.add_argument("--video-fps", type=float, default=25.0, help="video frame rate (default 25)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+
+
+def run(args: argparse.Namespace) -> int:
+    gait = GaitParams(stride_m=args.stride, step_period_s=args.period, cog_height_m=args.cog_height)
+    sim = SimParams(timestep_s=args.timestep, control_rate_hz=args.control_rate)
+    if args.video:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+    result = simulate_walk(args.steps, gait, sim=sim, video_fps=args.video_fps if args.video else 0.0)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    content = report(result, args.steps)
+    (out / "walk.json").write_text(json.dumps(content, indent=2) + "\n")
+    written = [out / "walk.json"]
+    if not args.no_plots:
+        written += write_plots(result, out)
+    if result.frames:
+        written.append(write_video(result.frames, out / "walk.gif", args.video_fps))
+    m = result.metrics
+    print(
+        f"{m.steps_completed}/{args.steps} steps, fell: {m.fell}; COG RMS {1000 * m.cog_tracking_rms_m:.2f} mm (x) "
+        f"{1000 * m.cog_height_rms_m:.2f} mm (z); min ZMP margin {1000 * m.min_zmp_margin_m:.1f} mm; "
+        f"{m.mean_speed_m_s:.3f} m/s"
+    )
+    print(
+        f"{m.sim_time_s:.2f} s simulated in {m.wall_time_s:.2f} s wall (x{m.real_time_factor:.0f} real time; "
+        f"physics alone x{m.physics_real_time_factor:.0f}) at {m.control_rate_hz:g} Hz control, "
+        f"{1000 * m.physics_timestep_s:g} ms timestep"
+    )
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 1 if m.fell else 0
+
