@@ -139,6 +139,12 @@ class Biped:
     sole_geoms: dict[str, int]
     hand_geoms: dict[str, int]
     hand_sites: dict[str, int]
+    hand_force_adr: dict[str, int]
+    """sensordata address of each hand's 3-axis force (hand-site frame)."""
+    foot_contact_adr: dict[str, int]
+    """sensordata address of each foot's contact sensor: found, net force (world, on the sole), centre of pressure."""
+    front_surface_site: int
+    """Site on the front surface (its world x is the surface's while the body is upright)."""
     robot_geoms: np.ndarray
     """Every geom of the robot (links, feet, soles, hands)."""
     obstacle_body: int
@@ -199,6 +205,9 @@ class Biped:
             sole_geoms={s: model.geom(sole_geom(s)).id for s in SIDES},
             hand_geoms={s: model.geom(hand_geom(s)).id for s in SIDES},
             hand_sites={s: model.site(hand_geom(s)).id for s in SIDES},
+            hand_force_adr={s: int(model.sensor(hand_force_sensor(s)).adr[0]) for s in SIDES},
+            foot_contact_adr={s: int(model.sensor(foot_contact_sensor(s)).adr[0]) for s in SIDES},
+            front_surface_site=model.site(FRONT_SURFACE_SITE).id,
             robot_geoms=np.flatnonzero(np.isin(model.geom_bodyid, robot_bodies)),
             obstacle_body=model.body(OBSTACLE_BODY).id,
             obstacle_geom=model.geom(OBSTACLE_GEOM).id,

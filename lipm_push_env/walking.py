@@ -74,6 +74,8 @@ class WalkMetrics:
     """Wall time of the simulation loop (physics, control, ZMP reading), without plots or video."""
     physics_wall_time_s: float
     """Part of ``wall_time_s`` spent in ``mj_step``."""
+    control_wall_time_s: float
+    """Part of ``wall_time_s`` spent reading the state, in the controller and writing its commands."""
     control_rate_hz: float
     physics_timestep_s: float
 
@@ -84,6 +86,12 @@ class WalkMetrics:
     @property
     def physics_real_time_factor(self) -> float:
         return self.sim_time_s / self.physics_wall_time_s
+
+    @property
+    def control_real_time_factor(self) -> float:
+        """Simulated time per wall time of physics and controller alone (what a loop without the
+        ZMP reading and logging achieves)."""
+        return self.sim_time_s / (self.physics_wall_time_s + self.control_wall_time_s)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -149,15 +157,16 @@ def simulate_walk(
     rows = {name: [] for name in ("t", "com", "zmp", "support", "margin", "legs", "setpoint", "arms", "pitch")}
     renderer = mujoco.Renderer(model, video_size[1], video_size[0]) if video_fps > 0 else None
     frames: list[np.ndarray] = []
-    render_wall = physics_wall = 0.0
+    render_wall = physics_wall = control_wall = 0.0
     fell = False
     start = time.perf_counter()
     for _ in range(n_updates):
-        command = controller.step(RobotState.read(b, data))
-        command.apply(b, data)
         tick = time.perf_counter()
+        controller.step(RobotState.read(b, data)).apply(b, data)
+        tock = time.perf_counter()
         mujoco.mj_step(model, data, nstep=nstep)
-        physics_wall += time.perf_counter() - tick
+        physics_wall += time.perf_counter() - tock
+        control_wall += tock - tick
         t = data.time - dt
         com_x, com_z = b.com(data)
         reading = zmp.read_zmp(model, data, feet, b.sole_length_m)
@@ -195,7 +204,8 @@ def simulate_walk(
         arms_rad=np.array(rows["arms"]),
         pitch_rad=np.array(rows["pitch"]),
     )
-    metrics = walk_metrics(log, plan, controller.cog_z_m, fell, float(data.time), wall, physics_wall, sim)
+    timing = {"sim_time_s": float(data.time), "wall_time_s": wall, "physics_wall_time_s": physics_wall, "control_wall_time_s": control_wall}
+    metrics = walk_metrics(log, plan, controller.cog_z_m, fell, timing, sim)
     params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking}
     return WalkResult(metrics, log, plan, params, frames)
 
@@ -205,12 +215,11 @@ def walk_metrics(
     plan: WalkPlan,
     cog_z_m: float,
     fell: bool,
-    sim_time_s: float,
-    wall_time_s: float,
-    physics_wall_time_s: float,
+    timing: dict[str, float],
     sim: SimParams,
 ) -> WalkMetrics:
-    """The figures of a walk from its log and plan (see :class:`WalkMetrics`)."""
+    """The figures of a walk from its log and plan (see :class:`WalkMetrics`); ``timing`` holds
+    the time fields (``sim_time_s`` and the wall times)."""
     planned = plan.sample(log.t_s)
     walking = [s for s in plan.steps if s.kind == "walk"]
     t_end = log.t_s[-1]
@@ -227,9 +236,7 @@ def walk_metrics(
         cog_height_rms_m=_rms(log.com_z_m - cog_z_m),
         min_zmp_margin_m=float(np.min(log.zmp_margin_m)),
         mean_speed_m_s=speed,
-        sim_time_s=sim_time_s,
-        wall_time_s=wall_time_s,
-        physics_wall_time_s=physics_wall_time_s,
+        **timing,
         control_rate_hz=sim.control_rate_hz,
         physics_timestep_s=sim.timestep_s,
     )
@@ -321,6 +328,7 @@ def report(result: WalkResult, n_steps: int) -> dict:
         "n_steps": n_steps,
         "real_time_factor": m.real_time_factor,
         "physics_real_time_factor": m.physics_real_time_factor,
+        "control_real_time_factor": m.control_real_time_factor,
         "params": {name: dataclasses.asdict(p) for name, p in result.params.items()},
     }
 
@@ -361,9 +369,9 @@ def run(args: argparse.Namespace) -> int:
         f"{m.mean_speed_m_s:.3f} m/s"
     )
     print(
-        f"{m.sim_time_s:.2f} s simulated in {m.wall_time_s:.2f} s wall (x{m.real_time_factor:.0f} real time; "
-        f"physics alone x{m.physics_real_time_factor:.0f}) at {m.control_rate_hz:g} Hz control, "
-        f"{1000 * m.physics_timestep_s:g} ms timestep"
+        f"{m.sim_time_s:.2f} s simulated in {m.wall_time_s:.2f} s wall: x{m.real_time_factor:.0f} real time; "
+        f"physics and control x{m.control_real_time_factor:.0f}; physics alone x{m.physics_real_time_factor:.0f} "
+        f"({m.control_rate_hz:g} Hz control, {1000 * m.physics_timestep_s:g} ms timestep)"
     )
     print("wrote " + ", ".join(str(p) for p in written))
     return 1 if m.fell else 0

@@ -179,7 +179,7 @@ def test_leg_servo_is_a_set_point_servo_with_velocity_feed_forward(model, biped)
 
 def test_front_surface_is_paper_l_r_ahead_of_cog_and_hand_is_10_cm_beyond(model, biped):
     data, _ = standing(model, biped)
-    front = data.site_xpos[model.site(biped_model.FRONT_SURFACE_SITE).id, 0]
+    front = data.site_xpos[biped.front_surface_site, 0]
     assert front - biped.com(data)[0] == pytest.approx(0.20, abs=0.002)
     hand_front = {}
     for side in SIDES:
@@ -282,7 +282,7 @@ def test_standing_has_two_contacts_per_sole_and_sensors_agree_with_zmp_reader(mo
     total = 0.0
     cop_moment = 0.0
     for side in SIDES:
-        adr = model.sensor(biped_model.foot_contact_sensor(side)).adr[0]
+        adr = biped.foot_contact_adr[side]
         found, fx, fy, fz, px, py, pz = data.sensordata[adr : adr + 7]
         assert found == 2
         total += fz
@@ -297,7 +297,7 @@ def test_hand_force_sensor_reads_the_hand_weight_at_rest(model, biped):
     data, _ = standing(model, biped)
     hold(model, biped, data, data.qfrc_bias[biped.arm_dof], 0.5)
     for side in SIDES:
-        adr = model.sensor(biped_model.hand_force_sensor(side)).adr[0]
+        adr = biped.hand_force_adr[side]
         site = biped.hand_sites[side]
         world = data.site_xmat[site].reshape(3, 3) @ data.sensordata[adr : adr + 3]
         hand_mass = model.body(biped_model.body(side, "hand")).mass[0]
