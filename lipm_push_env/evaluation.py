@@ -619,7 +619,14 @@ class Verdict:
         return self.candidate_rate.rate > self.baseline_rate.rate
 
     @property
-    def disjoint(self) -> bool:
+    def overlap(self) -> bool:
+        """Whether the two 95 % intervals share any value."""
+        (c_low, c_high), (b_low, b_high) = self.candidate_rate.interval, self.baseline_rate.interval
+        return c_low <= b_high and b_low <= c_high
+
+    @property
+    def above(self) -> bool:
+        """Whether the candidate's interval lies wholly above the baseline's."""
         return self.candidate_rate.interval[0] > self.baseline_rate.interval[1]
 
     @property
@@ -628,7 +635,7 @@ class Verdict:
 
     @property
     def met(self) -> bool:
-        return self.higher and self.disjoint and not self.worse_kinds
+        return self.higher and self.above and not self.worse_kinds
 
 
 def verdict(results: Sequence[EpisodeResult], candidate: str = "residual", baseline: str = "analytic") -> Verdict | None:
@@ -697,5 +704,5 @@ def run(args: argparse.Namespace, episode_fn: Callable[[str, Scenario, int, bool
     paths = write_report(results, args.out_dir, binning=Binning.from_ranges(ranges, args.bins))
     for policy, rate in success_rates(results).items():
         print(f"{policy:>12}: stop-success {rate}")
-    print(f"report: {paths['html']}")
+    print(f"report: {paths.html}")
     return 0

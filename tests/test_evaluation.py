@@ -352,12 +352,14 @@ def test_verdict_states_the_target_from_the_counts():
 
     base = results("analytic", {"wall": 10, "sliding": 8, "viscous": 9})
     good = verdict(base + results("residual", {"wall": 19, "sliding": 18, "viscous": 20}))
-    assert good.higher and good.disjoint and good.worse_kinds == [] and good.met
+    assert good.higher and good.above and not good.overlap and good.worse_kinds == [] and good.met
     assert good.candidate_rate == Rate(57, 60) and good.by_kind["wall"] == (Rate(19, 20), Rate(10, 20))
     close = verdict(base + results("residual", {"wall": 12, "sliding": 10, "viscous": 9}))
-    assert close.higher and not close.disjoint and not close.met
+    assert close.higher and close.overlap and not close.above and not close.met
     uneven = verdict(base + results("residual", {"wall": 20, "sliding": 20, "viscous": 8}))
-    assert uneven.disjoint and uneven.worse_kinds == ["viscous"] and not uneven.met
+    assert uneven.above and uneven.worse_kinds == ["viscous"] and not uneven.met
+    lower = verdict(results("analytic", {"wall": 20, "sliding": 20, "viscous": 20}) + results("residual", {"wall": 2, "sliding": 1, "viscous": 0}))
+    assert not lower.higher and not lower.overlap and not lower.above and not lower.met
     assert verdict(base) is None
 
 
