@@ -28,7 +28,7 @@ import numpy as np
 from .gait import WalkPlan
 from .kinematics import PostureSolver, contact_arm_angles, leg_ankle_position
 from .model import SIDES, Biped
-from .params import ArmParams, GaitParams, ServoParams, SimParams, TrackingParams
+from .params import ArmParams, GaitParams, SimParams, TrackingParams
 
 
 class Mode(enum.Enum):
@@ -82,10 +82,13 @@ class BipedController:
     """The analytic controller; see the module docstring.
 
     Args:
-        model: the compiled biped (:func:`lipm_push_env.model.build_model`).
+        model: the compiled biped (:func:`lipm_push_env.model.build_model`); the servo gains are
+            read from it.
         plan: the walking plan it follows.
         gait: the plan's gait parameters (COG height z_b above the ankles).
-        servo, arm, sim, tracking: the parameter sets the model was built with and the tracker's.
+        arm: the arms' contact posture and hold gains.
+        sim: the timestep the model was built with and the control rate the loop runs at.
+        tracking: the tracker's parameters.
     """
 
     def __init__(
@@ -93,7 +96,6 @@ class BipedController:
         model: mujoco.MjModel,
         plan: WalkPlan,
         gait: GaitParams,
-        servo: ServoParams = ServoParams(),
         arm: ArmParams = ArmParams(),
         sim: SimParams = SimParams(),
         tracking: TrackingParams = TrackingParams(),
@@ -104,6 +106,10 @@ class BipedController:
                 f"GaitParams.ankle_height_m ({gait.ankle_height_m!r}) must equal the model's ankle height "
                 f"({self.biped.ankle_height_m!r} m)"
             )
+        if abs(sim.timestep_s - model.opt.timestep) > 1e-12:
+            raise ValueError(
+                f"SimParams.timestep_s ({sim.timestep_s!r}) must be the model's timestep ({model.opt.timestep!r} s)"
+            )
         self.plan = plan
         self.mode = Mode.WALK
         self.period_s = 1.0 / sim.control_rate_hz
@@ -111,7 +117,9 @@ class BipedController:
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
         self.solver = PostureSolver(model, self.biped, self.arm_reference, tracking.com_iterations)
-        self._lead_s = servo.kv_nm_s_per_rad / servo.kp_nm_per_rad
+        legs = self.biped.leg_actuators
+        # Servo force kp (act - q) - kv qdot: leading act by kv/kp times the rate adds kv qdot_ref.
+        self._lead_s = -model.actuator_biasprm[legs, 2] / model.actuator_gainprm[legs, 0]
         self._arm_kp = arm.hold_kp_nm_per_rad
         self._arm_kv = arm.hold_kv_nm_s_per_rad
         self._legs_now: np.ndarray | None = None

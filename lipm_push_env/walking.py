@@ -146,7 +146,7 @@ def simulate_walk(
     model = build_model(servo, arm, sim)
     data = mujoco.MjData(model)
     plan = WalkPlan(gait, int(n_steps))
-    controller = BipedController(model, plan, gait, servo, arm, sim, tracking)
+    controller = BipedController(model, plan, gait, arm, sim, tracking)
     b = controller.biped
     place_standing(model, data, controller)
 

@@ -107,6 +107,8 @@ def test_walk_rejects_bad_input():
     model = build_model()
     with pytest.raises(ValueError, match="ankle_height_m"):
         BipedController(model, WalkPlan(GaitParams(ankle_height_m=0.06), 1), GaitParams(ankle_height_m=0.06))
+    with pytest.raises(ValueError, match="timestep_s"):
+        BipedController(model, WalkPlan(PAPER, 1), PAPER, sim=SimParams(timestep_s=0.001))
 
 
 def test_walk_command_writes_json_and_plots(tmp_path, capsys):
