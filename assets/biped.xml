@@ -8,9 +8,11 @@ walking direction: upper body 0.200 deep, 0.173 wide, 0.560 tall; lower body 0.4
 0.132 tall; foot 0.270 long, 0.142 wide, 0.055 tall. Links are capsules of the stated length.
 
 Layout (all in the lower body's frame, whose origin is on the hip axis):
-- the hips sit under the centre of the lower body; the upper body stands on the lower body's front
-  half, flush with its front face, so the robot's front surface is one vertical plane at x = 0.236
-  and lies l_r = 0.20 m ahead of the whole robot's COG in the nominal posture (the paper's l_r);
+- the hips sit under the centre of the lower body; the upper body stands on its front half, its
+  front face 0.038 m behind the lower body's. The robot's front surface is the lower body's front
+  face (x = 0.236, site front_surface); the upper body's place is chosen so that this surface lies
+  l_r = 0.20 m (the paper's l_r) ahead of the whole robot's COG in the nominal posture: standing,
+  COG 0.60 m above the ankles, arms in the contact posture of lipm_push_env.params.ArmParams;
 - the shoulders are 0.05 m below the top of the upper body, beside it;
 - each ankle axis is at the top of its foot, above the centre of the sole, 0.055 m above the floor.
 
@@ -31,7 +33,6 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
 -->
 <mujoco model="lipm_biped">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast"/>
 
   <visual>
     <global offwidth="640" offheight="480"/>

@@ -170,7 +170,6 @@ class Biped:
     front_surface_x_m: float
     """x of the robot's front surface (the lower and upper body's front faces) in the pelvis frame."""
     robot_mass_kg: float
-    timestep_s: float
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> Biped:
@@ -231,13 +230,7 @@ class Biped:
             hand_radius_m=float(model.geom_size[model.geom(hand_geom(left)).id, 0]),
             front_surface_x_m=float(model.site_pos[model.site(FRONT_SURFACE_SITE).id, 0]),
             robot_mass_kg=float(model.body_subtreemass[root]),
-            timestep_s=float(model.opt.timestep),
         )
-
-    @property
-    def leg_length_m(self) -> float:
-        """Hip-to-ankle distance with the knee straight."""
-        return self.thigh_m + self.shin_m
 
     def foot_geom_ids(self) -> dict[str, list[int]]:
         """Foot name -> its sole geom ids, as :func:`lipm_push_env.zmp.read_zmp` takes them."""
