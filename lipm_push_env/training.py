@@ -53,6 +53,7 @@ from lipm_push_env.params import Params, bounded
 DEFAULT_CONFIG_PATH = Path(__file__).resolve().parent.parent / "train" / "ppo.yaml"
 """``train/ppo.yaml`` of the source checkout; an installed package has no copy (pass a path)."""
 
+DEFAULT_ENV_ID = "LipmPush-v0"
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 RUN_FILE = "run.json"
@@ -192,6 +193,12 @@ class TrainConfig(Params):
         """The config as plain JSON values (tuples become lists), as stored in run.json."""
         return json.loads(json.dumps(dataclasses.asdict(self)))
 
+    @classmethod
+    def from_json(cls, fields: dict[str, Any]) -> TrainConfig:
+        """The inverse of :meth:`as_json`."""
+        tuples = {f.name for f in dataclasses.fields(cls) if f.type == "tuple[int, ...]"}
+        return cls(**{name: tuple(value) if name in tuples else value for name, value in fields.items()})
+
 
 _FLAT_KEYS = (
     "n_envs",
@@ -249,7 +256,8 @@ def load_config(path: str | os.PathLike[str], env_id: str, **overrides: Any) -> 
     """
     path = Path(path)
     if not path.is_file():
-        raise ValueError(f"config file {path} does not exist")
+        hint = ": the default is the source checkout's train/ppo.yaml, pass a config path" if path == DEFAULT_CONFIG_PATH else ""
+        raise ValueError(f"config file {path} does not exist{hint}")
     with path.open(encoding="utf-8") as stream:
         document = yaml.safe_load(stream)
     if not isinstance(document, dict) or env_id not in document:
@@ -257,11 +265,24 @@ def load_config(path: str | os.PathLike[str], env_id: str, **overrides: Any) -> 
         raise ValueError(f"{path} has no entry for env id {env_id!r} (entries: {known})")
     where = f"{path} [{env_id}]"
     fields = config_fields(document[env_id], where)
-    fields.update({key: value for key, value in overrides.items() if value is not None})
+    fields.update(_given(overrides))
     try:
         return TrainConfig(env_id=env_id, **fields)
     except ValueError as error:
         raise ValueError(f"{where}: {error}") from error
+
+
+def recorded_run(out_dir: str | os.PathLike[str], **overrides: Any) -> tuple[TrainConfig, int]:
+    """The config (with ``overrides``, None values ignored) and seed that the run in ``out_dir`` last used."""
+    run_path = Path(out_dir) / RUN_FILE
+    if not run_path.is_file():
+        raise ValueError(f"nothing to resume in {run_path.parent}: it has no {RUN_FILE}")
+    record = json.loads(run_path.read_text(encoding="utf-8"))
+    return TrainConfig.from_json({**record["config"], **_given(overrides)}), record["seed"]
+
+
+def _given(overrides: dict[str, Any]) -> dict[str, Any]:
+    return {key: value for key, value in overrides.items() if value is not None}
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
@@ -359,8 +380,10 @@ def latest_checkpoint(checkpoint_dir: Path) -> Checkpoint | None:
     found = []
     for path in checkpoint_dir.glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
         match = pattern.fullmatch(path.name)
-        stats = checkpoint_dir / f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl" if match else None
-        if stats is not None and stats.is_file():
+        if match is None:
+            continue
+        stats = checkpoint_dir / f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl"
+        if stats.is_file():
             found.append(Checkpoint(int(match.group(1)), path, stats))
     return max(found, key=lambda c: c.timesteps, default=None)
 
@@ -503,7 +526,7 @@ def train(
     env = build_vec_env(config, segment_seed, None if checkpoint is None else checkpoint.vecnormalize_path)
     try:
         if checkpoint is None:
-            model = build_model(config, env, seed, tensorboard_dir)
+            model = build_model(config, env, segment_seed, tensorboard_dir)
         else:
             model = PPO.load(checkpoint.model_path, env=env, device="cpu", tensorboard_log=str(tensorboard_dir))
             model.set_random_seed(segment_seed)
@@ -601,25 +624,37 @@ def throughput_fps(config: TrainConfig, rollouts: int = 2, seed: int = 0) -> flo
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``lipm-push train`` and ``train/train.py``."""
-    parser.add_argument("--env-id", default="LipmPush-v0", help="Gymnasium env id, an entry of the config (default LipmPush-v0)")
+    parser.add_argument("--env-id", help=f"Gymnasium env id, an entry of the config (default {DEFAULT_ENV_ID})")
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG_PATH, help="hyperparameter YAML (default: the checkout's train/ppo.yaml)")
     parser.add_argument("--out", type=Path, required=True, help="output directory of the run, e.g. runs/NAME")
-    parser.add_argument("--seed", type=int, default=0, help="seed of torch, numpy and the envs (default 0)")
+    parser.add_argument("--seed", type=int, help="seed of torch, numpy and the envs (default 0; with --resume: the run's)")
     parser.add_argument("--timesteps", type=int, help="override n_timesteps (with --resume: the new total)")
     parser.add_argument("--n-envs", type=int, help="override n_envs")
     parser.add_argument("--vec-env", choices=tuple(VEC_ENVS), help="override vec_env")
-    parser.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its latest checkpoint, with the config it recorded"
+    )
     parser.add_argument("--quick", action="store_true", help=f"a tiny run for tests: {QUICK_SETTINGS} (no --timesteps)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     """Train as the arguments say; print where the artefacts are. Bad input: message and exit code 2."""
+    overrides = {"n_timesteps": args.timesteps, "n_envs": args.n_envs, "vec_env": args.vec_env}
     try:
-        if args.quick and args.timesteps is not None:
-            raise ValueError("--quick sets its own timesteps: drop --timesteps")
-        config = load_config(args.config, args.env_id, n_timesteps=args.timesteps, n_envs=args.n_envs, vec_env=args.vec_env)
-        result = train(config, args.out, args.seed, resume=args.resume, quick=args.quick, progress=not args.no_progress)
+        if args.resume:
+            if args.quick:
+                raise ValueError("--resume continues with the config the run recorded: drop --quick")
+            config, seed = recorded_run(args.out, **overrides)
+            seed = seed if args.seed is None else args.seed
+            if args.env_id not in (None, config.env_id):
+                raise ValueError(f"the run in {args.out} trains {config.env_id}, not {args.env_id}")
+        else:
+            if args.quick and args.timesteps is not None:
+                raise ValueError("--quick sets its own timesteps: drop --timesteps")
+            config = load_config(args.config, args.env_id or DEFAULT_ENV_ID, **overrides)
+            seed = 0 if args.seed is None else args.seed
+        result = train(config, args.out, seed, resume=args.resume, quick=args.quick, progress=not args.no_progress)
     except ValueError as error:
         print(f"train: {error}", file=sys.stderr)
         return 2

@@ -194,12 +194,17 @@ def test_resume_needs_a_run_and_a_new_run_needs_an_empty_directory(quick_run, tm
 # --- seeds, the command line, vector envs ----------------------------------------------------------
 
 
-def test_the_command_line_reproduces_a_run_with_the_same_seed(quick_run, tmp_path):
+def test_the_command_line_reproduces_a_run_with_the_same_seed_and_resumes_it(quick_run, tmp_path):
     out = tmp_path / "cli"
     assert cli.main(["train", "--env-id", ENV_ID, "--out", str(out), "--seed", "0", "--quick", "--no-progress"]) == 0
     for a, b in zip(policy_parameters(out / "model.zip"), policy_parameters(quick_run.model_path)):
         np.testing.assert_array_equal(a, b)
-    assert json.loads((out / "run.json").read_text())["segments"][0]["quick"]
+    # The resume needs neither the env id, the seed nor --quick again: run.json has them.
+    assert cli.main(["train", "--out", str(out), "--resume", "--timesteps", "512", "--no-progress"]) == 0
+    record = json.loads((out / "run.json").read_text())
+    assert [s["quick"] for s in record["segments"]] == [True, False]
+    assert record["total_timesteps"] == 512 and record["seed"] == 0
+    assert record["config"] == QUICK.replace(n_timesteps=512).as_json()
 
 
 def test_another_seed_gives_another_policy(quick_run, tmp_path):
@@ -208,9 +213,15 @@ def test_another_seed_gives_another_policy(quick_run, tmp_path):
     assert not all(np.array_equal(a, b) for a, b in pairs)
 
 
-def test_command_line_errors_are_messages(tmp_path, capsys):
+def test_command_line_errors_are_messages(quick_run, tmp_path, capsys):
+    assert cli.main(["train", "--out", str(quick_run.out_dir), "--resume", "--env-id", "CartPole-v1"]) == 2
+    assert "trains Pendulum-v1, not CartPole-v1" in capsys.readouterr().err
     assert cli.main(["train", "--env-id", ENV_ID, "--out", str(tmp_path), "--quick", "--timesteps", "5"]) == 2
     assert "--quick sets its own timesteps" in capsys.readouterr().err
+    assert cli.main(["train", "--out", str(tmp_path), "--resume", "--quick"]) == 2
+    assert "drop --quick" in capsys.readouterr().err
+    assert cli.main(["train", "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
     missing = tmp_path / "missing.yaml"
     assert cli.main(["train", "--env-id", ENV_ID, "--config", str(missing), "--out", str(tmp_path)]) == 2
     assert f"config file {missing} does not exist" in capsys.readouterr().err
@@ -279,6 +290,11 @@ def test_policy_kwargs_come_from_the_yaml_mapping():
     kwargs = config.policy_kwargs()
     assert kwargs["net_arch"] == {"pi": list(config.net_arch_pi), "vf": list(config.net_arch_vf)}
     assert kwargs["activation_fn"] is torch.nn.Tanh and kwargs["log_std_init"] == -2.0
+
+
+def test_config_survives_its_json_round_trip(quick_run):
+    assert TrainConfig.from_json(QUICK.as_json()) == QUICK
+    assert training.recorded_run(quick_run.out_dir, n_timesteps=999) == (QUICK.replace(n_timesteps=999), 0)
 
 
 def test_overrides_replace_yaml_values_and_none_keeps_them():
