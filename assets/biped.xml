@@ -13,7 +13,11 @@ Layout (all in the lower body's frame, whose origin is on the hip axis):
   face (x = 0.236, site front_surface); the upper body's place is chosen so that this surface lies
   l_r = 0.20 m (the paper's l_r) ahead of the whole robot's COG in the nominal posture: standing,
   COG 0.60 m above the ankles, arms in the contact posture of lipm_push_env.params.ArmParams;
-- the shoulders are 0.05 m below the top of the upper body, beside it;
+- the shoulders are at mid-height of the upper body (0.268 m above its base), beside it: the paper
+  leaves their position open, and this puts the arm tip at contact near the COG height
+  (z_tip / z_b ~= 1.1). Eq. 21 scales the arm spring onto the COG by z_tip / z_b, and the paper's
+  measured stride (0.077 m) implies a ratio of about 0.9-1.0 (paper-check): a hand far above the
+  COG would stiffen the COG spring and shorten the stopping step well below it;
 - each ankle axis is at the top of its foot, above the centre of the sole, 0.055 m above the floor.
 
 Planar root as in Gymnasium's Walker2d: root_x, root_z slides and the root_pitch hinge. Leg joints
@@ -64,7 +68,7 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
       <body name="upper_body" pos="0.098 0 0.132">
         <geom name="upper_body" type="box" pos="0 0 0.28" size="0.1 0.0865 0.28" mass="6.0"/>
 
-        <body name="left_upper_arm" pos="0 0.1215 0.51">
+        <body name="left_upper_arm" pos="0 0.1215 0.268">
           <joint name="left_shoulder" class="arm" range="-1.6 2.6"/>
           <geom name="left_upper_arm" type="capsule" fromto="0 0 0 0.2 0 0" size="0.02" mass="0.7"/>
           <body name="left_lower_arm" pos="0.2 0 0">
@@ -77,7 +81,7 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
           </body>
         </body>
 
-        <body name="right_upper_arm" pos="0 -0.1215 0.51">
+        <body name="right_upper_arm" pos="0 -0.1215 0.268">
           <joint name="right_shoulder" class="arm" range="-1.6 2.6"/>
           <geom name="right_upper_arm" type="capsule" fromto="0 0 0 0.2 0 0" size="0.02" mass="0.7"/>
           <body name="right_lower_arm" pos="0.2 0 0">

@@ -163,7 +163,9 @@ def test_posture_solver_converges_from_its_last_solution(robot):
         cx, cz = solver.com(pelvis_x, pelvis_z, legs)
         errors.append(math.hypot(cx - 0.02, cz - 0.655))
     assert errors[0] < 0.02
+    # The feet (12% of the mass) stay put and the legs follow the pelvis only in part: each
+    # iteration leaves about a fifth of the error (0.20 with the arms in the contact posture).
     for before, after in zip(errors, errors[1:]):
-        assert after < 0.2 * before
+        assert after < 0.25 * before
     with pytest.raises(ValueError, match="iterations"):
         PostureSolver(model, biped, theta * 2, iterations=0)
