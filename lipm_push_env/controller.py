@@ -14,28 +14,66 @@ posture of this update and its rate to reach the next one, so MuJoCo ramps the s
 between updates and no Python runs between them. The set-point is led by ``kv/kp`` times that rate,
 which turns the servo's ``-kv qdot`` into ``kv (qdot_ref - qdot)``: velocity feed-forward without a
 second actuator. The arms hold the contact posture with a PD law on top of their gravity torques.
-The next issue adds the contact, stop and push modes to this class.
+
+Contact (section 4 of the paper). The hand's force is estimated by the reaction-force observer
+(:mod:`lipm_push_env.observer`, run by the loop and handed in as ``RobotState.push_force_est_n``).
+When it exceeds ``PushParams.contact_threshold_n`` during a walking step the controller switches
+to :data:`Mode.PUSH`: :func:`~lipm_push_env.stopping.plan_stop` sets the arm spring (eq. 20, or
+eq. 30's k_stop), the rest of the step follows eqs. 22-23 and the swing foot is sent to eq. 29's
+foothold (or beside the stance foot where the robot stops without a step). The arms then push
+with ``f_push = k_arm (x - x_c)`` (eq. 20, saturated at f_max), realised as ``tau = J^T f`` (eq. 7)
+on top of the arms' bias torques, while a Cartesian PD holds the hand's height. At each landing
+while pushing, the extended orbital energy decides: if the COG stops on the new foot (eq. 26's
+criterion) it is brought to rest there and the other foot joins it, else eq. 29 gives another
+step. Once the plan's stop is over the robot stands (:data:`Mode.STAND`), still pushing.
+
+If the hand travels ``PushParams.obstacle_motion_threshold_m`` beyond the point it touched, the
+obstacle gives way (:data:`Mode.PUSH_THROUGH`): the COG follows the LIPM with the constant push
+force of eqs. 31-32 and each foothold keeps the nominal orbit against it
+(:func:`~lipm_push_env.stopping.constant_force_foothold`); the arms become a spring about their
+pre-contact posture, so the push settles at what the obstacle resists with.
+
+A :class:`~lipm_push_env.params.Residual` in :attr:`BipedController.residual` scales k_arm and
+shifts every foothold computed after contact; the default leaves the paper's controller as is.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import enum
+import math
 
 import mujoco
 import numpy as np
 
-from .gait import WalkPlan
-from .kinematics import PostureSolver, contact_arm_angles, leg_ankle_position
+from . import lipm
+from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
+from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
 from .model import SIDES, Biped
-from .params import ArmParams, GaitParams, SimParams, TrackingParams
+from .params import ArmParams, GaitParams, PushParams, Residual, SimParams, TrackingParams
+from .stopping import STOP_ON_STANCE, StopPlan, constant_force_foothold, plan_stop
+
+HAND_HEIGHT_KP_N_PER_M = 300.0
+"""Stiffness of the Cartesian PD that holds each hand's height while it pushes [N/m]."""
+HAND_HEIGHT_KV_N_S_PER_M = 8.0
+"""Its damping [N s/m]."""
+PUSH_AVERAGE_S = 0.2
+"""Time constant of the running mean of the estimated push that sets eqs. 31-32's f_v [s]."""
+REST_HORIZON_S = 3.0
+"""How far ahead the stopping step looks for the COG coming to rest [s]."""
 
 
 class Mode(enum.Enum):
     """What the controller is doing; the stop and push modes of the next issue extend this."""
 
     WALK = "walk"
-    """Following the walking plan (which ends standing)."""
+    """Following the walking plan (which ends standing); the arms hold the contact posture."""
+    PUSH = "push"
+    """After contact: stopping with the arm spring (eqs. 20-30)."""
+    PUSH_THROUGH = "push_through"
+    """The obstacle gives way: walking on while pushing it (eqs. 31-32)."""
+    STAND = "stand"
+    """Stopped after contact: standing, the arms still pushing."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,11 +91,51 @@ class RobotState:
     qfrc_bias: np.ndarray
     com_x_m: float
     com_z_m: float
+    com_vx_m_s: float = 0.0
+    """Horizontal velocity of the whole robot's COM [m/s]."""
+    push_force_est_n: float = 0.0
+    """Push force of both hands together as the reaction-force observer estimates it (+x forward) [N]."""
 
     @classmethod
-    def read(cls, biped: Biped, data: mujoco.MjData) -> RobotState:
+    def read(cls, biped: Biped, data: mujoco.MjData, push_force_est_n: float = 0.0) -> RobotState:
         com_x, com_z = biped.com(data)
-        return cls(float(data.time), data.qpos.copy(), data.qvel.copy(), data.qfrc_bias.copy(), com_x, com_z)
+        return cls(
+            float(data.time), data.qpos.copy(), data.qvel.copy(), data.qfrc_bias.copy(), com_x, com_z,
+            float(data.sensordata[biped.com_velocity_adr]), float(push_force_est_n),
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerStatus:
+    """What the controller knows and decided, for observations, logs and reports.
+
+    Positions in the world frame unless named otherwise; the analytic values are those of the
+    paper's controller, the ``_used`` ones include the residual.
+    """
+
+    mode: Mode
+    time_s: float
+    step_index: int
+    phase: float
+    support: str
+    stance_x_m: float
+    """World x of the stance ankle (of the feet, in double support)."""
+    contact: bool
+    contact_time_s: float
+    """Time of the first contact; nan before it."""
+    steps_since_contact: int
+    k_arm_n_m: float
+    """Eq. 20's arm spring of the paper's controller (0 before contact)."""
+    l_stop_m: float
+    """Eq. 29's l_stop of the paper's controller at contact (0 before it, or without a step)."""
+    k_arm_used_n_m: float
+    l_stop_used_m: float
+    push_force_cmd_n: float
+    """Push force the arms are commanded to exert (both hands) [N]."""
+    stop_plan: StopPlan | None
+    """The decision at contact, with the residual."""
+    spring_anchor_x_m: float
+    """World x of the COG at contact, where the arm spring is anchored (eq. 20's x_c); nan before."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,6 +167,7 @@ class BipedController:
         arm: the arms' contact posture and hold gains.
         sim: the timestep the model was built with and the control rate the loop runs at.
         tracking: the tracker's parameters.
+        push: the arm-force stop (contact threshold, f_max, l_r, ...).
     """
 
     def __init__(
@@ -99,6 +178,7 @@ class BipedController:
         arm: ArmParams = ArmParams(),
         sim: SimParams = SimParams(),
         tracking: TrackingParams = TrackingParams(),
+        push: PushParams = PushParams(),
     ):
         self.biped = Biped.from_model(model)
         if abs(gait.ankle_height_m - self.biped.ankle_height_m) > 1e-9:
@@ -124,6 +204,60 @@ class BipedController:
         self._arm_kv = arm.hold_kv_nm_s_per_rad
         self._legs_now: np.ndarray | None = None
         self._time_now = 0.0
+        self.gait = gait
+        self.push = push
+        self.residual = Residual()
+        """Corrections to k_arm and the footholds after contact; set it before a control update."""
+        b = self.biped
+        l1, l2 = b.upper_arm_m, b.lower_arm_m
+        self._arm_nominal_tip = arm_tip_and_jacobian(theta[0], theta[1], l1, l2)[:2]
+        self._clear_contact()
+
+    def _clear_contact(self) -> None:
+        self.mode = Mode.WALK
+        self.stop_plan: StopPlan | None = None
+        self.analytic_plan: StopPlan | None = None
+        self.contact_time_s = math.nan
+        self.contact_step_index = -1
+        self.step_change: dict[str, float] | None = None
+        """What eq. 29 used and gave at contact, in the contact step's support frame: the COG state at
+        the step change (``x``, ``v``, eqs. 22-23), ``l_rest``, ``k``, ``z_b``, ``m``, ``l_stop``; and
+        the contact state it started from (``x_c``, ``v_c``) beside the measured one."""
+        self._anchor_x = math.nan
+        self._obstacle_x = math.nan
+        self._k_arm = 0.0
+        self._z_tip = 0.0
+        self._f_v = 0.0
+        self._step_seen = -1
+        self._force_cmd = 0.0
+        self._stopping = False
+        self._yielding = False
+        self._push_average_n = 0.0
+
+    @property
+    def status(self) -> ControllerStatus:
+        """The controller's state and decisions at its last update."""
+        sample = self.plan.sample(self._time_now - self.period_s)
+        contact = self.stop_plan is not None
+        analytic = self.analytic_plan
+        return ControllerStatus(
+            mode=self.mode,
+            time_s=self._time_now - self.period_s,
+            step_index=int(sample.step_index),
+            phase=float(sample.phase),
+            support=sample.support,
+            stance_x_m=float(sample.stance_x),
+            contact=contact,
+            contact_time_s=self.contact_time_s,
+            steps_since_contact=max(0, int(sample.step_index) - self.contact_step_index) if contact else 0,
+            k_arm_n_m=analytic.k_arm_n_m if analytic else 0.0,
+            l_stop_m=analytic.l_stop_m if analytic else 0.0,
+            k_arm_used_n_m=self._k_arm,
+            l_stop_used_m=self.stop_plan.l_stop_m if contact else 0.0,
+            push_force_cmd_n=self._force_cmd,
+            stop_plan=self.stop_plan,
+            spring_anchor_x_m=self._anchor_x,
+        )
 
     def posture(self, t_s: float, ankles_x: tuple[float, float] | None = None) -> np.ndarray:
         """Leg angles of the plan at time t_s: the upright posture whose COM is on the planned COG.
@@ -157,8 +291,8 @@ class BipedController:
         return left[0], right[0]
 
     def reset(self, t_s: float = 0.0) -> None:
-        """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`)."""
-        self.mode = Mode.WALK
+        """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""
+        self._clear_contact()
         self._time_now = t_s
         self._legs_now = self.posture(t_s)
 
@@ -170,8 +304,165 @@ class BipedController:
         """
         if self._legs_now is None or abs(state.time_s - self._time_now) > 1e-9:
             self.reset(state.time_s)
+        self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
         return ActuatorCommand(setpoint, rate, self._arm_torques(state))
+
+    # -- contact, stop and push-through --------------------------------------------------------
+
+    def _stance_x(self, state: RobotState, support: str) -> float:
+        left, right = self.ankles_x(state.qpos)
+        return left if support == SIDES[0] else right
+
+    def _update_mode(self, state: RobotState) -> None:
+        t = state.time_s
+        sample = self.plan.sample(t)
+        single = sample.support != DOUBLE
+        self._push_average_n += min(self.period_s / PUSH_AVERAGE_S, 1.0) * (state.push_force_est_n - self._push_average_n)
+        if self.mode is Mode.WALK:
+            if (
+                state.push_force_est_n >= self.push.contact_threshold_n
+                and single
+                and self.plan.steps[sample.step_index].kind == "walk"
+            ):
+                self._on_contact(state, sample)
+            return
+        step_index = int(sample.step_index)
+        if (
+            self.mode is Mode.PUSH
+            and not self._yielding
+            and self._hand_front_x(state) - self._obstacle_x > self.push.obstacle_motion_threshold_m
+        ):
+            self._on_give_way(state, sample)
+        elif (
+            single
+            and step_index != self._step_seen
+            and (self.mode is Mode.PUSH_THROUGH or (self.mode is Mode.PUSH and not self._stopping))
+        ):
+            self._on_landing(state, sample)
+        if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
+            self.mode = Mode.STAND
+        self._step_seen = step_index if single else self._step_seen
+
+    def _hand_front_x(self, state: RobotState) -> float:
+        """World x of the front of the hands (the arm tips plus the hand radius), left arm."""
+        x, _, _, _ = self._hand(state, 0)
+        return x + self.biped.hand_radius_m
+
+    def _hand(self, state: RobotState, arm: int):
+        """World (x, z) of one arm tip, the Jacobian of eq. 6 in the base frame, and the body pitch."""
+        b = self.biped
+        q = state.qpos
+        theta1, theta2 = q[b.arm_qpos[2 * arm]], q[b.arm_qpos[2 * arm + 1]]
+        tx, tz, jac = arm_tip_and_jacobian(theta1, theta2, b.upper_arm_m, b.lower_arm_m)
+        px, pz, pitch = q[b.root_qpos].tolist()
+        bx, bz = b.shoulder_m[0] + tx, b.shoulder_m[1] + tz
+        c, s_ = math.cos(pitch), math.sin(pitch)
+        return (
+            px + b.pelvis_offset_m[0] + c * bx - s_ * bz,
+            pz + b.pelvis_offset_m[1] + s_ * bx + c * bz,
+            jac,
+            pitch,
+        )
+
+    def _on_contact(self, state: RobotState, sample) -> None:
+        b = self.biped
+        step = self.plan.steps[sample.step_index]
+        # As in the paper, the walking trajectory is switched at contact: eqs. 22-23 start from
+        # the reference's state, which the robot tracks (within ~1 mm and ~5 mm/s here); the
+        # reference stays continuous. The obstacle and the hand height are measured.
+        stance_x = float(sample.stance_x)
+        x_c, v_c = float(sample.cog_x) - stance_x, float(sample.cog_v)
+        hand_x, hand_z, _, _ = self._hand(state, 0)
+        self._obstacle_x = hand_x + b.hand_radius_m
+        self._z_tip = hand_z - b.ankle_height_m
+        args = (x_c, v_c, min(max(state.time_s - step.t_start_s, 0.0), step.duration_s), step.duration_s,
+                self.gait.cog_height_m, b.robot_mass_kg, self._obstacle_x - stance_x, self._z_tip, self.push)
+        self.analytic_plan = plan_stop(*args)
+        plan = plan_stop(*args, residual=self.residual)
+        self.stop_plan = plan
+        self.mode = Mode.PUSH
+        self.contact_time_s = state.time_s
+        self.contact_step_index = int(sample.step_index)
+        self._anchor_x = state.com_x_m
+        self._k_arm = plan.k_arm_n_m
+        self.step_change = {
+            "x": plan.x_rest_m, "v": plan.v_rest_m_s, "l_rest": plan.l_rest_m, "k": plan.k_n_m,
+            "z_b": self.gait.cog_height_m, "m": b.robot_mass_kg, "l_stop": plan.l_stop_m,
+            "x_c": x_c, "v_c": v_c,
+            "x_c_measured": state.com_x_m - self._stance_x(state, sample.support),
+            "v_c_measured": state.com_vx_m_s,
+        }
+        segment = PushSegment(x_c, v_c, self.gait.cog_height_m, plan.k_n_m, b.robot_mass_kg)
+        if plan.mode == STOP_ON_STANCE:
+            self._stop_here(state, sample, segment)
+        else:
+            self.plan.replan(state.time_s, segment, stance_x + plan.next_foot_x_m)
+        self._step_seen = int(sample.step_index)
+
+    def _on_landing(self, state: RobotState, sample) -> None:
+        """A new step while pushing: stop on it, take another eq. 29 step, or keep pushing through."""
+        b = self.biped
+        z_b, m, period = self.gait.cog_height_m, b.robot_mass_kg, self.gait.step_period_s
+        # The plan's COG state, not the measured one: a new segment that starts where the plan
+        # is keeps the COG reference continuous through the landing.
+        stance_x = float(sample.stance_x)
+        x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
+        shift = self.residual.l_stop_shift_m
+        if self.mode is Mode.PUSH_THROUGH:
+            self._f_v = float(lipm.cog_force(max(self._push_average_n, 0.0), self._z_tip, z_b))
+            segment = ConstantForceSegment(x, v, z_b, self._f_v, m)
+            x_end, v_end, _ = segment.state(period)
+            foot = constant_force_foothold(float(x_end), float(v_end), z_b, self._f_v, m, self.gait.stride_m, period)
+            if math.isnan(foot):
+                # The obstacle resisted more than planned and the COG is too slow to walk on: stop.
+                self.mode = Mode.PUSH
+                self._stop_here(state, sample, UntilRest(segment, REST_HORIZON_S))
+            else:
+                self.plan.replan(state.time_s, segment, stance_x + foot + shift)
+            return
+        k = float(lipm.cog_force(self._k_arm, self._z_tip, z_b))
+        anchor = self._anchor_x - stance_x
+        segment = PushSegment(x, v, z_b, k, m, x_spring=anchor)
+        if bool(lipm.can_stop_without_step(x, v, anchor, z_b, k, m)):
+            self._stop_here(state, sample, segment)
+            return
+        x_end, v_end, _ = segment.state(period)
+        l_stop = float(lipm.next_step_length(max(float(x_end) - anchor, 0.0), float(v_end), z_b, k, m))
+        self.plan.replan(state.time_s, segment, stance_x + float(x_end) + l_stop + shift)
+
+    def _stop_here(self, state: RobotState, sample, segment) -> None:
+        """The COG comes to rest on the stance foot; the swing foot lands beside it (feet together,
+        at the plan's stance x, so the plan closes in double support and no step follows)."""
+        if not isinstance(segment, UntilRest):
+            segment = UntilRest(segment, REST_HORIZON_S)
+        self.plan.replan(state.time_s, segment, float(sample.stance_x))
+        self._stopping = True
+
+    def _on_give_way(self, state: RobotState, sample) -> None:
+        """The obstacle moves. If the COG still carries the speed to walk on, walk on against the
+        push of the moment, held constant (eqs. 31-32); else finish the stop, the arms now a spring
+        about their pre-contact posture so that the push relaxes as the obstacle slides away."""
+        b = self.biped
+        z_b, m = self.gait.cog_height_m, b.robot_mass_kg
+        self._yielding = True
+        f_v = float(lipm.cog_force(max(self._push_average_n, 0.0), self._z_tip, z_b))
+        if sample.support == DOUBLE:
+            return
+        step = self.plan.steps[sample.step_index]
+        stance_x = float(sample.stance_x)
+        segment = ConstantForceSegment(float(sample.cog_x) - stance_x, float(sample.cog_v), z_b, f_v, m)
+        x_end, v_end, _ = segment.state(max(step.t_end_s - state.time_s, 0.0))
+        foot = constant_force_foothold(
+            float(x_end), float(v_end), z_b, f_v, m, self.gait.stride_m, self.gait.step_period_s
+        )
+        if math.isnan(foot):
+            return
+        self.mode = Mode.PUSH_THROUGH
+        self._stopping = False
+        self._f_v = f_v
+        self.plan.replan(state.time_s, segment, stance_x + foot + self.residual.l_stop_shift_m)
+        self._step_seen = int(sample.step_index)
 
     def _leg_commands(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         t_next = state.time_s + self.period_s
@@ -183,7 +474,41 @@ class BipedController:
         return setpoint, rate
 
     def _arm_torques(self, state: RobotState) -> np.ndarray:
-        """Hold the contact posture: PD on the arm angles on top of the gravity (bias) torques."""
+        """Arm torques on top of the bias (gravity) torques: the posture hold before contact, the
+        push of eq. 20 (``tau = J^T f``, eq. 7) with the hands' height held after it."""
         b = self.biped
-        error = self.arm_reference - state.qpos[b.arm_qpos]
-        return state.qfrc_bias[b.arm_dof] + self._arm_kp * error - self._arm_kv * state.qvel[b.arm_dof]
+        bias = state.qfrc_bias[b.arm_dof]
+        if self.mode is Mode.WALK:
+            self._force_cmd = 0.0
+            error = self.arm_reference - state.qpos[b.arm_qpos]
+            return bias + self._arm_kp * error - self._arm_kv * state.qvel[b.arm_dof]
+        force = self._push_force(state)
+        self._force_cmd = force
+        torques = np.empty(2 * len(SIDES))
+        for arm in range(len(SIDES)):
+            _, _, jac, pitch = self._hand(state, arm)
+            dofs = b.arm_dof[2 * arm: 2 * arm + 2]
+            theta_dot = state.qvel[dofs]
+            z_tip = arm_tip_and_jacobian(*state.qpos[b.arm_qpos[2 * arm: 2 * arm + 2]], b.upper_arm_m, b.lower_arm_m)[1]
+            z_dot = jac[2] * theta_dot[0] + jac[3] * theta_dot[1]
+            f_z = HAND_HEIGHT_KP_N_PER_M * (self._arm_nominal_tip[1] - z_tip) - HAND_HEIGHT_KV_N_S_PER_M * z_dot
+            # The push acts along the world's x; the arm's Jacobian is in the (pitched) base frame.
+            c, s_ = math.cos(pitch), math.sin(pitch)
+            fx_base = c * 0.5 * force
+            fz_base = -s_ * 0.5 * force + f_z
+            torques[2 * arm] = jac[0] * fx_base + jac[2] * fz_base
+            torques[2 * arm + 1] = jac[1] * fx_base + jac[3] * fz_base
+        return bias + torques
+
+    def _push_force(self, state: RobotState) -> float:
+        """The push of both hands together: eq. 20 while stopping; a spring about the
+        pre-contact posture while pushing through; saturated at f_max; zero without arm force."""
+        if not self.push.use_arm_force:
+            return 0.0
+        if self._yielding:
+            b = self.biped
+            tip_x = arm_tip_and_jacobian(state.qpos[b.arm_qpos[0]], state.qpos[b.arm_qpos[1]], b.upper_arm_m, b.lower_arm_m)[0]
+            compression = self._arm_nominal_tip[0] - tip_x
+        else:
+            compression = state.com_x_m - self._anchor_x
+        return min(max(self._k_arm * compression, 0.0), self.push.f_max_n)

@@ -172,6 +172,37 @@ class ConstantForceSegment:
         return x, v, self.g / self.z_b * x - self.f_v / self.m
 
 
+class UntilRest:
+    """Another segment until its velocity first reaches zero, then at rest there.
+
+    The arm spring's stopping step (eq. 29, E_f = 0) brings the COG to rest above the new ankle,
+    where the spring would pull it back: the robot stands from then on, its ankles holding the
+    push. The first zero of the velocity is searched on ``[0, horizon_s]`` at ``resolution_s``
+    and refined by bisection; a segment that never stops there is followed throughout.
+    """
+
+    def __init__(self, segment: CogSegment, horizon_s: float, resolution_s: float = 0.005):
+        self.segment = segment
+        taus = np.linspace(0.0, horizon_s, max(2, math.ceil(horizon_s / resolution_s) + 1))
+        v = np.asarray(segment.state(taus)[1], dtype=float)
+        crossing = np.flatnonzero((v[:-1] > 0.0) & (v[1:] <= 0.0))
+        self.rest_time_s = math.inf
+        if crossing.size:
+            low, high = float(taus[crossing[0]]), float(taus[crossing[0] + 1])
+            for _ in range(50):
+                middle = 0.5 * (low + high)
+                low, high = (middle, high) if float(segment.state(middle)[1]) > 0.0 else (low, middle)
+            self.rest_time_s = high
+            self.rest_x = float(segment.state(high)[0])
+
+    def state(self, tau):
+        x, v, a = self.segment.state(tau)
+        if math.isinf(self.rest_time_s):
+            return x, v, a
+        resting = np.asarray(tau) >= self.rest_time_s
+        return np.where(resting, self.rest_x, x), np.where(resting, 0.0, v), np.where(resting, 0.0, a)
+
+
 class MovingZmpSegment:
     """The LIPM with its ZMP moving along a polynomial ``p(tau) = sum c_k tau^k``: x'' = g/z_b (x - p).
 

@@ -132,6 +132,15 @@ class PostureSolver:
             biped.pelvis_offset_m[1] - float(self._com[2]),
         )
 
+    @property
+    def warm_start(self) -> tuple[float, float]:
+        """The pelvis-from-COM offset the next :meth:`solve` starts from (its only state)."""
+        return self._pelvis_from_com
+
+    @warm_start.setter
+    def warm_start(self, offset: tuple[float, float]) -> None:
+        self._pelvis_from_com = (float(offset[0]), float(offset[1]))
+
     def leg_angles(self, pelvis_x: float, pelvis_z: float, feet, clamp: bool = False) -> tuple[float, ...]:
         """The six leg angles (left hip, knee, ankle, right hip, knee, ankle) with the pelvis upright
         at (pelvis_x, pelvis_z) and each foot flat, its ankle at ``feet`` = ((x, z) left, (x, z) right).
@@ -189,3 +198,15 @@ class PostureSolver:
         q[b.leg_qpos] = legs
         q[b.obstacle_qpos] = 0.0
         return q
+
+
+def arm_tip_and_jacobian(theta1: float, theta2: float, l1: float, l2: float) -> tuple[float, float, tuple[float, float, float, float]]:
+    """Arm tip (x, z) from the shoulder (eq. 5) and the Jacobian of eq. 6, row-major (J11, J12, J21, J22).
+
+    The scalar counterpart of :func:`lipm_push_env.lipm.arm_tip_position` and
+    :func:`~lipm_push_env.lipm.arm_jacobian` for the control loop (no validation, no numpy).
+    """
+    s1, c1 = math.sin(theta1), math.cos(theta1)
+    s12, c12 = math.sin(theta1 + theta2), math.cos(theta1 + theta2)
+    x, z = l1 * c1 + l2 * c12, -l1 * s1 - l2 * s12
+    return x, z, (-l1 * s1 - l2 * s12, -l2 * s12, -l1 * c1 - l2 * c12, -l2 * c12)

@@ -69,6 +69,10 @@ def hand_force_sensor(side: str) -> str:
     return f"{side}_hand_force"
 
 
+COM_VELOCITY_SENSOR = "com_velocity"
+"""Linear velocity of the whole robot's centre of mass (world frame)."""
+
+
 def foot_contact_sensor(side: str) -> str:
     """Name of a foot's contact sensor: found, net force on the sole (world), its centre of pressure."""
     return f"{side}_foot_contact"
@@ -143,6 +147,8 @@ class Biped:
     """sensordata address of each hand's 3-axis force (hand-site frame)."""
     foot_contact_adr: dict[str, int]
     """sensordata address of each foot's contact sensor: found, net force (world, on the sole), centre of pressure."""
+    com_velocity_adr: int
+    """sensordata address of the whole robot's COM velocity (world x, y, z)."""
     front_surface_site: int
     """Site on the front surface (its world x is the surface's while the body is upright)."""
     robot_geoms: np.ndarray
@@ -206,6 +212,7 @@ class Biped:
             hand_sites={s: model.site(hand_geom(s)).id for s in SIDES},
             hand_force_adr={s: int(model.sensor(hand_force_sensor(s)).adr[0]) for s in SIDES},
             foot_contact_adr={s: int(model.sensor(foot_contact_sensor(s)).adr[0]) for s in SIDES},
+            com_velocity_adr=int(model.sensor(COM_VELOCITY_SENSOR).adr[0]),
             front_surface_site=model.site(FRONT_SURFACE_SITE).id,
             robot_geoms=np.flatnonzero(np.isin(model.geom_bodyid, robot_bodies)),
             obstacle_body=model.body(OBSTACLE_BODY).id,

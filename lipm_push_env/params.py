@@ -65,8 +65,8 @@ class PushParams(Params):
 
     f_max_n: float = bounded(15.0, gt=0, doc="f_max: the arm force reached when the front surface would reach the obstacle (eq. 20) [N]")
     front_surface_m: float = bounded(0.20, gt=0, doc="l_r: distance from the COG to the robot's front surface (eq. 20) [m]")
-    contact_threshold_n: float = bounded(1.5, gt=0, doc="estimated push force above which the hand is taken to touch an obstacle [N]")
-    obstacle_motion_threshold_m: float = bounded(0.01, gt=0, doc="hand travel beyond the contact point that shows the obstacle gives way [m]")
+    contact_threshold_n: float = bounded(0.5, gt=0, doc="estimated push force above which the hand is taken to touch an obstacle [N]")
+    obstacle_motion_threshold_m: float = bounded(0.005, gt=0, doc="hand travel beyond the contact point that shows the obstacle gives way [m]")
     observer_time_constant_s: float = bounded(0.01, gt=0, doc="low-pass time constant of the reaction-force observer [s]")
     use_arm_force: bool = True
     """False: the arm stays compliant after contact and only the walking trajectory changes to stop."""

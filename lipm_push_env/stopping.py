@@ -19,6 +19,7 @@ used; its defaults leave the decision exactly as the paper has it.
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -133,22 +134,26 @@ def plan_stop(
 
 
 def constant_force_foothold(x_end: float, v_end: float, z_b: float, f_v: float, m: float,
-                            stride_m: float, step_period_s: float, g: float = lipm.G) -> float:
-    """Next foothold (support frame) that keeps walking at the nominal gait against a constant force.
+                            stride_m: float, step_period_s: float, gain: float = 0.5,
+                            g: float = lipm.G) -> float:
+    """Next foothold (support frame) for walking on against a constant force at the nominal speed.
 
     Under the constant backward COG force ``f_v`` of eqs. 31-32 the LIPM is the plain LIPM about
-    the point ``d = f_v / (m w^2)`` ahead of the ankle. The nominal periodic orbit in that shifted
-    coordinate runs from ``-stride/2`` to ``+stride/2`` in one step period; the foothold is chosen
-    so the next step starts with the orbital energy (eq. 13) of that orbit.
+    the point ``d = f_v / (m w^2)`` ahead of the ankle. With ``y = x - d`` the next step, of one
+    period T from ``(y0, v_end)``, ends with the velocity ``w y0 sinh(w T) + v_end cosh(w T)``
+    (eq. 12); the foothold makes that velocity ``v_end + gain (v_nom - v_end)``, where ``v_nom``
+    is the nominal orbit's velocity at a step change (stride/2 behind the ankle, eq. 11). With
+    ``gain = 1`` the speed is restored in one step; smaller gains spread the correction over
+    several steps and keep the steps short. On the nominal orbit it repeats the nominal stride.
+    Returns nan when the foot would have to land behind the COG (the COG too slow to walk on).
     """
     x_end, v_end, z_b, f_v, m, g = lipm._validated(x_end=x_end, v_end=v_end, z_b=z_b, f_v=f_v, m=m, g=g)
     w2 = g / z_b
-    d = f_v / (m * w2)
     w = np.sqrt(w2)
-    half = 0.5 * stride_m
     wt = w * step_period_s
-    v0 = half * w * (1.0 + np.cosh(wt)) / np.sinh(wt)
-    energy = 0.5 * v0**2 - 0.5 * w2 * half**2
-    y_start = -np.sqrt(max(float(v_end**2 - 2.0 * energy), 0.0) / w2)
-    # The next step starts at y = x - d = y_start relative to the new ankle.
-    return float(x_end - (d + y_start))
+    v_nom = 0.5 * stride_m * w / np.tanh(0.5 * wt)
+    v_target = v_end + gain * (v_nom - v_end)
+    y_start = (v_target - v_end * np.cosh(wt)) / (w * np.sinh(wt))
+    if not y_start < 0.0:
+        return math.nan
+    return float(x_end - f_v / (m * w2) - y_start)

@@ -24,13 +24,12 @@ import mujoco
 import numpy as np
 
 from . import zmp
-from .controller import ActuatorCommand, BipedController, RobotState
+from .controller import BipedController, RobotState
+from .simulation import place_standing
 from .gait import WalkPlan
 from .model import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS, build_model
 from .params import ArmParams, GaitParams, Params, ServoParams, SimParams, TrackingParams
 
-SETTLE_S = 0.1
-"""Time the robot stands on its soles before the run's clock starts, so that it starts loaded."""
 STAND_AFTER_S = 1.0
 """Time simulated after the plan's stop, to see that the robot stays standing."""
 
@@ -103,24 +102,6 @@ class WalkResult:
     """The parameter sets of the run: gait, servo, arm, sim, tracking."""
     frames: list[np.ndarray]
     """rgb_array video frames, empty unless asked for."""
-
-
-def place_standing(model: mujoco.MjModel, data: mujoco.MjData, controller: BipedController) -> None:
-    """Reset ``data`` to the plan's standing posture at t = 0, loaded on the soles, clock at 0.
-
-    The posture is placed with the soles just touching the floor, held for :data:`SETTLE_S`
-    so that the contacts carry the robot's weight, and the clock is then set back to zero.
-    """
-    mujoco.mj_resetData(model, data)
-    data.qpos[:] = controller.initial_qpos(0.0)
-    mujoco.mj_forward(model, data)
-    controller.reset(0.0)
-    b = controller.biped
-    hold = controller.step(RobotState.read(b, data))
-    ActuatorCommand(hold.leg_setpoint, np.zeros_like(hold.leg_setpoint_rate), hold.arm_torque).apply(b, data)
-    mujoco.mj_step(model, data, nstep=round(SETTLE_S / model.opt.timestep))
-    data.time = 0.0
-    controller.reset(0.0)
 
 
 def simulate_walk(

@@ -112,20 +112,24 @@ def test_obstacle_inside_the_front_surface_is_rejected():
 
 
 @pytest.mark.parametrize("f_v", [0.0, 5.0, 12.0])
-def test_constant_force_foothold_restores_the_nominal_orbit(f_v):
+@pytest.mark.parametrize("gain", [0.5, 1.0])
+def test_constant_force_foothold_steers_the_speed_back_to_nominal(f_v, gain):
     stride = 0.1
     w2 = lipm.G / Z_B
     w = np.sqrt(w2)
-    v0 = 0.5 * stride * w / np.tanh(0.5 * w * T)
-    nominal_energy = 0.5 * v0**2 - 0.5 * w2 * (0.5 * stride) ** 2
+    v_nom = 0.5 * stride * w / np.tanh(0.5 * w * T)
     d = f_v / (M * w2)
-    # A step that starts off the nominal orbit (too slow), under the constant force.
-    sol = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [-0.04 + d, 0.25], T)
+    # A step that ends off the nominal orbit (too fast), under the constant force.
+    sol = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [-0.03 + d, 0.3], T)
     x_end, v_end = sol.y[:, -1]
-    foot = constant_force_foothold(x_end, v_end, Z_B, f_v, M, stride, T)
-    y0 = x_end - foot - d
-    assert y0 < 0
-    assert 0.5 * v_end**2 - 0.5 * w2 * y0**2 == pytest.approx(nominal_energy, rel=1e-9)
+    foot = constant_force_foothold(x_end, v_end, Z_B, f_v, M, stride, T, gain=gain)
+    assert foot > x_end  # ahead of the COG
+    nxt = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [x_end - foot, v_end], T)
+    assert nxt.y[1, -1] == pytest.approx(v_end + gain * (v_nom - v_end), rel=1e-8)
     # On the nominal orbit already, the foothold repeats the nominal stride.
-    x_on, v_on = lipm.constant_force_state(d - 0.5 * stride, v0, T, Z_B, f_v, M)
+    x_on, v_on = lipm.constant_force_state(d - 0.5 * stride, v_nom, T, Z_B, f_v, M)
     assert constant_force_foothold(float(x_on), float(v_on), Z_B, f_v, M, stride, T) == pytest.approx(stride)
+
+
+def test_constant_force_foothold_is_nan_when_too_slow_to_walk_on():
+    assert np.isnan(constant_force_foothold(0.0, 0.001, Z_B, 5.0, M, 0.1, T))

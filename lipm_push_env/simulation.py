@@ -1,0 +1,268 @@
+"""The loop that runs the biped: physics, the reaction-force observers, the controller, measurements.
+
+One :meth:`Simulation.advance` is one control period: the robot senses (its joint state, COM and
+the observers' force estimate), the controller computes commands, MuJoCo integrates the period in
+one ``mj_step(..., nstep=n)`` call (no Python in between) and the observers update from the motion.
+It then measures what scripts and the environment report: the ZMP and its margin from the foot
+contact sensors, whether the robot fell, whether a robot geom other than the hands touches the
+obstacle, and the true hand-obstacle contact force (evaluation only: the controller never sees it).
+
+MuJoCo computes positions, contacts and the COM at the start of each physics step, so after
+``mj_step`` they describe the state one timestep before ``data.time``; ``Measurement.time_s``
+is stamped so.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from .controller import ActuatorCommand, BipedController, RobotState
+from .gait import WalkPlan
+from .model import SIDES, build_model, configure_obstacle, obstacle_face_x
+from .observer import ReactionForceObserver
+from .params import ArmParams, GaitParams, ObstacleParams, PushParams, ServoParams, SimParams, TrackingParams
+
+SETTLE_S = 0.1
+"""Time the robot stands on its soles before the run's clock starts, so that it starts loaded."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Measurement:
+    """What one control period ended with (world frame, SI units)."""
+
+    time_s: float
+    com_x_m: float
+    com_z_m: float
+    com_vx_m_s: float
+    zmp_x_m: float
+    """ZMP from the foot contact sensors (nan with no foot on the floor)."""
+    support_m: tuple[float, float]
+    """Rear and front edge of the soles in contact."""
+    zmp_margin_m: float
+    """Distance from the ZMP to the nearest edge of the support (negative outside, -inf in the air)."""
+    fell: bool
+    collided: bool
+    """A robot geom other than the hands touches the obstacle."""
+    push_force_est_n: float
+    """Both hands' push as the observers estimate it (+x forward) [N]."""
+    push_force_true_n: float
+    """Both hands' push from the contact forces with the obstacle [N]."""
+    hand_x_base_m: float
+    """Left arm tip in the pelvis frame (x forward of the hip axis) [m]."""
+    hand_z_base_m: float
+    obstacle_x_m: float
+    """World x of the obstacle's rear face."""
+    pitch_rad: float
+
+
+def place_standing(model: mujoco.MjModel, data: mujoco.MjData, controller: BipedController) -> None:
+    """Reset ``data`` to the plan's standing posture at t = 0, loaded on the soles, clock at 0.
+
+    The posture is placed with the soles just touching the floor, held for :data:`SETTLE_S`
+    so that the contacts carry the robot's weight, and the clock is then set back to zero. The
+    obstacle stays where it is.
+    """
+    b = controller.biped
+    obstacle = data.qpos[b.obstacle_qpos]
+    mujoco.mj_resetData(model, data)
+    data.qpos[:] = controller.initial_qpos(0.0)
+    data.qpos[b.obstacle_qpos] = obstacle
+    mujoco.mj_forward(model, data)
+    controller.reset(0.0)
+    hold = controller.step(RobotState.read(b, data))
+    ActuatorCommand(hold.leg_setpoint, np.zeros_like(hold.leg_setpoint_rate), hold.arm_torque).apply(b, data)
+    mujoco.mj_step(model, data, nstep=round(SETTLE_S / model.opt.timestep))
+    data.time = 0.0
+    controller.reset(0.0)
+
+
+class Simulation:
+    """The biped, its plan, controller and observers, stepped one control period at a time.
+
+    Args:
+        n_steps: walking steps of the plan (it starts from standing and ends with a stop).
+        gait, servo, arm, sim, tracking, push: the parameter sets.
+    """
+
+    def __init__(
+        self,
+        n_steps: int,
+        gait: GaitParams = GaitParams(),
+        servo: ServoParams = ServoParams(),
+        arm: ArmParams = ArmParams(),
+        sim: SimParams = SimParams(),
+        tracking: TrackingParams = TrackingParams(),
+        push: PushParams = PushParams(),
+    ):
+        self.params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking, "push": push}
+        self.model = build_model(servo, arm, sim)
+        self.data = mujoco.MjData(self.model)
+        self.plan = WalkPlan(gait, int(n_steps))
+        self.controller = BipedController(self.model, self.plan, gait, arm, sim, tracking, push)
+        self.biped = b = self.controller.biped
+        self.tracking = tracking
+        self.nstep = sim.steps_per_control
+        self.period_s = self.controller.period_s
+        self.observers = [
+            ReactionForceObserver(self.model, b.arm_dof[2 * i: 2 * i + 2], b.hand_sites[side], push.observer_time_constant_s)
+            for i, side in enumerate(SIDES)
+        ]
+        hands = set(b.hand_geoms.values())
+        self._body_geoms = np.array([g for g in b.robot_geoms if g not in hands], dtype=int)
+        self._hand_geoms = np.array(sorted(hands), dtype=int)
+        self._force6 = np.zeros(6)
+        self._push_est = 0.0
+
+    # -- set-up ------------------------------------------------------------------------------
+
+    def configure_obstacle(self, obstacle: ObstacleParams) -> None:
+        """Kind, mass, friction, damping and place of the obstacle for the next run."""
+        configure_obstacle(self.model, self.data, obstacle)
+
+    def reset_standing(self) -> None:
+        """The plan's standing posture at t = 0, loaded on the soles, clock at 0, no contact."""
+        place_standing(self.model, self.data, self.controller)
+        for observer in self.observers:
+            observer.reset(self.data)
+        self._push_est = 0.0
+
+    def snapshot(self) -> dict:
+        """Everything :meth:`restore` needs to continue from now: physics, plan, controller, observers."""
+        return {
+            "data": copy.deepcopy(self.data),
+            "controller": _controller_state(self.controller),
+            "observers": copy.deepcopy([o.__dict__ for o in self.observers], memo={id(self.model): self.model}),
+            "push_est": self._push_est,
+        }
+
+    def restore(self, snapshot: dict) -> None:
+        """Continue from a :meth:`snapshot` of this simulation exactly as it would have gone on.
+
+        ``self.data`` is replaced by a copy of the saved one: re-read it after a restore.
+        """
+        self.data = copy.deepcopy(snapshot["data"])
+        _set_controller_state(self.controller, snapshot["controller"])
+        self.plan = self.controller.plan
+        for observer, saved in zip(self.observers, snapshot["observers"]):
+            observer.__dict__.update(copy.deepcopy(saved, memo={id(self.model): self.model}))
+        self._push_est = snapshot["push_est"]
+
+    def hand_front_x(self) -> float:
+        """World x of the front of the (left) hand now."""
+        b = self.biped
+        return float(self.data.site_xpos[b.hand_sites[SIDES[0]], 0]) + b.hand_radius_m
+
+    def run_until(self, t_s: float) -> Measurement | None:
+        """Advance whole control periods until the clock reaches ``t_s``; the last measurement."""
+        measurement = None
+        while self.data.time < t_s - 1e-9:
+            measurement = self.advance()
+        return measurement
+
+    # -- the loop ----------------------------------------------------------------------------
+
+    def sense(self) -> RobotState:
+        """What the robot measures now (the observers' estimate from the last period included)."""
+        return RobotState.read(self.biped, self.data, self._push_est)
+
+    def advance(self) -> Measurement:
+        """Run one control period and measure its end."""
+        model, data = self.model, self.data
+        self.controller.step(self.sense()).apply(self.biped, data)
+        mujoco.mj_step(model, data, nstep=self.nstep)
+        self._push_est = sum(float(o.update(data, self.period_s)[0]) for o in self.observers)
+        return self.measure()
+
+    def measure(self) -> Measurement:
+        """The measurements of the current state (see :class:`Measurement`)."""
+        model, data, b = self.model, self.data, self.biped
+        com_x, com_z = b.com(data)
+        zmp_x, support, margin = self._zmp()
+        pitch = float(data.qpos[b.root_qpos[2]])
+        tracking = self.tracking
+        fell = abs(pitch) > tracking.fall_pitch_rad or com_z < self.controller.cog_z_m - tracking.fall_height_drop_m
+        collided, push_true = self._obstacle_contacts()
+        hand = data.site_xpos[b.hand_sites[SIDES[0]]]
+        root = data.xpos[b.root_body]
+        c, s = math.cos(pitch), math.sin(pitch)
+        dx, dz = float(hand[0] - root[0]), float(hand[2] - root[2])
+        return Measurement(
+            time_s=float(data.time - model.opt.timestep),
+            com_x_m=com_x,
+            com_z_m=com_z,
+            com_vx_m_s=float(data.sensordata[b.com_velocity_adr]),
+            zmp_x_m=zmp_x,
+            support_m=support,
+            zmp_margin_m=margin,
+            fell=bool(fell),
+            collided=collided,
+            push_force_est_n=self._push_est,
+            push_force_true_n=push_true,
+            hand_x_base_m=c * dx + s * dz,
+            hand_z_base_m=-s * dx + c * dz,
+            obstacle_x_m=obstacle_face_x(b, model, data),
+            pitch_rad=pitch,
+        )
+
+    def _zmp(self) -> tuple[float, tuple[float, float], float]:
+        """ZMP, support interval and margin from the feet's contact sensors (net force, centre of pressure)."""
+        data, b = self.data, self.biped
+        half = 0.5 * b.sole_length_m
+        total = moment = 0.0
+        lo, hi = math.inf, -math.inf
+        for side in SIDES:
+            adr = b.foot_contact_adr[side]
+            if data.sensordata[adr] <= 0.0:
+                continue
+            fz = float(data.sensordata[adr + 3])
+            if fz <= 0.0:
+                continue
+            total += fz
+            moment += fz * float(data.sensordata[adr + 4])
+            centre = float(data.geom_xpos[b.sole_geoms[side], 0])
+            lo, hi = min(lo, centre - half), max(hi, centre + half)
+        if total <= 0.0:
+            return math.nan, (math.nan, math.nan), -math.inf
+        zmp_x = moment / total
+        return zmp_x, (lo, hi), min(zmp_x - lo, hi - zmp_x)
+
+    def _obstacle_contacts(self) -> tuple[bool, float]:
+        """(a non-hand robot geom touches the obstacle, the hands' push on it along x)."""
+        model, data, b = self.model, self.data, self.biped
+        obstacle = b.obstacle_geom
+        collided = False
+        push = 0.0
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            g1, g2 = int(contact.geom1), int(contact.geom2)
+            if obstacle not in (g1, g2):
+                continue
+            other = g2 if g1 == obstacle else g1
+            if other in self._hand_geoms:
+                mujoco.mj_contactForce(model, data, i, self._force6)
+                # The contact frame's first axis is the normal, pointing from geom1 to geom2.
+                normal_x = contact.frame[0]
+                f = self._force6[0] * normal_x
+                push += f if g1 != obstacle else -f
+            elif other in self._body_geoms:
+                collided = True
+        return collided, push
+
+
+def _controller_state(controller: BipedController) -> dict:
+    """The controller's mutable state (plan and the posture solver's warm start included), copied."""
+    shared = {"biped", "solver", "arm_reference", "gait", "push"}
+    state = {k: v for k, v in controller.__dict__.items() if k not in shared}
+    state["solver_warm_start"] = controller.solver.warm_start
+    return copy.deepcopy(state)
+
+
+def _set_controller_state(controller: BipedController, state: dict) -> None:
+    state = copy.deepcopy(state)
+    controller.solver.warm_start = state.pop("solver_warm_start")
+    controller.__dict__.update(state)

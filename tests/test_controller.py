@@ -1,0 +1,125 @@
+"""The analytic controller's contact, stop and push-through modes in the MuJoCo simulation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from lipm_push_env import lipm
+from lipm_push_env.controller import Mode
+from lipm_push_env.params import ObstacleParams, PushParams, Residual
+from lipm_push_env.simulation import Simulation
+
+TOUCH_S = 4.53
+"""When the hand reaches the wall; the observer detects it one or two control periods later."""
+
+
+@pytest.fixture(scope="module")
+def wall_x() -> float:
+    """Where the hand's front is at TOUCH_S when walking freely (the walk is deterministic)."""
+    sim = Simulation(8)
+    sim.configure_obstacle(ObstacleParams(kind="none"))
+    sim.reset_standing()
+    sim.run_until(TOUCH_S)
+    return sim.hand_front_x()
+
+
+def _run(wall_x, duration_s=8.5, residual=Residual(), push=PushParams(), obstacle=None):
+    sim = Simulation(8, push=push)
+    sim.configure_obstacle(obstacle or ObstacleParams(kind="wall", x_m=wall_x))
+    sim.reset_standing()
+    sim.controller.residual = residual
+    log = []
+    while sim.data.time < duration_s:
+        m = sim.advance()
+        log.append((m, sim.controller.mode))
+        if m.fell:
+            break
+    return sim, log
+
+
+@pytest.fixture(scope="module")
+def wall_run(wall_x):
+    return _run(wall_x)
+
+
+def test_wall_contact_stop_and_stand(wall_run):
+    sim, log = wall_run
+    c = sim.controller
+    modes = [mode for _, mode in log]
+    assert modes[0] is Mode.WALK and modes[-1] is Mode.STAND
+    assert Mode.PUSH in modes and Mode.PUSH_THROUGH not in modes
+    assert c.contact_time_s == pytest.approx(TOUCH_S + 0.02, abs=0.015)
+    assert not any(m.fell or m.collided for m, _ in log)
+    last = log[-1][0]
+    assert abs(last.com_vx_m_s) < 0.01
+    # Standing, pushing with the spring of eq. 20 at the COG's travel since contact, below f_max.
+    travel = last.com_x_m - c.status.spring_anchor_x_m
+    assert last.push_force_true_n == pytest.approx(c.stop_plan.k_arm_n_m * travel, rel=0.05)
+    assert max(m.push_force_true_n for m, _ in log) <= PushParams().f_max_n + 0.5
+    assert min(m.zmp_margin_m for m, _ in log) > 0.02
+
+
+def test_eq29_foothold_is_the_one_landed_on(wall_run):
+    sim, _ = wall_run
+    c = sim.controller
+    sc = c.step_change
+    assert sc["l_stop"] == pytest.approx(float(lipm.next_step_length(sc["l_rest"], sc["v"], sc["z_b"], sc["k"], sc["m"])))
+    step = sim.plan.steps[c.contact_step_index]
+    stride = step.landing_x - step.stance_x
+    assert stride == pytest.approx(c.stop_plan.next_foot_x_m, abs=1e-9)
+    assert stride == pytest.approx(0.077, abs=0.01)  # the paper's measured modified stride
+
+
+def test_observer_estimate_follows_the_true_push(wall_run):
+    _, log = wall_run
+    pushing = [(m.push_force_est_n, m.push_force_true_n) for m, mode in log if mode is not Mode.WALK]
+    est, true = np.array(pushing).T
+    assert np.sqrt(np.mean((est - true) ** 2)) < 0.5
+    walking = [m.push_force_est_n for m, mode in log if mode is Mode.WALK and m.time_s < TOUCH_S]
+    assert max(abs(f) for f in walking) < PushParams().contact_threshold_n
+
+
+def test_residual_scales_k_arm_and_shifts_the_foothold(wall_x, wall_run):
+    base, _ = wall_run
+    sim, _ = _run(wall_x, duration_s=6.0, residual=Residual(k_arm_scale=1.4, l_stop_shift_m=0.01))
+    c, b = sim.controller, base.controller
+    assert c.stop_plan.k_arm_n_m == pytest.approx(1.4 * b.stop_plan.k_arm_n_m, rel=0.02)
+    assert c.status.k_arm_n_m == pytest.approx(b.stop_plan.k_arm_n_m, rel=0.02)  # the analytic value
+    sc = c.step_change
+    eq29 = float(lipm.next_step_length(sc["l_rest"], sc["v"], sc["z_b"], sc["k"], sc["m"]))
+    assert sc["l_stop"] == pytest.approx(eq29 + 0.01)
+    step = sim.plan.steps[c.contact_step_index]
+    assert step.landing_x - step.stance_x == pytest.approx(sc["x"] + eq29 + 0.01, abs=1e-9)
+
+
+def test_without_arm_force_the_step_goes_to_the_capture_point(wall_x):
+    sim, log = _run(wall_x, duration_s=6.0, push=PushParams(use_arm_force=False))
+    c = sim.controller
+    assert c.stop_plan.k_arm_n_m == 0.0 and c.status.push_force_cmd_n == 0.0
+    sc = c.step_change
+    assert sc["l_stop"] == pytest.approx(sc["v"] / math.sqrt(lipm.G / sc["z_b"]))
+    assert max(m.push_force_true_n for m, mode in log if mode is not Mode.WALK) < 2.0
+
+
+def test_a_light_box_is_detected_giving_way(wall_x):
+    box = ObstacleParams(kind="sliding", x_m=wall_x, mass_kg=1.5, friction=0.1)
+    sim, log = _run(wall_x, duration_s=6.5, obstacle=box)
+    modes = [mode for _, mode in log]
+    assert Mode.PUSH_THROUGH in modes
+    assert log[-1][0].obstacle_x_m > wall_x + 0.02
+
+
+def test_snapshot_restore_continues_identically(wall_x):
+    sim = Simulation(8)
+    sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
+    sim.reset_standing()
+    sim.run_until(4.0)
+    saved = sim.snapshot()
+    first = [sim.advance() for _ in range(150)]
+    sim.restore(saved)
+    second = [sim.advance() for _ in range(150)]
+    assert first == second
+    assert sim.controller.mode is not Mode.WALK
