@@ -51,12 +51,19 @@ from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
 from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
 from .model import SIDES, Biped
 from .params import ArmParams, GaitParams, PushParams, Residual, SimParams, TrackingParams
-from .stopping import STOP_ON_STANCE, StopPlan, constant_force_foothold, plan_stop
+from .stopping import STOP_ON_STANCE, StopPlan, plan_stop, push_through_step
 
 HAND_HEIGHT_KP_N_PER_M = 300.0
 """Stiffness of the Cartesian PD that holds each hand's height while it pushes [N/m]."""
 HAND_HEIGHT_KV_N_S_PER_M = 8.0
 """Its damping [N s/m]."""
+MIN_RETARGET_S = 0.4
+"""Shortest time left to touch-down at which the swing foot is sent to a new foothold when the
+obstacle gives way mid-step [s]."""
+MIN_STEP_S = 0.35
+"""Shortest step while pushing through [s]."""
+MAX_STEP_FACTOR = 1.5
+"""Longest step while pushing through, in step periods."""
 PUSH_AVERAGE_S = 0.2
 """Time constant of the running mean of the estimated push that sets eqs. 31-32's f_v [s]."""
 REST_HORIZON_S = 3.0
@@ -409,17 +416,16 @@ class BipedController:
         stance_x = float(sample.stance_x)
         x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
         shift = self.residual.l_stop_shift_m
+        # The landing is seen at the first update after it: the step has that much less to run.
+        remaining = self.plan.steps[sample.step_index].t_end_s - state.time_s
         if self.mode is Mode.PUSH_THROUGH:
-            self._f_v = float(lipm.cog_force(max(self._push_average_n, 0.0), self._z_tip, z_b))
+            # f_v stays what it was when the obstacle gave way: a pivot moved by 1 mm changes the
+            # speed at the end of a 1 s step by ~0.1 m/s. The ankles take up the difference.
             segment = ConstantForceSegment(x, v, z_b, self._f_v, m)
-            x_end, v_end, _ = segment.state(period)
-            foot = constant_force_foothold(float(x_end), float(v_end), z_b, self._f_v, m, self.gait.stride_m, period)
-            if math.isnan(foot):
+            if not self._walk_on(state, sample, segment, x, v, MIN_STEP_S):
                 # The obstacle resisted more than planned and the COG is too slow to walk on: stop.
                 self.mode = Mode.PUSH
-                self._stop_here(state, sample, UntilRest(segment, REST_HORIZON_S))
-            else:
-                self.plan.replan(state.time_s, segment, stance_x + foot + shift)
+                self._stop_here(state, sample, segment)
             return
         k = float(lipm.cog_force(self._k_arm, self._z_tip, z_b))
         anchor = self._anchor_x - stance_x
@@ -427,7 +433,7 @@ class BipedController:
         if bool(lipm.can_stop_without_step(x, v, anchor, z_b, k, m)):
             self._stop_here(state, sample, segment)
             return
-        x_end, v_end, _ = segment.state(period)
+        x_end, v_end, _ = segment.state(remaining)
         l_stop = float(lipm.next_step_length(max(float(x_end) - anchor, 0.0), float(v_end), z_b, k, m))
         self.plan.replan(state.time_s, segment, stance_x + float(x_end) + l_stop + shift)
 
@@ -449,20 +455,36 @@ class BipedController:
         f_v = float(lipm.cog_force(max(self._push_average_n, 0.0), self._z_tip, z_b))
         if sample.support == DOUBLE:
             return
-        step = self.plan.steps[sample.step_index]
         stance_x = float(sample.stance_x)
-        segment = ConstantForceSegment(float(sample.cog_x) - stance_x, float(sample.cog_v), z_b, f_v, m)
-        x_end, v_end, _ = segment.state(max(step.t_end_s - state.time_s, 0.0))
-        foot = constant_force_foothold(
-            float(x_end), float(v_end), z_b, f_v, m, self.gait.stride_m, self.gait.step_period_s
-        )
-        if math.isnan(foot):
+        x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
+        segment = ConstantForceSegment(x, v, z_b, f_v, m)
+        self._f_v = f_v
+        step = self.plan.steps[sample.step_index]
+        if step.t_end_s - state.time_s < MIN_RETARGET_S:
+            # Too late to send the swing foot elsewhere: it lands as planned, and the next step's
+            # timing and foothold bring the COG back onto the orbit.
+            if push_through_step(x, v, z_b, f_v, m, self.gait.stride_m, self.gait.step_period_s,
+                                 MIN_STEP_S, MAX_STEP_FACTOR * self.gait.step_period_s) is None:
+                return
+            self.plan.replan(state.time_s, segment, step.landing_x)
+        elif not self._walk_on(state, sample, segment, x, v, MIN_RETARGET_S):
             return
         self.mode = Mode.PUSH_THROUGH
         self._stopping = False
-        self._f_v = f_v
-        self.plan.replan(state.time_s, segment, stance_x + foot + self.residual.l_stop_shift_m)
         self._step_seen = int(sample.step_index)
+
+    def _walk_on(self, state: RobotState, sample, segment, x: float, v: float, min_duration_s: float) -> bool:
+        """Replan the current step to walk on against the push f_v; False where the COG cannot."""
+        gait = self.gait
+        step = push_through_step(
+            x, v, gait.cog_height_m, self._f_v, self.biped.robot_mass_kg, gait.stride_m, gait.step_period_s,
+            min_duration_s, MAX_STEP_FACTOR * gait.step_period_s,
+        )
+        if step is None:
+            return False
+        foot = float(sample.stance_x) + step.foothold_x_m + self.residual.l_stop_shift_m
+        self.plan.replan(state.time_s, segment, foot, end_time_s=state.time_s + step.duration_s)
+        return True
 
     def _leg_commands(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         t_next = state.time_s + self.period_s

@@ -604,9 +604,13 @@ class WalkPlan:
 
     # -- replanning --------------------------------------------------------------------------
 
-    def replan(self, t_s: float, segment: CogSegment, next_foot_x: float) -> None:
+    def replan(self, t_s: float, segment: CogSegment, next_foot_x: float, end_time_s: float | None = None) -> None:
         """From t_s on, the COG follows ``segment`` (stance frame, local time from t_s) to the end
         of the current single-support step, where the swing foot lands at world x ``next_foot_x``.
+
+        ``end_time_s`` moves the end of the step (the touch-down) to another time after t_s; the
+        swing foot's lift is then re-planned too, from its height, velocity and acceleration at
+        t_s down to the floor at the new touch-down, C2 like its x.
 
         The swing foot's x is re-planned from its position, velocity and acceleration at t_s to
         ``next_foot_x`` with zero velocity and acceleration at touch-down, so it stays C2; its
@@ -628,13 +632,28 @@ class WalkPlan:
         if span.swing_x is None:
             raise ValueError(f"t_s = {t_s!r} s is not inside a single-support step (the support is {span.support!r})")
         step = self._steps[span.step_index]
-        duration = step.t_end_s - t_s
+        t_end = step.t_end_s if end_time_s is None else _finite("end_time_s", end_time_s)
+        if not t_end > t_s:
+            raise ValueError(f"end_time_s must be after t_s = {t_s!r} s, got {end_time_s!r}")
+        duration = t_end - t_s
         cog = _CogTable(segment, duration)
         swing_x = _Path(t_s, duration, quintic_coefficients(span.swing_x.eval(t_s), (next_foot_x, 0.0, 0.0), duration))
+        swing_z = span.swing_z
+        if end_time_s is not None:
+            # From the lift's state now down to the floor at the new touch-down, plus the lift
+            # bump (zero value, rate and acceleration at both ends) so the foot clears the floor.
+            lift = tuple(float(q) for q in span.swing_z.eval(t_s))
+            descent = quintic_coefficients(lift, (0.0, 0.0, 0.0), duration)
+            bump = swing_lift_coefficients(max(self.gait.swing_height_m - lift[0], 0.0))
+            swing_z = _Path(t_s, duration, [a + b for a, b in zip((*descent, 0.0), bump)])
         kept = self._spans[:i] + ([dataclasses.replace(span, t1=t_s)] if t_s > span.t0 else [])
         zmp = self._zmp_path(t_s, segment)
-        replanned = dataclasses.replace(span, t0=t_s, t1=step.t_end_s, cog=cog, zmp=zmp, swing_x=swing_x)
+        replanned = dataclasses.replace(
+            span, t0=t_s, t1=t_end, cog=cog, zmp=zmp, swing_x=swing_x, swing_z=swing_z,
+            step_duration=t_end - span.step_t0,
+        )
         self._set_spans([*kept, replanned])
-        self._steps = [*self._steps[: step.index], dataclasses.replace(step, kind="walk", landing_x=next_foot_x)]
+        step = dataclasses.replace(step, kind="walk", landing_x=next_foot_x, duration_s=t_end - step.t_start_s)
+        self._steps = [*self._steps[: step.index], step]
         x_end, v_end = _end_state(segment, duration)
-        self._append_stop(step.t_end_s, step.swing, next_foot_x, step.stance_x, step.stance_x + x_end, v_end)
+        self._append_stop(t_end, step.swing, next_foot_x, step.stance_x, step.stance_x + x_end, v_end)

@@ -133,27 +133,58 @@ def plan_stop(
     )
 
 
-def constant_force_foothold(x_end: float, v_end: float, z_b: float, f_v: float, m: float,
-                            stride_m: float, step_period_s: float, gain: float = 0.5,
-                            g: float = lipm.G) -> float:
-    """Next foothold (support frame) for walking on against a constant force at the nominal speed.
+@dataclasses.dataclass(frozen=True)
+class PushThroughStep:
+    """When the current step ends and where the next foot lands, walking on against a push."""
+
+    duration_s: float
+    """Time from now to the touch-down [s]."""
+    foothold_x_m: float
+    """The next foothold in the current support frame [m]."""
+    rejoins_orbit: bool
+    """Whether the next step starts exactly on the nominal orbit (its timing within bounds)."""
+
+
+def push_through_step(
+    x: float, v: float, z_b: float, f_v: float, m: float, stride_m: float, step_period_s: float,
+    min_duration_s: float, max_duration_s: float, g: float = lipm.G,
+) -> PushThroughStep | None:
+    """The step timing and foothold that bring the COG back onto the nominal orbit under a push.
 
     Under the constant backward COG force ``f_v`` of eqs. 31-32 the LIPM is the plain LIPM about
-    the point ``d = f_v / (m w^2)`` ahead of the ankle. With ``y = x - d`` the next step, of one
-    period T from ``(y0, v_end)``, ends with the velocity ``w y0 sinh(w T) + v_end cosh(w T)``
-    (eq. 12); the foothold makes that velocity ``v_end + gain (v_nom - v_end)``, where ``v_nom``
-    is the nominal orbit's velocity at a step change (stride/2 behind the ankle, eq. 11). With
-    ``gain = 1`` the speed is restored in one step; smaller gains spread the correction over
-    several steps and keep the steps short. On the nominal orbit it repeats the nominal stride.
-    Returns nan when the foot would have to land behind the COG (the COG too slow to walk on).
+    the point ``d = f_v / (m w^2)`` ahead of the ankle. In ``y = x - d`` the nominal periodic
+    orbit runs from ``-stride/2`` to ``+stride/2`` in one period, with velocity ``v_nom`` at its
+    ends (eq. 11) and orbital energy ``E*`` (eq. 13). From the state (x, v) the step ends when
+    the COG, moving forward, reaches ``v_nom``; the foot lands ``stride/2`` ahead of it, so the
+    next step starts on the orbit. Where that moment lies outside ``[min_duration_s,
+    max_duration_s]`` the nearest bound is taken and the foothold gives the next step the energy
+    ``E*`` instead (its timing then corrects the rest). Returns None when the COG does not pass
+    over the pivot (it would stop and fall back) or is too slow for any forward foothold.
     """
-    x_end, v_end, z_b, f_v, m, g = lipm._validated(x_end=x_end, v_end=v_end, z_b=z_b, f_v=f_v, m=m, g=g)
+    x, v, z_b, f_v, m, g = (float(a) for a in lipm._validated(x=x, v=v, z_b=z_b, f_v=f_v, m=m, g=g))
     w2 = g / z_b
-    w = np.sqrt(w2)
-    wt = w * step_period_s
-    v_nom = 0.5 * stride_m * w / np.tanh(0.5 * wt)
-    v_target = v_end + gain * (v_nom - v_end)
-    y_start = (v_target - v_end * np.cosh(wt)) / (w * np.sinh(wt))
-    if not y_start < 0.0:
-        return math.nan
-    return float(x_end - f_v / (m * w2) - y_start)
+    w = math.sqrt(w2)
+    d = f_v / (m * w2)
+    y = x - d
+    half = 0.5 * stride_m
+    v_nom = half * w / math.tanh(0.5 * w * step_period_s)
+    nominal_energy = 0.5 * v_nom**2 - 0.5 * w2 * half**2
+    energy = 0.5 * v**2 - 0.5 * w2 * y**2
+    if y < 0.0 and (v <= 0.0 or energy <= 0.0):
+        return None
+    taus = np.linspace(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
+    ys, vs = lipm.lipm_state(y, v, taus, z_b, g)
+    reached = np.flatnonzero((vs >= v_nom) & (ys > 0.0))
+    if reached.size and reached[0] > 0:
+        low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])
+        for _ in range(40):
+            middle = 0.5 * (low + high)
+            low, high = (middle, high) if float(lipm.lipm_state(y, v, middle, z_b, g)[1]) < v_nom else (low, middle)
+        tau, rejoins = high, True
+    else:
+        tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)
+    y_end, v_end = (float(a) for a in lipm.lipm_state(y, v, tau, z_b, g))
+    if v_end**2 < 2.0 * nominal_energy:
+        return None
+    y_next = -math.sqrt((v_end**2 - 2.0 * nominal_energy) / w2)
+    return PushThroughStep(duration_s=tau, foothold_x_m=y_end - y_next, rejoins_orbit=rejoins)

@@ -104,12 +104,21 @@ def test_without_arm_force_the_step_goes_to_the_capture_point(wall_x):
     assert max(m.push_force_true_n for m, mode in log if mode is not Mode.WALK) < 2.0
 
 
-def test_a_light_box_is_detected_giving_way(wall_x):
-    box = ObstacleParams(kind="sliding", x_m=wall_x, mass_kg=1.5, friction=0.1)
-    sim, log = _run(wall_x, duration_s=6.5, obstacle=box)
+@pytest.mark.parametrize("mass_kg, friction", [(1.5, 0.1), (2.0, 0.1), (1.0, 0.2)])
+def test_a_light_box_gives_way_and_the_robot_walks_on_pushing_it(wall_x, mass_kg, friction):
+    box = ObstacleParams(kind="sliding", x_m=wall_x, mass_kg=mass_kg, friction=friction)
+    sim, log = _run(wall_x, duration_s=9.5, obstacle=box)
+    c = sim.controller
     modes = [mode for _, mode in log]
-    assert Mode.PUSH_THROUGH in modes
-    assert log[-1][0].obstacle_x_m > wall_x + 0.02
+    assert Mode.PUSH_THROUGH in modes and modes[-1] is Mode.PUSH_THROUGH
+    assert c.status.steps_since_contact >= 3
+    assert not any(m.fell or m.collided for m, _ in log)
+    pushing = [m for m, mode in log if mode is Mode.PUSH_THROUGH]
+    assert max(m.push_force_true_n for m in pushing) <= PushParams().f_max_n
+    assert min(m.zmp_margin_m for m, _ in log) > 0.0
+    # The box keeps moving ahead of the robot, pushed by the hands.
+    assert log[-1][0].obstacle_x_m > wall_x + 0.2
+    assert np.mean([m.push_force_true_n for m in pushing[-100:]]) > 0.5 * mass_kg * friction * lipm.G
 
 
 def test_snapshot_restore_continues_identically(wall_x):

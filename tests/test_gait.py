@@ -424,3 +424,39 @@ def test_replan_twice_in_a_step_and_again_in_the_stop_step():
 def test_invalid_input_raises(build, words):
     with pytest.raises(ValueError, match=words):
         build()
+
+
+@pytest.mark.parametrize("new_end", [-0.4, +0.3], ids=["sooner", "later"])
+def test_replan_moves_the_touch_down_and_keeps_the_feet_c2(new_end):
+    plan = WalkPlan(PAPER, 20)
+    step = plan.steps[3]
+    t_s = step.t_start_s + 0.3
+    old = plan.sample(t_s - 1e-10)
+    end = step.t_end_s + new_end
+    target = step.landing_x + 0.02
+    plan.replan(t_s, LipmSegment(old.cog_x - step.stance_x, old.cog_v, PAPER.cog_height_m), target, end_time_s=end)
+    replanned = plan.steps[3]
+    assert replanned.t_end_s == pytest.approx(end) and replanned.landing_x == target
+    new = plan.sample(t_s)
+    foot_old, foot_new = old.feet[step.swing], new.feet[step.swing]
+    assert (foot_new.x, foot_new.z, foot_new.vx, foot_new.vz, foot_new.ax, foot_new.az) == pytest.approx(
+        (foot_old.x, foot_old.z, foot_old.vx, foot_old.vz, foot_old.ax, foot_old.az), abs=1e-8
+    )
+    t = np.linspace(t_s, end - 1e-9, 601)
+    foot = plan.sample(t).feet[step.swing]
+    assert foot.z.min() >= PAPER.ankle_height_m - 1e-12
+    assert foot.z.max() - PAPER.ankle_height_m >= 0.8 * PAPER.swing_height_m  # it still clears the floor
+    land = plan.sample(end - 1e-12).feet[step.swing]
+    assert (land.x, land.z, land.vx, land.vz, land.ax, land.az) == pytest.approx(
+        (target, PAPER.ankle_height_m, 0, 0, 0, 0), abs=1e-8
+    )
+    assert plan.sample(end + 1e-9).feet[step.swing].in_contact
+    _foot_rates_match_finite_differences(plan, np.linspace(t_s + 0.001, end + 0.5, 501))
+
+
+def test_replan_rejects_an_end_before_now():
+    plan = WalkPlan(PAPER, 20)
+    step = plan.steps[3]
+    t_s = step.t_start_s + 0.3
+    with pytest.raises(ValueError, match="end_time_s"):
+        plan.replan(t_s, LipmSegment(0.0, 0.2, PAPER.cog_height_m), step.landing_x, end_time_s=t_s)

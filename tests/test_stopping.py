@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from lipm_push_env import lipm
 from lipm_push_env.params import PushParams, Residual
-from lipm_push_env.stopping import STEP, STOP_ON_STANCE, constant_force_foothold, plan_stop
+from lipm_push_env.stopping import STEP, STOP_ON_STANCE, plan_stop, push_through_step
 
 Z_B, M, T = 0.55, 35.6, 1.0
 
@@ -112,24 +112,48 @@ def test_obstacle_inside_the_front_surface_is_rejected():
 
 
 @pytest.mark.parametrize("f_v", [0.0, 5.0, 12.0])
-@pytest.mark.parametrize("gain", [0.5, 1.0])
-def test_constant_force_foothold_steers_the_speed_back_to_nominal(f_v, gain):
+@pytest.mark.parametrize("x0, v0", [(0.03, 0.13), (-0.025, 0.17), (-0.05, 0.25)])
+def test_push_through_step_rejoins_the_nominal_orbit(f_v, x0, v0):
     stride = 0.1
     w2 = lipm.G / Z_B
     w = np.sqrt(w2)
     v_nom = 0.5 * stride * w / np.tanh(0.5 * w * T)
     d = f_v / (M * w2)
-    # A step that ends off the nominal orbit (too fast), under the constant force.
-    sol = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [-0.03 + d, 0.3], T)
+    step = push_through_step(x0 + d, v0, Z_B, f_v, M, stride, T, min_duration_s=0.05, max_duration_s=1.5)
+    assert step is not None and step.rejoins_orbit
+    # Integrate the pushed LIPM (eq. 19 with the constant force) for the step's duration.
+    sol = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [x0 + d, v0], step.duration_s)
     x_end, v_end = sol.y[:, -1]
-    foot = constant_force_foothold(x_end, v_end, Z_B, f_v, M, stride, T, gain=gain)
-    assert foot > x_end  # ahead of the COG
-    nxt = _integrate(_pushed(Z_B, 0.0, M, 0.0, f_const=f_v), [x_end - foot, v_end], T)
-    assert nxt.y[1, -1] == pytest.approx(v_end + gain * (v_nom - v_end), rel=1e-8)
-    # On the nominal orbit already, the foothold repeats the nominal stride.
-    x_on, v_on = lipm.constant_force_state(d - 0.5 * stride, v_nom, T, Z_B, f_v, M)
-    assert constant_force_foothold(float(x_on), float(v_on), Z_B, f_v, M, stride, T) == pytest.approx(stride)
+    assert v_end == pytest.approx(v_nom, rel=1e-7)
+    # The next step starts stride/2 behind the pivot's ankle-relative point: exactly on the orbit.
+    assert x_end - step.foothold_x_m - d == pytest.approx(-0.5 * stride, abs=1e-8)
 
 
-def test_constant_force_foothold_is_nan_when_too_slow_to_walk_on():
-    assert np.isnan(constant_force_foothold(0.0, 0.001, Z_B, 5.0, M, 0.1, T))
+def test_push_through_step_on_the_orbit_repeats_the_nominal_step():
+    stride, f_v = 0.1, 5.0
+    w2 = lipm.G / Z_B
+    w = np.sqrt(w2)
+    v_nom = 0.5 * stride * w / np.tanh(0.5 * w * T)
+    d = f_v / (M * w2)
+    step = push_through_step(d - 0.5 * stride, v_nom, Z_B, f_v, M, stride, T, 0.3, 1.5)
+    assert step.duration_s == pytest.approx(T, abs=1e-6)
+    assert step.foothold_x_m == pytest.approx(stride, abs=1e-6)
+
+
+def test_push_through_step_keeps_the_energy_when_the_timing_is_bounded():
+    stride, f_v = 0.1, 5.0
+    w2 = lipm.G / Z_B
+    w = np.sqrt(w2)
+    v_nom = 0.5 * stride * w / np.tanh(0.5 * w * T)
+    nominal_energy = 0.5 * v_nom**2 - 0.5 * w2 * (0.5 * stride) ** 2
+    d = f_v / (M * w2)
+    step = push_through_step(d + 0.04, 0.3, Z_B, f_v, M, stride, T, 0.3, 1.5)  # fast: v_nom passed
+    assert not step.rejoins_orbit and step.duration_s == 0.3
+    y_end, v_end = lipm.lipm_state(0.04, 0.3, 0.3, Z_B)
+    y_next = float(y_end) + d - step.foothold_x_m - d
+    assert 0.5 * float(v_end) ** 2 - 0.5 * w2 * y_next**2 == pytest.approx(nominal_energy, rel=1e-9)
+
+
+@pytest.mark.parametrize("x0, v0", [(-0.05, 0.05), (-0.02, -0.1)])
+def test_push_through_step_is_none_when_the_cog_falls_back(x0, v0):
+    assert push_through_step(x0, v0, Z_B, 5.0, M, 0.1, T, 0.3, 1.5) is None
