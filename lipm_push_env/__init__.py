@@ -1,3 +1,13 @@
-"""Contact-aware humanoid stopping with arm force (LIPM push controller, MuJoCo biped, Gymnasium env)."""
+"""Contact-aware humanoid stopping with arm force (LIPM push controller, MuJoCo biped, Gymnasium env).
+
+Importing the package registers the Gymnasium environment ``LipmPush-v0``
+(:class:`lipm_push_env.env.LipmPushEnv`); ``gymnasium.make("lipm_push_env:LipmPush-v0")`` imports
+it first, so it needs no import of its own.
+"""
+
+import gymnasium
 
 __version__ = "0.1.0"
+
+if "LipmPush-v0" not in gymnasium.registry:
+    gymnasium.register(id="LipmPush-v0", entry_point="lipm_push_env.env:LipmPushEnv", max_episode_steps=160)

@@ -1,0 +1,246 @@
+"""Speed of ``LipmPush-v0`` against the raw physics it runs: ``lipm-push bench`` and ``eval/benchmark.py``.
+
+All figures come from one run in one process pinned to one core:
+
+1. env steps per second and the real-time factor (simulated seconds per wall second) of
+   ``env.step`` with zero actions, over whole episodes (resets not timed), as ``gymnasium.make``
+   returns the environment (its wrappers included);
+2. the raw ``mujoco.mj_step`` rate of the same model over the same substeps: a recording pass
+   saves MuJoCo's full integration state (warm start included) before every physics call of the
+   same episodes; the timed pass restores each state and repeats exactly that call, so the physics
+   sees the same contacts and solver work as in the environment;
+3. the ratio of the two: what an env step costs per unit of the physics it runs;
+4. where the rest of the time goes: a cProfile of the same episodes, grouped by module.
+
+Targets (printed with the figures): a real-time factor of at least :data:`TARGET_REAL_TIME_FACTOR`
+(Gymnasium's Walker2d-v5 reaches about 80 and Humanoid-v5 about 67 on the project's machine, with
+no controller inside them) and env.step at most :data:`TARGET_STEP_OVER_PHYSICS` times its raw physics.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import dataclasses
+import json
+import os
+import pstats
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+
+from .env import ENV_ID
+
+TARGET_REAL_TIME_FACTOR = 80.0
+TARGET_STEP_OVER_PHYSICS = 2.0
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchResult:
+    env_steps: int
+    sim_time_s: float
+    step_wall_s: float
+    """Wall time inside env.step (resets excluded) [s]."""
+    physics_calls: int
+    physics_wall_s: float
+    """Wall time of the same mj_step calls, replayed [s]."""
+    components: dict[str, float]
+    """Share of the profiled step time per part of the step, callees included."""
+    profile: dict[str, float]
+    """Share of the profiled step time per group's own time (module, or the C function called)."""
+
+    @property
+    def steps_per_s(self) -> float:
+        return self.env_steps / self.step_wall_s
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time_s / self.step_wall_s
+
+    @property
+    def physics_real_time_factor(self) -> float:
+        return self.sim_time_s / self.physics_wall_s
+
+    @property
+    def step_over_physics(self) -> float:
+        return self.step_wall_s / self.physics_wall_s
+
+    def as_json(self) -> dict:
+        return {
+            **dataclasses.asdict(self),
+            "steps_per_s": self.steps_per_s,
+            "real_time_factor": self.real_time_factor,
+            "physics_real_time_factor": self.physics_real_time_factor,
+            "step_over_physics": self.step_over_physics,
+        }
+
+
+def pin_to_one_core() -> int | None:
+    """Run this process on one core (the first it may use); return it, or None where unsupported."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    core = min(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {core})
+    return core
+
+
+def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | None = None) -> tuple[int, float, float]:
+    """Zero-action episodes; (env steps, simulated time, wall time inside step). ``profiler``
+    profiles the steps only, as the timing does."""
+    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    steps, wall = 0, 0.0
+    for seed in seeds:
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            if profiler is not None:
+                profiler.enable()
+            tick = time.perf_counter()
+            _, _, terminated, truncated, _ = env.step(action)
+            wall += time.perf_counter() - tick
+            if profiler is not None:
+                profiler.disable()
+            steps += 1
+            done = terminated or truncated
+    return steps, steps * env.unwrapped.dt, wall
+
+
+def _record_physics(env: gym.Env, seeds: range) -> list[tuple[np.ndarray, int]]:
+    """The integration state before every mj_step call of the episodes, with its nstep."""
+    model = env.unwrapped.simulation.model
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    size = mujoco.mj_stateSize(model, spec)
+    calls: list[tuple[np.ndarray, int]] = []
+    original = mujoco.mj_step
+
+    def recording_step(m, d, nstep=1):
+        if m is model:
+            state = np.empty(size)
+            mujoco.mj_getState(m, d, state, spec)
+            calls.append((state, nstep))
+        original(m, d, nstep=nstep)
+
+    mujoco.mj_step = recording_step
+    try:
+        _episodes(env, seeds)
+    finally:
+        mujoco.mj_step = original
+    return calls
+
+
+def _replay_physics(env: gym.Env, calls: list[tuple[np.ndarray, int]]) -> float:
+    """Wall time of the recorded mj_step calls, each from its recorded state (state restores not timed)."""
+    model = env.unwrapped.simulation.model
+    data = mujoco.MjData(model)
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    wall = 0.0
+    for state, nstep in calls:
+        mujoco.mj_setState(model, data, state, spec)
+        tick = time.perf_counter()
+        mujoco.mj_step(model, data, nstep=nstep)
+        wall += time.perf_counter() - tick
+    return wall
+
+
+def _group(filename: str, name: str) -> str:
+    """A profile entry's group: the MuJoCo function for MuJoCo's C calls, else the module's file."""
+    if filename == "~":
+        # C functions appear as "<built-in method mujoco._functions.mj_step>", "<method 'get' of 'dict' objects>"
+        function = name.strip("<>").removeprefix("built-in method ")
+        return f"mujoco.{function.split('.')[-1]}" if function.startswith("mujoco") else f"builtins: {function}"
+    path = Path(filename)
+    return path.name if "lipm_push_env" in path.parts else f"{path.parent.name}/{path.name}"
+
+
+COMPONENTS = (
+    ("physics: mujoco.mj_step", "~", "<built-in method mujoco._functions.mj_step>"),
+    ("controller.step", "controller.py", "step"),
+    ("observers: ReactionForceObserver.update", "observer.py", "update"),
+    ("Simulation.measure (ZMP, contacts, fall)", "simulation.py", "measure"),
+    ("Simulation.sense (RobotState)", "simulation.py", "sense"),
+    ("controller.status", "controller.py", "status"),
+    ("env: observation (orbital energies included)", "env.py", "_observation"),
+    ("env: action to residual", "env.py", "action_to_residual"),
+    ("env: info dict", "env.py", "_info"),
+)
+"""The parts of an env step, each timed with its callees: (label, file name, function name)."""
+
+
+def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict[str, float]]:
+    """Where env.step's time goes: (share of each of :data:`COMPONENTS` with its callees, the rest
+    named "the rest"; share of each group's own time, largest first)."""
+    profiler = cProfile.Profile()
+    _episodes(env, seeds, profiler)
+    stats = pstats.Stats(profiler).stats
+    groups: dict[str, float] = defaultdict(float)
+    inclusive: dict[str, float] = defaultdict(float)
+    for (filename, _, name), (_, _, own, cumulative, _) in stats.items():
+        groups[_group(filename, name)] += own
+        for label, file, function in COMPONENTS:
+            if name == function and Path(filename).name == file:
+                inclusive[label] += cumulative
+    total = sum(groups.values())
+    components = {label: inclusive[label] / total for label, _, _ in COMPONENTS}
+    components["the rest: env.step itself, reward, Gymnasium's wrappers"] = 1.0 - sum(components.values())
+    own = dict(sorted(((k, v / total) for k, v in groups.items()), key=lambda kv: -kv[1]))
+    return components, own
+
+
+def measure(episodes: int = 20, seed: int = 0, **env_kwargs) -> BenchResult:
+    """The figures of the module docstring over ``episodes`` zero-action episodes (seeds from ``seed``)."""
+    env = gym.make(ENV_ID, **env_kwargs)
+    try:
+        seeds = range(seed, seed + episodes)
+        _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
+        steps, sim_time, step_wall = _episodes(env, seeds)
+        calls = _record_physics(env, seeds)
+        physics_wall = _replay_physics(env, calls)
+        components, profile = profile_episodes(env, seeds)
+    finally:
+        env.close()
+    return BenchResult(steps, sim_time, step_wall, len(calls), physics_wall, components, profile)
+
+
+def report(result: BenchResult, top: int = 12) -> str:
+    """The figures as printed by ``lipm-push bench``."""
+    r = result
+    met = lambda ok: "met" if ok else "MISSED"  # noqa: E731
+    lines = [
+        f"{ENV_ID}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated",
+        f"  env.step:          {r.steps_per_s:8.0f} steps/s, real-time factor {r.real_time_factor:6.1f} "
+        f"(target >= {TARGET_REAL_TIME_FACTOR:g}: {met(r.real_time_factor >= TARGET_REAL_TIME_FACTOR)})",
+        f"  raw mj_step:       {r.sim_time_s / r.physics_calls / r.physics_wall_s * r.physics_calls:8.0f}x real time "
+        f"({r.physics_calls} calls, {1e6 * r.physics_wall_s / r.physics_calls:.0f} us each)",
+        f"  env.step / physics: {r.step_over_physics:6.2f}x (target <= {TARGET_STEP_OVER_PHYSICS:g}x: "
+        f"{met(r.step_over_physics <= TARGET_STEP_OVER_PHYSICS)})",
+        "  where env.step's time goes (cProfile, which inflates Python's share), by part, callees included:",
+    ]
+    lines += [f"    {share:6.1%}  {label}" for label, share in r.components.items()]
+    lines.append(f"  by own time, top {top} (module, or the C function called):")
+    lines += [f"    {share:6.1%}  {group}" for group, share in list(r.profile.items())[:top]]
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--episodes", type=int, default=20, help="zero-action episodes per measurement (default 20)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
+    parser.add_argument("--top", type=int, default=12, help="profile groups to print (default 12)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.episodes < 1:
+        raise SystemExit("bench: --episodes must be >= 1")
+    core = pin_to_one_core()
+    print(f"pinned to core {core}" if core is not None else "could not pin to one core on this platform")
+    result = measure(args.episodes, args.seed)
+    print(report(result, args.top))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result.as_json(), indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return 0

@@ -1,0 +1,870 @@
+"""``LipmPush-v0``: the Gymnasium environment of residual learning on top of the analytic controller.
+
+One episode, in one direction: :meth:`LipmPushEnv.reset` draws a
+:class:`~lipm_push_env.scenarios.Scenario` (or pins it from ``options``), restores a cached
+snapshot of steady walking and places the obstacle where the hand will touch it at the scenario's
+contact phase; each :meth:`LipmPushEnv.step` turns the action into a
+:class:`~lipm_push_env.params.Residual` for the controller, runs a few control periods of the
+shared :class:`~lipm_push_env.simulation.Simulation` and turns what the robot measured into the
+observation, the reward terms and the outcome. The environment knows nothing of the paper's
+equations: the controller decides, the environment only scores.
+
+The class docstring is the user's reference (``help(LipmPushEnv)``); its tables of arguments and
+observations are built from :data:`OBSERVATIONS` and the parameter dataclasses below, so they
+cannot drift from the code.
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import dataclasses
+import math
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces, utils
+
+from . import lipm
+from .controller import Mode
+from .params import (
+    ArmParams,
+    GaitParams,
+    ObstacleParams,
+    Params,
+    PushParams,
+    Residual,
+    ScenarioRanges,
+    ServoParams,
+    SimParams,
+    TrackingParams,
+    bounded,
+)
+from .scenarios import SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
+from .simulation import Simulation
+
+ENV_ID = "LipmPush-v0"
+MAX_EPISODE_STEPS = 160
+"""Registered time limit in env steps: 8 s of simulated time at the default 20 Hz."""
+
+START_OPTION = "start_from_standing"
+"""``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
+RESET_OPTIONS = (*SCENARIO_KEYS, START_OPTION)
+
+SUCCESSES = ("stopped", "pushed_through")
+RENDER_MODES = ("human", "rgb_array", "depth_array")
+CAMERA = "side"
+"""The model's camera that tracks the robot's centre of mass from the side."""
+
+
+# ---------------------------------------------------------------- the environment's own parameters
+
+
+@dataclasses.dataclass(frozen=True)
+class ActionParams(Params):
+    """How the action in [-1, 1]^2 maps onto the residual (see ``Action Space``)."""
+
+    k_arm_scale_max: float = bounded(2.0, gt=1, doc="a0 = +1 multiplies k_arm by this, a0 = -1 divides it by this (k_arm_scale = k_arm_scale_max ** a0)")
+    l_stop_shift_max_m: float = bounded(0.05, gt=0, doc="a1 = +-1 shifts l_stop by +- this [m]")
+
+
+@dataclasses.dataclass(frozen=True)
+class EpisodeParams(Params):
+    """Timing of an episode: the env step, where it starts, when it ends."""
+
+    control_periods_per_step: int = bounded(5, ge=1, doc="control periods per env step (the frame skip): 5 at 100 Hz is a 20 Hz env")
+    contact_step: int = bounded(2, ge=1, doc="index of the walking step during which the hand touches (0 is the first step from standing)")
+    lead_in_s: float = bounded(0.5, gt=0, doc="the episode starts this long before the contact step starts (the earliest contact) [s]")
+    walk_steps: int = bounded(20, ge=2, doc="walking steps of the plan; the obstacle stops the robot long before they run out")
+    reset_noise_scale: float = bounded(1e-3, ge=0, doc="half-width of the uniform noise added to the robot's joint positions [rad, m] and velocities at reset")
+    rest_speed_m_s: float = bounded(0.01, gt=0, doc="COG speed below which a robot on both feet counts as at rest [m/s]")
+    rest_hold_s: float = bounded(0.2, ge=0, doc="how long it must stay at rest, after contact, to count as stopped [s]")
+    push_through_steps: int = bounded(3, ge=1, doc="steps after contact, pushing a box that gives way, that count as pushed through")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("control_periods_per_step", "contact_step", "walk_steps", "push_through_steps"):
+            value = getattr(self, name)
+            if value != int(value):
+                raise ValueError(f"EpisodeParams.{name} must be a whole number, got {value!r}")
+        if self.contact_step >= self.walk_steps - 1:
+            raise ValueError(
+                f"EpisodeParams.contact_step ({self.contact_step}) must be < walk_steps - 1 ({self.walk_steps - 1}): "
+                "the contact step must be a walking step that is not the plan's last"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class RewardParams(Params):
+    """Weights of the reward terms (see ``Rewards``)."""
+
+    success_reward: float = bounded(10.0, ge=0, doc="terminal reward of a success (stopped or pushed through)")
+    collision_penalty: float = bounded(10.0, ge=0, doc="terminal penalty when a robot geom other than the hands touches the obstacle")
+    fall_penalty: float = bounded(10.0, ge=0, doc="terminal penalty of a fall")
+    zmp_margin_weight: float = bounded(0.02, ge=0, doc="per-step weight of the ZMP-margin shaping term")
+    zmp_margin_scale_m: float = bounded(0.05, gt=0, doc="ZMP margin that earns the full shaping term [m]")
+    ctrl_cost_weight: float = bounded(0.01, ge=0, doc="per-step weight of the action-magnitude penalty |a|^2")
+    gap_weight: float = bounded(10.0, ge=0, doc="weight of the terminal gap term of a stop, per metre off the target gap [1/m]")
+    gap_target_m: float = bounded(0.05, ge=0, doc="target distance from the front surface to the obstacle at a stop [m]")
+
+
+REWARD_TERMS = ("reward_success", "reward_collision", "reward_fall", "reward_zmp", "reward_ctrl", "reward_gap")
+"""The reward's terms, each in ``info``; the reward is their sum."""
+
+
+# ---------------------------------------------------------------- observation
+
+
+@dataclasses.dataclass(frozen=True)
+class ObservationEntry:
+    name: str
+    low: float
+    high: float
+    doc: str
+
+
+_MODES = (Mode.WALK, Mode.PUSH, Mode.PUSH_THROUGH, Mode.STAND)
+
+OBSERVATIONS = (
+    ObservationEntry("cog_x_stance_m", -0.5, 0.5, "COG x relative to the stance ankle (the support frame) [m]"),
+    ObservationEntry("cog_vx_m_s", -1.0, 1.0, "COG x velocity [m/s]"),
+    ObservationEntry("cog_height_error_m", -0.5, 0.5, "COG height minus its planned height z_b above the ankles [m]"),
+    ObservationEntry("phase", 0.0, 1.0, "fraction of the current single-support step elapsed (0 in double support)"),
+    ObservationEntry("double_support", 0.0, 1.0, "1 while both feet carry the robot, else 0"),
+    ObservationEntry("contact", 0.0, 1.0, "1 once the hand has felt the obstacle, else 0"),
+    ObservationEntry("time_since_contact_s", 0.0, 10.0, "time since the first contact, 0 before it [s]"),
+    ObservationEntry("steps_since_contact", 0.0, 10.0, "steps begun since the contact step, 0 before contact"),
+    ObservationEntry("push_force_est_n", -50.0, 50.0, "push force of both hands estimated by the reaction-force observer, + forward [N]"),
+    ObservationEntry("hand_x_base_m", -1.0, 1.0, "arm tip x in the pelvis frame [m]"),
+    ObservationEntry("hand_z_base_m", -1.0, 1.0, "arm tip z in the pelvis frame [m]"),
+    ObservationEntry("k_arm_n_m", 0.0, 2000.0, "the analytic arm spring k_arm of eq. 20 (eq. 30 where it stops on the stance foot), 0 before contact [N/m]"),
+    ObservationEntry("l_stop_m", -1.0, 1.0, "the analytic l_stop of eq. 29, 0 before contact or without a step [m]"),
+    ObservationEntry("k_arm_used_n_m", 0.0, 4000.0, "k_arm after the residual [N/m]"),
+    ObservationEntry("l_stop_used_m", -1.0, 1.0, "l_stop after the residual [m]"),
+    ObservationEntry("orbital_energy", -5.0, 5.0, "orbital energy per unit mass: eq. 13 before contact, eq. 24 after [J/kg]"),
+    ObservationEntry("equilibrium_energy", -5.0, 5.0, "the energy to compare it with: 0 before contact (rest above the ankle), eq. 26 after, +5 where w_f^2 <= 0 (no saddle) [J/kg]"),
+    ObservationEntry("zmp_margin_m", -0.3, 0.3, "smallest ZMP distance inside the support interval over the last step, -0.3 with no foot loaded [m]"),
+    *(ObservationEntry(f"mode_{m.value}", 0.0, 1.0, f"1 in the controller's {m.name} mode, else 0 (one-hot)") for m in _MODES),
+)
+"""The entries of the observation vector, in order; every value is clipped into its bounds."""
+
+OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
+OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
+
+
+def orbital_energies(measurement, status, z_b: float, m: float) -> tuple[float, float]:
+    """(E, E_eq) per unit mass in the stance ankle's frame [J/kg].
+
+    Before contact E is the LIPM's orbital energy (eq. 13) and E_eq is 0, the energy of the COG at
+    rest above the ankle. After it, E is the extended orbital energy of eq. 24 for the arm spring
+    the controller uses (eq. 21's k of its decision at contact, anchored where the COG was then)
+    and E_eq is eq. 26 (+inf where w_f^2 <= 0).
+    """
+    x = measurement.com_x_m - status.stance_x_m
+    v = measurement.com_vx_m_s
+    if not status.contact or status.stop_plan is None:
+        return float(lipm.orbital_energy(x, v, z_b)), 0.0
+    anchor = status.spring_anchor_x_m - status.stance_x_m
+    k = status.stop_plan.k_n_m
+    return (
+        float(lipm.push_orbital_energy(x, v, anchor, z_b, k, m)),
+        float(lipm.push_equilibrium_energy(anchor, z_b, k, m)),
+    )
+
+
+def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
+    """The observation vector of :data:`OBSERVATIONS` from a Measurement, a ControllerStatus and
+    :func:`orbital_energies`.
+
+    ``zmp_margin_m`` is the step's smallest margin (the measurement holds only its last period's).
+    Non-finite entries (no ZMP with no foot loaded, eq. 26's +inf) clip to the nearer bound.
+    """
+    contact = bool(status.contact)
+    since = measurement.time_s - status.contact_time_s if contact else 0.0
+    values = [
+        measurement.com_x_m - status.stance_x_m,
+        measurement.com_vx_m_s,
+        measurement.com_z_m - cog_z_m,
+        status.phase,
+        float(status.support == "double"),
+        float(contact),
+        since,
+        float(status.steps_since_contact),
+        measurement.push_force_est_n,
+        measurement.hand_x_base_m,
+        measurement.hand_z_base_m,
+        status.k_arm_n_m,
+        status.l_stop_m,
+        status.k_arm_used_n_m,
+        status.l_stop_used_m,
+        *energies,
+        zmp_margin_m,
+        *(float(status.mode is m) for m in _MODES),
+    ]
+    obs = np.nan_to_num(np.array(values, dtype=np.float64), nan=0.0, posinf=np.inf, neginf=-np.inf)
+    return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
+
+
+# ---------------------------------------------------------------- action, outcome, reward
+
+
+def action_to_residual(action: Any, params: ActionParams) -> Residual:
+    """The residual of an action: ``k_arm_scale = k_arm_scale_max ** a0``, ``l_stop_shift = a1 * l_stop_shift_max_m``.
+
+    The scale is exponential so that it is never negative and symmetric in log space (a0 = -1 and +1
+    divide and multiply by the same factor); a zero action gives ``Residual()`` exactly. Wrong shape,
+    non-finite or out-of-range actions raise ValueError: they are bugs in the agent, not something to
+    clip away silently.
+    """
+    a = np.asarray(action, dtype=np.float64)
+    if a.shape != (2,):
+        raise ValueError(f"action must have shape (2,) (k_arm scale, l_stop shift), got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite, got {a.tolist()}")
+    if np.any(np.abs(a) > 1.0):
+        raise ValueError(f"action must lie in [-1, 1] in each entry, got {a.tolist()}")
+    a0, a1 = a.tolist()
+    return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
+
+
+def at_rest(status, com_vx_m_s: float, params: EpisodeParams) -> bool:
+    """Whether the robot stands still after the contact: both feet down, COG slower than
+    ``rest_speed_m_s``, and not walking on behind a box that gives way."""
+    return (
+        bool(status.contact)
+        and status.support == "double"
+        and status.mode is not Mode.PUSH_THROUGH
+        and abs(com_vx_m_s) < params.rest_speed_m_s
+    )
+
+
+def episode_outcome(collided: bool, fell: bool, status, rest_time_s: float, params: EpisodeParams) -> str | None:
+    """How the episode ends at this step, or None while it goes on.
+
+    A collision or fall ends it whatever else holds. "stopped": :func:`at_rest` for the last
+    ``rest_time_s`` >= ``rest_hold_s`` (whatever the controller's mode: without arm force it
+    never reports standing). "pushed_through": ``push_through_steps`` steps begun since the
+    contact step while pushing a box that gives way.
+    """
+    if collided:
+        return "collided"
+    if fell:
+        return "fell"
+    if rest_time_s >= params.rest_hold_s:
+        return "stopped"
+    if status.mode is Mode.PUSH_THROUGH and status.steps_since_contact >= params.push_through_steps:
+        return "pushed_through"
+    return None
+
+
+def reward_terms(outcome: str | None, zmp_margin_m: float, action: np.ndarray, gap_m: float, weights: RewardParams) -> dict[str, float]:
+    """Each term of :data:`REWARD_TERMS` for one step (see ``Rewards`` in :class:`LipmPushEnv`)."""
+    margin = zmp_margin_m if math.isfinite(zmp_margin_m) else -math.inf
+    shaped = min(max(margin / weights.zmp_margin_scale_m, -1.0), 1.0)
+    return {
+        "reward_success": weights.success_reward if outcome in SUCCESSES else 0.0,
+        "reward_collision": -weights.collision_penalty if outcome == "collided" else 0.0,
+        "reward_fall": -weights.fall_penalty if outcome == "fell" else 0.0,
+        "reward_zmp": weights.zmp_margin_weight * shaped,
+        "reward_ctrl": -weights.ctrl_cost_weight * float(np.dot(action, action)),
+        "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == "stopped" else 0.0,
+    }
+
+
+def obstacle_params(scenario: Scenario, face_x_m: float) -> ObstacleParams:
+    """The obstacle of a scenario with its rear face at ``face_x_m``.
+
+    A wall is locked (mass, friction and damping do not act); a sliding box has its mass and
+    Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction.
+    """
+    kind = scenario.obstacle_kind
+    return ObstacleParams(
+        kind=kind,
+        x_m=face_x_m,
+        mass_kg=scenario.obstacle_mass_kg,
+        friction=scenario.friction if kind == "sliding" else 0.0,
+        damping_n_s_per_m=scenario.damping_n_s_m if kind == "viscous" else 0.0,
+    )
+
+
+# ---------------------------------------------------------------- rendering
+
+
+def has_display() -> bool:
+    """Whether an X or Wayland display is available to open windows on."""
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def choose_gl_backend() -> str | None:
+    """Make headless offscreen rendering work: with ``MUJOCO_GL`` unset and no display, set it to
+    "egl", else "osmesa", whichever library is installed; return the backend (None: the default).
+
+    Gymnasium's offscreen viewer reads ``MUJOCO_GL`` when it creates its OpenGL context (unset, it
+    would try GLFW first, which needs a display), so this must run before the first frame.
+    """
+    backend = os.environ.get("MUJOCO_GL")
+    if backend or has_display():
+        return backend or None
+    for name, library in (("egl", "EGL"), ("osmesa", "OSMesa")):
+        if ctypes.util.find_library(library):
+            os.environ["MUJOCO_GL"] = name
+            return name
+    raise RuntimeError(
+        "offscreen rendering needs an OpenGL platform: there is no display, MUJOCO_GL is unset and neither "
+        "libEGL nor libOSMesa is installed (install libegl1 or libosmesa6, or set MUJOCO_GL)"
+    )
+
+
+def _gl_context(backend: str | None, width: int, height: int):
+    """An OpenGL context of MuJoCo's binding for ``backend`` ("egl", "osmesa"; else GLFW), made current."""
+    try:
+        if backend == "egl":
+            from mujoco.egl import GLContext
+        elif backend == "osmesa":
+            from mujoco.osmesa import GLContext
+        else:
+            from mujoco.glfw import GLContext
+        context = GLContext(width, height)
+        context.make_current()
+    except Exception as error:
+        raise RuntimeError(
+            f"could not create an offscreen OpenGL context (MUJOCO_GL={backend or 'unset'}): {error}. "
+            "Headless machines need MUJOCO_GL=egl (libEGL) or MUJOCO_GL=osmesa (libOSMesa)"
+        ) from error
+    return context
+
+
+class OffscreenRenderer:
+    """rgb (uint8, H x W x 3) or depth (float32, H x W) frames from one of the model's cameras.
+
+    The depth frame is OpenGL's depth buffer, as Gymnasium's MuJoCo environments return it. The
+    OpenGL backend comes from ``MUJOCO_GL``, chosen for a headless machine by
+    :func:`choose_gl_backend`. It is read here rather than by ``mujoco.Renderer``, whose backend
+    is fixed when ``mujoco`` is first imported, before the environment can choose one.
+    """
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int, camera: str, depth: bool):
+        self._context = _gl_context(choose_gl_backend(), width, height)
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+        self._model = model
+        self._depth = depth
+        self._scene = mujoco.MjvScene(model, maxgeom=1000)
+        self._option = mujoco.MjvOption()
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._camera.fixedcamid = model.camera(camera).id
+        self._mjr = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._mjr)
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._frame = np.empty((height, width) if depth else (height, width, 3), np.float32 if depth else np.uint8)
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        self._context.make_current()
+        mujoco.mjv_updateScene(self._model, data, self._option, None, self._camera, mujoco.mjtCatBit.mjCAT_ALL, self._scene)
+        mujoco.mjr_render(self._rect, self._scene, self._mjr)
+        if self._depth:
+            mujoco.mjr_readPixels(None, self._frame, self._rect, self._mjr)
+        else:
+            mujoco.mjr_readPixels(self._frame, None, self._rect, self._mjr)
+        return np.flipud(self._frame).copy()  # OpenGL's rows run bottom to top
+
+    def close(self) -> None:
+        self._mjr.free()
+        self._context.free()
+
+
+class WindowRenderer:
+    """MuJoCo's passive viewer in a window, on one of the model's cameras, showing a copy of the
+    simulation's data (a restore replaces the simulation's MjData object).
+
+    Checks for a display before it touches GLFW, which aborts the process in C without one.
+    """
+
+    def __init__(self, model: mujoco.MjModel, camera: str):
+        if not has_display():
+            raise RuntimeError(
+                "render_mode='human' needs a display ($DISPLAY or $WAYLAND_DISPLAY is unset); "
+                "use render_mode='rgb_array' on a headless machine"
+            )
+        import mujoco.viewer
+
+        self._model = model
+        self._data = mujoco.MjData(model)
+        self._viewer = mujoco.viewer.launch_passive(model, self._data, show_left_ui=False, show_right_ui=False)
+        self._viewer.cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
+        self._viewer.cam.fixedcamid = model.camera(camera).id
+
+    def render(self, data: mujoco.MjData) -> None:
+        with self._viewer.lock():
+            mujoco.mj_copyData(self._data, self._model, data)
+        self._viewer.sync()
+
+    def close(self) -> None:
+        self._viewer.close()
+
+
+def params_from(cls: type, value: Any, name: str) -> Params:
+    """A parameter set from a kwarg given as the dataclass, a mapping of its fields (from YAML) or None."""
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(value) - known)
+        if unknown:
+            raise ValueError(f"{name}: unknown field(s) {unknown} of {cls.__name__}; its fields are {sorted(known)}")
+        return cls(**{key: tuple(v) if isinstance(v, list) else v for key, v in value.items()})
+    raise ValueError(f"{name} must be a {cls.__name__}, a mapping of its fields or None, got {type(value).__name__}")
+
+
+# ---------------------------------------------------------------- the environment
+
+
+@dataclasses.dataclass(frozen=True)
+class _Start:
+    """The cached start of walking episodes: a snapshot and the hand's path after it."""
+
+    snapshot: dict
+    times_s: np.ndarray
+    """Time of each recorded hand position (MuJoCo's last forward pass) [s]."""
+    hand_front_x_m: np.ndarray
+    """World x of the front of the hand at those times [m]."""
+
+
+class LipmPushEnv(gym.Env, utils.EzPickle):
+    """A humanoid biped walks into an unknown obstacle; a residual policy corrects its analytic push controller.
+
+    ## Description
+
+    The planar MuJoCo biped of *Collision Avoidance Method of Humanoid Robot with Arm Force*
+    (35.6 kg, Table 1) walks forward on the linear inverted pendulum (LIPM) plan with its arms
+    held forward. Its hand touches an obstacle it knows nothing about: a fixed wall, a box that
+    slides with Coulomb friction, or a box with viscous resistance. The analytic controller of the
+    paper then pushes with an arm spring ``k_arm`` (eq. 20) and places its next foot ``l_stop``
+    ahead of the centre of gravity (eq. 29) so that it stops short of the obstacle; when the box
+    gives way it walks on while pushing (eqs. 31-32). The agent learns a *residual*: a correction
+    to ``k_arm`` and ``l_stop``. A zero action is exactly the paper's controller, so a policy
+    starts from the analytic baseline and only has to learn where it can do better.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``, applied where the controller uses each quantity (``k_arm`` at
+    contact and at each landing after it, ``l_stop`` at each foothold computed after contact; before
+    contact the action has no effect):
+
+    | index | action | maps to |
+    |-------|--------|---------|
+    | 0 | k_arm scale | ``k_arm_scale = k_arm_scale_max ** a0`` (default in [1/2, 2], never negative) |
+    | 1 | l_stop shift | ``l_stop_shift_m = a1 * l_stop_shift_max_m`` (default +-0.05 m) |
+
+    An action of the wrong shape, with NaN or infinity, or outside [-1, 1] raises ValueError
+    (stable-baselines3 clips its actions to the space before stepping).
+
+    ## Observation Space
+
+    ``Box(low, high, (22,), float32)`` with finite bounds; each value is clipped into them. Only
+    what the robot itself could know enters: no obstacle kind, mass, friction, damping or position.
+
+    __OBSERVATIONS__
+
+    ## Rewards
+
+    The reward of a step is the sum of these terms, each reported in ``info`` under its name:
+
+    - ``reward_success``: ``success_reward`` on the step that decides a success ("stopped" or
+      "pushed_through"), else 0;
+    - ``reward_collision``: ``-collision_penalty`` when a robot geom other than the hands touches
+      the obstacle (terminal);
+    - ``reward_fall``: ``-fall_penalty`` on a fall (terminal);
+    - ``reward_zmp``: ``zmp_margin_weight * clip(m / zmp_margin_scale_m, -1, 1)`` every step, with
+      ``m`` the smallest ZMP margin inside the support interval over the step's control periods
+      (negative outside; -1 when no foot is loaded);
+    - ``reward_ctrl``: ``-ctrl_cost_weight * |a|^2`` every step, so the residual stays near zero
+      where it does not help;
+    - ``reward_gap``: ``-gap_weight * |gap - gap_target_m|`` on a "stopped" step, ``gap`` the
+      distance from the robot's front surface to the obstacle: stop short of it, not far away.
+
+    ## Starting State
+
+    Episodes start from steady walking: once per environment instance (lazily, at the first
+    reset) the robot walks from standing to ``lead_in_s`` before the start of walking step
+    ``contact_step``; that snapshot is cached together with the path of its hands over the
+    contact step. Each reset restores the snapshot and places the obstacle's face where the hands'
+    front will be at ``t_step_start + contact_phase * T``, so the hand touches at the scenario's
+    contact phase. Uniform noise of half-width ``reset_noise_scale`` is added to the robot's joint
+    positions and velocities (not the obstacle's), seeded by ``reset(seed=...)``.
+
+    The scenario is drawn at every reset from ``scenario_ranges``: the obstacle kind by its
+    weights, then mass, friction, damping and contact phase uniformly. ``reset(options=...)`` pins
+    any of them: ``obstacle_kind`` ("wall", "sliding", "viscous"), ``obstacle_mass_kg``,
+    ``friction``, ``damping_n_s_m``, ``contact_phase`` (0-1); ``start_from_standing=True`` starts
+    the episode standing instead, one control period after t = 0 (with no noise). Unknown keys or out-of-range values
+    raise ValueError. A wall ignores mass, friction and damping; a sliding box has Coulomb friction
+    and no damping; a viscous box damping and no Coulomb friction.
+
+    ## Episode End
+
+    ``terminated`` when the outcome is decided:
+
+    - "stopped" (success): after the contact, on both feet, COG speed below ``rest_speed_m_s`` for
+      ``rest_hold_s``;
+    - "pushed_through" (success): ``push_through_steps`` steps after the contact while pushing a box
+      that gives way;
+    - "collided": a robot geom other than the hands touches the obstacle;
+    - "fell": the upper body pitches or the COG drops beyond ``TrackingParams``' limits.
+
+    ``truncated`` by the registration's ``max_episode_steps`` (160 steps, 8 s at the default
+    20 Hz). ``info["outcome"]`` is the outcome decided at this step, or "timeout" while none is (what
+    it is when the time limit cuts the episode); ``info["is_success"]`` is True exactly on a success.
+    ``info`` also holds the scenario (``info["scenario"]``, a dict of the reset options), every
+    reward term, ``zmp_margin_m``, the residual used, the contact state, the gap, the obstacle's
+    position and the true push force from the simulator's contacts (for evaluation only: it is not
+    in the observation).
+
+    ## Arguments
+
+    ``gymnasium.make("LipmPush-v0", **kwargs)`` or ``LipmPushEnv(**kwargs)``. The parameter sets
+    (``gait``, ``servo``, ``arm``, ``sim``, ``tracking``, ``push``, ``scenario_ranges``) take the
+    dataclass of :mod:`lipm_push_env.params`, a mapping of its fields (YAML ``env_kwargs``) or
+    None for the defaults. ``xml_file`` must be None (the biped of ``assets/``): the controller
+    reads the robot's geometry by name, so another model file would need the same names.
+
+    __ARGUMENTS__
+
+    ## Version History
+
+    - v0: first release: residual on k_arm and l_stop over the paper's controller; wall, sliding
+      and viscous obstacles; 20 Hz env steps over 100 Hz control and 2 ms physics.
+    """
+
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 20}
+
+    def __init__(
+        self,
+        xml_file: str | None = None,
+        control_periods_per_step: int = EpisodeParams.control_periods_per_step,
+        contact_step: int = EpisodeParams.contact_step,
+        lead_in_s: float = EpisodeParams.lead_in_s,
+        walk_steps: int = EpisodeParams.walk_steps,
+        reset_noise_scale: float = EpisodeParams.reset_noise_scale,
+        rest_speed_m_s: float = EpisodeParams.rest_speed_m_s,
+        rest_hold_s: float = EpisodeParams.rest_hold_s,
+        push_through_steps: int = EpisodeParams.push_through_steps,
+        k_arm_scale_max: float = ActionParams.k_arm_scale_max,
+        l_stop_shift_max_m: float = ActionParams.l_stop_shift_max_m,
+        success_reward: float = RewardParams.success_reward,
+        collision_penalty: float = RewardParams.collision_penalty,
+        fall_penalty: float = RewardParams.fall_penalty,
+        zmp_margin_weight: float = RewardParams.zmp_margin_weight,
+        zmp_margin_scale_m: float = RewardParams.zmp_margin_scale_m,
+        ctrl_cost_weight: float = RewardParams.ctrl_cost_weight,
+        gap_weight: float = RewardParams.gap_weight,
+        gap_target_m: float = RewardParams.gap_target_m,
+        scenario_ranges: ScenarioRanges | Mapping[str, Any] | None = None,
+        gait: GaitParams | Mapping[str, Any] | None = None,
+        servo: ServoParams | Mapping[str, Any] | None = None,
+        arm: ArmParams | Mapping[str, Any] | None = None,
+        sim: SimParams | Mapping[str, Any] | None = None,
+        tracking: TrackingParams | Mapping[str, Any] | None = None,
+        push: PushParams | Mapping[str, Any] | None = None,
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+    ):
+        utils.EzPickle.__init__(
+            self,
+            xml_file=xml_file,
+            control_periods_per_step=control_periods_per_step,
+            contact_step=contact_step,
+            lead_in_s=lead_in_s,
+            walk_steps=walk_steps,
+            reset_noise_scale=reset_noise_scale,
+            rest_speed_m_s=rest_speed_m_s,
+            rest_hold_s=rest_hold_s,
+            push_through_steps=push_through_steps,
+            k_arm_scale_max=k_arm_scale_max,
+            l_stop_shift_max_m=l_stop_shift_max_m,
+            success_reward=success_reward,
+            collision_penalty=collision_penalty,
+            fall_penalty=fall_penalty,
+            zmp_margin_weight=zmp_margin_weight,
+            zmp_margin_scale_m=zmp_margin_scale_m,
+            ctrl_cost_weight=ctrl_cost_weight,
+            gap_weight=gap_weight,
+            gap_target_m=gap_target_m,
+            scenario_ranges=scenario_ranges,
+            gait=gait,
+            servo=servo,
+            arm=arm,
+            sim=sim,
+            tracking=tracking,
+            push=push,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+        )
+        if xml_file is not None:
+            raise ValueError(
+                f"xml_file must be None (the biped of assets/, {os.path.basename(_default_xml())}), got {xml_file!r}: "
+                "the simulation builds that model with the parameters applied"
+            )
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {render_mode!r}")
+        for name, value in (("width", width), ("height", height)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        self.episode = EpisodeParams(
+            control_periods_per_step, contact_step, lead_in_s, walk_steps, reset_noise_scale, rest_speed_m_s, rest_hold_s,
+            push_through_steps,
+        )
+        self.action_params = ActionParams(k_arm_scale_max, l_stop_shift_max_m)
+        self.rewards = RewardParams(
+            success_reward, collision_penalty, fall_penalty, zmp_margin_weight, zmp_margin_scale_m, ctrl_cost_weight, gap_weight, gap_target_m
+        )
+        self.scenario_ranges = params_from(ScenarioRanges, scenario_ranges, "scenario_ranges")
+        self.gait = params_from(GaitParams, gait, "gait")
+        self.sim_params = params_from(SimParams, sim, "sim")
+        self.push = params_from(PushParams, push, "push")
+        self.simulation = Simulation(
+            n_steps=self.episode.walk_steps,
+            gait=self.gait,
+            servo=params_from(ServoParams, servo, "servo"),
+            arm=params_from(ArmParams, arm, "arm"),
+            sim=self.sim_params,
+            tracking=params_from(TrackingParams, tracking, "tracking"),
+            push=self.push,
+        )
+        self.dt = self.episode.control_periods_per_step / self.sim_params.control_rate_hz
+        """Simulated time of one env step [s]."""
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.dt}
+        self.render_mode = render_mode
+        self.width, self.height = width, height
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.observation_space = spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
+        self.scenario: Scenario | None = None
+        self.obstacle: ObstacleParams | None = None
+        self.record_periods = False
+        """When True, :attr:`periods` keeps each control period's (measurement, status, base x) of the last step."""
+        self.periods: list[tuple[Any, Any, float]] = []
+        self._start: _Start | None = None
+        self._measurement = None
+        self.start_time_s = 0.0
+        self.rest_time_s = 0.0
+        """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
+        """Simulated time at the last reset [s]; ``info["time_s"]`` counts from it."""
+        self._renderer = None
+
+    # -- reset --------------------------------------------------------------------------------
+
+    @property
+    def controller(self):
+        return self.simulation.controller
+
+    def _contact_step_start_s(self) -> float:
+        return self.simulation.plan.steps[self.episode.contact_step].t_start_s
+
+    def _cached_start(self) -> _Start:
+        """Walk once from standing (no obstacle): the snapshot ``lead_in_s`` before the contact
+        step and the hands' front x over the whole contact step."""
+        if self._start is not None:
+            return self._start
+        sim = self.simulation
+        sim.reset_standing()
+        sim.configure_obstacle(ObstacleParams(kind="none"))
+        period = 1.0 / self.sim_params.control_rate_hz
+        t_step = self._contact_step_start_s()
+        start_periods = round((t_step - self.episode.lead_in_s) / period)
+        if start_periods < 1:
+            raise ValueError(
+                f"lead_in_s ({self.episode.lead_in_s}) must leave at least one control period of walking before it: "
+                f"the contact step starts at {t_step:.3f} s"
+            )
+        end_periods = math.ceil((t_step + self.gait.step_period_s) / period) + 1
+        sim.run_until(start_periods * period)
+        snapshot = sim.snapshot()
+        times, front = [], []
+        while sim.data.time < end_periods * period - 1e-9:
+            sim.advance()
+            times.append(sim.data.time - sim.model.opt.timestep)
+            front.append(sim.hand_front_x())
+        self._start = _Start(snapshot, np.array(times), np.array(front))
+        return self._start
+
+    def _scenario_from(self, options: Mapping[str, Any] | None) -> tuple[Scenario, bool]:
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"options must be a mapping with keys from {RESET_OPTIONS}, got {type(options).__name__}")
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(RESET_OPTIONS), key=str)
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; the options are {RESET_OPTIONS}")
+        standing = options.pop(START_OPTION, False)
+        if not isinstance(standing, (bool, np.bool_)):
+            raise ValueError(f"reset option {START_OPTION} must be True or False, got {standing!r}")
+        # Sample even when every key is pinned, so a seed gives the same noise whatever is pinned.
+        return pin_scenario(sample_scenario(self.np_random, self.scenario_ranges), options), bool(standing)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        scenario, standing = self._scenario_from(options)
+        start = self._cached_start()
+        t_contact = self._contact_step_start_s() + scenario.contact_phase * self.gait.step_period_s
+        obstacle = obstacle_params(scenario, float(np.interp(t_contact, start.times_s, start.hand_front_x_m)))
+        sim = self.simulation
+        if standing:
+            sim.reset_standing()
+            sim.configure_obstacle(obstacle)
+            # The controller reports its status from its first update on: run that one period.
+            self._measurement = sim.advance()
+        else:
+            sim.restore(start.snapshot)
+            sim.configure_obstacle(obstacle)
+            self._add_reset_noise()
+            self._measurement = sim.measure()
+        self.scenario, self.obstacle = scenario, obstacle
+        self.start_time_s = self._measurement.time_s
+        self.rest_time_s = 0.0
+        self.periods = []
+        status = self.controller.status
+        obs = self._observation(self._measurement, status, self._measurement.zmp_margin_m)
+        if self.render_mode == "human":
+            self.render()
+        return obs, self._info(status, None, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual())
+
+    def _add_reset_noise(self) -> None:
+        scale = self.episode.reset_noise_scale
+        if scale == 0:
+            return
+        b, data = self.simulation.biped, self.simulation.data
+        qpos = np.concatenate([b.root_qpos, b.leg_qpos, b.arm_qpos])
+        dof = np.concatenate([b.root_dof, b.leg_dof, b.arm_dof])
+        data.qpos[qpos] += self.np_random.uniform(-scale, scale, qpos.size)
+        data.qvel[dof] += self.np_random.uniform(-scale, scale, dof.size)
+        mujoco.mj_forward(self.simulation.model, data)
+
+    # -- step ---------------------------------------------------------------------------------
+
+    def step(self, action):
+        if self.scenario is None:
+            raise RuntimeError("call reset() before step()")
+        residual = action_to_residual(action, self.action_params)
+        a = np.asarray(action, dtype=np.float64)
+        sim = self.simulation
+        self.controller.residual = residual
+        margin = math.inf
+        collided = fell = False
+        self.periods = []
+        for _ in range(self.episode.control_periods_per_step):
+            m = sim.advance()
+            margin = min(margin, m.zmp_margin_m)
+            if self.record_periods:
+                self.periods.append((m, self.controller.status, sim.biped.pelvis_pose(sim.data)[0]))
+            collided, fell = collided or m.collided, fell or m.fell
+            if collided or fell:
+                break
+        self._measurement = m
+        status = self.controller.status
+        self.rest_time_s = self.rest_time_s + self.dt if at_rest(status, m.com_vx_m_s, self.episode) else 0.0
+        outcome = episode_outcome(collided, fell, status, self.rest_time_s, self.episode)
+        terms = reward_terms(outcome, margin, a, self.gap_m, self.rewards)
+        obs = self._observation(m, status, margin)
+        if self.render_mode == "human":
+            self.render()
+        return obs, sum(terms.values()), outcome is not None, False, self._info(status, outcome, terms, margin, residual)
+
+    def energies(self, measurement, status) -> tuple[float, float]:
+        """:func:`orbital_energies` for this robot."""
+        return orbital_energies(measurement, status, self.gait.cog_height_m, self.simulation.biped.robot_mass_kg)
+
+    def _observation(self, measurement, status, margin: float) -> np.ndarray:
+        return observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
+
+    @property
+    def gap_m(self) -> float:
+        """Distance from the robot's front surface to the obstacle's face now (negative: inside it)."""
+        sim = self.simulation
+        return self._measurement.obstacle_x_m - float(sim.data.site_xpos[sim.biped.front_surface_site, 0])
+
+    def _info(self, status, outcome: str | None, terms: dict[str, float], margin: float, residual: Residual) -> dict[str, Any]:
+        m = self._measurement
+        return {
+            "is_success": outcome in SUCCESSES,
+            "outcome": outcome or "timeout",
+            "scenario": self.scenario.as_options(),
+            **terms,
+            "zmp_margin_m": margin,
+            "time_s": m.time_s - self.start_time_s,
+            "mode": status.mode.value,
+            "contact": bool(status.contact),
+            "k_arm_scale": residual.k_arm_scale,
+            "l_stop_shift_m": residual.l_stop_shift_m,
+            "gap_m": self.gap_m,
+            "obstacle_x_m": m.obstacle_x_m,
+            "push_force_est_n": m.push_force_est_n,
+            "push_force_true_n": m.push_force_true_n,
+        }
+
+    # -- rendering ----------------------------------------------------------------------------
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() was called without a render_mode: pass render_mode='rgb_array', 'depth_array' or 'human' "
+                f'to gymnasium.make("{ENV_ID}", render_mode=...)'
+            )
+            return None
+        if self._renderer is None:
+            model = self.simulation.model
+            if self.render_mode == "human":
+                self._renderer = WindowRenderer(model, CAMERA)
+            else:
+                self._renderer = OffscreenRenderer(model, self.width, self.height, CAMERA, depth=self.render_mode == "depth_array")
+        return self._renderer.render(self.simulation.data)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        super().close()
+
+
+def _default_xml() -> str:
+    from .model import asset_path
+
+    return asset_path()
+
+
+def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n    ".join(lines)
+
+
+def _arguments_table() -> str:
+    rows = [("xml_file", "None", "must be None: the biped of assets/biped.xml")]
+    for cls in (EpisodeParams, ActionParams, RewardParams):
+        rows += [(f.name, repr(f.default), f.metadata["doc"]) for f in dataclasses.fields(cls)]
+    rows += [
+        ("scenario_ranges", "None", "ScenarioRanges: kind weights and (low, high) ranges drawn at reset"),
+        ("gait", "None", "GaitParams: stride, step period T, COG height z_b, ..."),
+        ("servo", "None", "ServoParams: leg servo gains and torque limits"),
+        ("arm", "None", "ArmParams: arm torque limits, contact posture, hold gains"),
+        ("sim", "None", "SimParams: physics timestep, control rate, integrator"),
+        ("tracking", "None", "TrackingParams: the walking tracker and the fall limits"),
+        ("push", "None", "PushParams: f_max, l_r, contact and give-way thresholds, use_arm_force"),
+        ("render_mode", "None", "'human', 'rgb_array', 'depth_array' or None"),
+        ("width, height", "480, 480", "image size of the rendered frames [pixels]"),
+    ]
+    return _table(("argument", "default", "meaning"), rows)
+
+
+def _observations_table() -> str:
+    rows = [(str(i), e.name, f"[{e.low:g}, {e.high:g}]", e.doc) for i, e in enumerate(OBSERVATIONS)]
+    return _table(("index", "name", "bounds", "meaning"), rows)
+
+
+LipmPushEnv.__doc__ = LipmPushEnv.__doc__.replace("__OBSERVATIONS__", _observations_table()).replace("__ARGUMENTS__", _arguments_table())

@@ -1,0 +1,177 @@
+"""The evaluation's episode function for ``LipmPush-v0``: one policy, one scenario, one seed.
+
+:func:`run_episode` follows the contract of :mod:`lipm_push_env.evaluation`::
+
+    run_episode(policy_name, scenario, seed, record_trajectory) -> EpisodeResult
+
+with the policies of :data:`POLICIES`:
+
+``analytic``  the paper's controller: the zero action (the residual is exactly ``Residual()``)
+``no_arm``    the same with ``PushParams(use_arm_force=False)``: the arm stays compliant after
+              contact and only the walking trajectory changes to stop
+``residual``  a PPO policy trained by :mod:`lipm_push_env.training`, from a model directory
+              (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
+
+Where the residual policy's model directory comes from, first match wins:
+
+1. the ``model_dir`` argument: ``functools.partial(run_episode, model_dir="runs/ppo")`` is what
+   the eval command hands to :func:`~lipm_push_env.evaluation.run_evaluation` (a partial of a
+   module-level function pickles into the spawned workers);
+2. the environment variable :data:`MODEL_DIR_ENV` (``LIPM_PUSH_MODEL_DIR``), which spawned
+   workers inherit.
+
+``env_kwargs`` (the same partial) are the keyword arguments of ``gymnasium.make`` for every policy,
+so all of them meet the same environment; the residual policy must have been trained with the same
+ones (its ``run.json`` records them), or the call raises ValueError. Each process keeps one
+environment per policy kind and one loaded model per directory: a reset restores everything an
+episode depends on, so results do not depend on which episodes a worker ran before.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .env import ENV_ID, LipmPushEnv, params_from
+from .evaluation import EpisodeResult
+from .params import PushParams
+from .scenarios import Scenario
+
+POLICIES = ("analytic", "no_arm", "residual")
+MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
+"""Environment variable naming the residual policy's model directory."""
+MIN_MARGIN_FLOOR_M = -1.0
+"""Where the reported smallest ZMP margin is floored: with no foot loaded the margin is -inf."""
+
+_envs: dict[tuple[bool, str], gym.Env] = {}
+_policies: dict[str, Any] = {}
+
+
+def _env(no_arm: bool, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    key = (no_arm, repr(sorted(env_kwargs.items())))
+    if key not in _envs:
+        kwargs = dict(env_kwargs)
+        if no_arm:
+            kwargs["push"] = params_from(PushParams, kwargs.get("push"), "push").replace(use_arm_force=False)
+        _envs[key] = gym.make(ENV_ID, **kwargs)
+    return _envs[key]
+
+
+def _model_dir(model_dir: str | os.PathLike[str] | None) -> Path:
+    chosen = model_dir if model_dir is not None else os.environ.get(MODEL_DIR_ENV)
+    if not chosen:
+        raise ValueError(
+            f"the residual policy needs a model directory: pass model_dir (functools.partial(run_episode, model_dir=...)) "
+            f"or set {MODEL_DIR_ENV}"
+        )
+    return Path(chosen)
+
+
+def _residual_policy(model_dir: Path, env: gym.Env, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+    """The trained policy in ``model_dir``, checked against the env it is evaluated on."""
+    from .training import RUN_FILE, load_policy
+
+    key = str(model_dir.resolve())
+    if key not in _policies:
+        run_file = model_dir / RUN_FILE
+        if run_file.is_file():
+            trained = json.loads(run_file.read_text(encoding="utf-8"))["config"]
+            if trained["env_id"] != ENV_ID or trained["env_kwargs"] != json.loads(json.dumps(dict(env_kwargs))):
+                raise ValueError(
+                    f"{model_dir} was trained on {trained['env_id']} with env_kwargs {trained['env_kwargs']}, "
+                    f"not on {ENV_ID} with {dict(env_kwargs)}"
+                )
+        _policies[key] = load_policy(model_dir, env)
+    return _policies[key].predict
+
+
+def _zero_action(obs: np.ndarray) -> np.ndarray:
+    return np.zeros(2, dtype=np.float32)
+
+
+def run_episode(
+    policy_name: str,
+    scenario: Scenario,
+    seed: int,
+    record_trajectory: bool,
+    model_dir: str | os.PathLike[str] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+) -> EpisodeResult:
+    """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring."""
+    if policy_name not in POLICIES:
+        raise ValueError(f"policy_name must be one of {POLICIES}, got {policy_name!r}")
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    env_kwargs = dict(env_kwargs or {})
+    env = _env(policy_name == "no_arm", env_kwargs)
+    act = _residual_policy(_model_dir(model_dir), env, env_kwargs) if policy_name == "residual" else _zero_action
+    unwrapped: LipmPushEnv = env.unwrapped
+    unwrapped.record_periods = True
+    obs, info = env.reset(seed=seed, options=scenario.as_options())
+    episode_return, steps, margin = 0.0, 0, math.inf
+    periods = []
+    done = False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(act(obs))
+        episode_return += float(reward)
+        steps += 1
+        margin = min(margin, info["zmp_margin_m"])
+        periods += unwrapped.periods
+        done = terminated or truncated
+    unwrapped.record_periods = False
+    push_true = [m.push_force_true_n for m, _, _ in periods]
+    return EpisodeResult.for_episode(
+        policy_name,
+        scenario,
+        seed,
+        outcome=info["outcome"],
+        is_success=info["is_success"],
+        episode_return=episode_return,
+        episode_steps=steps,
+        sim_time_s=info["time_s"],
+        final_gap_m=info["gap_m"],
+        max_push_force_n=max([0.0, *push_true]),
+        min_zmp_margin_m=max(margin, MIN_MARGIN_FLOOR_M),
+        trajectory=_trajectory(periods, unwrapped) if record_trajectory else None,
+    )
+
+
+def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
+    """The evaluation's trajectory series (one sample per control period) and constants."""
+    t0 = env.start_time_s
+    measurements = [m for m, _, _ in periods]
+    statuses = [s for _, s, _ in periods]
+
+    def series(values) -> np.ndarray:
+        return np.array(list(values), dtype=float)
+
+    trajectory = {
+        "t_s": series(m.time_s - t0 for m in measurements),
+        "cog_x_m": series(m.com_x_m - s.stance_x_m for m, s in zip(measurements, statuses)),
+        "cog_v_m_s": series(m.com_vx_m_s for m in measurements),
+        "base_x_m": series(base_x for _, _, base_x in periods),
+        "obstacle_x_m": series(m.obstacle_x_m for m in measurements),
+        "push_force_est_n": series(m.push_force_est_n for m in measurements),
+        "push_force_true_n": series(m.push_force_true_n for m in measurements),
+        "hand_x_base_m": series(m.hand_x_base_m for m in measurements),
+        "hand_z_base_m": series(m.hand_z_base_m for m in measurements),
+        "zmp_x_m": series(m.zmp_x_m for m in measurements),
+        "support_min_m": series(m.support_m[0] for m in measurements),
+        "support_max_m": series(m.support_m[1] for m in measurements),
+        "orbital_energy": series(env.energies(m, s)[0] for m, s in zip(measurements, statuses)),
+        "cog_height_m": np.array(env.gait.cog_height_m),
+        "robot_mass_kg": np.array(env.simulation.biped.robot_mass_kg),
+    }
+    final = statuses[-1]
+    if final.contact and final.stop_plan is not None:
+        trajectory["contact_time_s"] = np.array(final.contact_time_s - t0)
+        trajectory["arm_stiffness_n_m"] = np.array(final.stop_plan.k_n_m)
+        trajectory["contact_cog_x_m"] = np.array(final.stop_plan.x_c_m)
+    return trajectory

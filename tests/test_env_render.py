@@ -1,0 +1,129 @@
+"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, and
+Python errors (never a C abort) where there is no display or no OpenGL."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.passive_env_checker import env_render_passive_checker
+
+from lipm_push_env.env import CAMERA, ENV_ID, has_display
+
+ZERO = np.zeros(2, dtype=np.float32)
+
+
+def rendering_env(mode: str) -> gym.Env:
+    """An env in ``mode`` with its first frame rendered; skipped, with the reason, where no GL works."""
+    env = gym.make(ENV_ID, render_mode=mode, width=160, height=120)
+    env.reset(seed=0)
+    try:
+        env.render()
+    except RuntimeError as error:
+        env.close()
+        pytest.skip(f"no offscreen OpenGL on this machine: {error}")
+    return env
+
+
+def test_rgb_array_frame_shows_the_scene():
+    env = rendering_env("rgb_array")
+    try:
+        env.step(ZERO)
+        frame = env.render()
+        assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8
+        assert frame.std() > 5  # not a blank image
+        env_render_passive_checker(env)
+    finally:
+        env.close()
+
+
+def test_depth_array_frame_is_a_finite_float_image():
+    env = rendering_env("depth_array")
+    try:
+        depth = env.render()
+        assert depth.shape == (120, 160) and depth.dtype == np.float32
+        assert np.all(np.isfinite(depth)) and depth.min() > 0 and depth.max() > depth.min()
+    finally:
+        env.close()
+
+
+def test_the_camera_follows_the_robot():
+    """The side camera tracks the robot's centre of mass: their distance stays the same while it walks."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=0, options={"obstacle_kind": "wall"})
+    sim = env.unwrapped.simulation
+    camera = sim.model.camera(CAMERA).id
+
+    def offset() -> float:
+        return float(sim.data.cam_xpos[camera, 0] - sim.data.subtree_com[sim.biped.root_body, 0])
+
+    start, com_start = offset(), sim.biped.com(sim.data)[0]
+    for _ in range(15):
+        env.step(ZERO)
+    assert sim.biped.com(sim.data)[0] - com_start > 0.05  # it walked
+    assert offset() == pytest.approx(start, abs=1e-9)
+
+
+def test_headless_rgb_array_works_without_mujoco_gl_or_fails_with_a_python_error():
+    """In a fresh process with no display and MUJOCO_GL unset the env picks egl or osmesa itself."""
+    code = (
+        "import gymnasium as gym, numpy as np\n"
+        f"env = gym.make('lipm_push_env:{ENV_ID}', render_mode='rgb_array', width=64, height=48)\n"
+        "env.reset(seed=0)\n"
+        "try:\n"
+        "    frame = env.render()\n"
+        "except RuntimeError as error:\n"
+        "    print('RuntimeError', error)\n"
+        "else:\n"
+        "    import os; print('frame', frame.shape, os.environ['MUJOCO_GL'])\n"
+    )
+    environ = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_GL")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=environ)
+    assert done.returncode == 0, done.stderr
+    out = done.stdout.strip()
+    if out.startswith("RuntimeError"):
+        assert "OpenGL" in out
+        pytest.skip(f"no offscreen OpenGL here; the env said: {out}")
+    assert out in ("frame (48, 64, 3) egl", "frame (48, 64, 3) osmesa")
+
+
+def test_human_mode_without_a_display_raises_a_python_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    env = gym.make(ENV_ID, render_mode="human")
+    with pytest.raises(RuntimeError, match=r"render_mode='human' needs a display"):
+        env.reset(seed=0)  # human mode renders every reset and step
+    env.close()
+
+
+def test_render_without_a_mode_warns_and_returns_none():
+    env = gym.make(ENV_ID).unwrapped
+    env.reset(seed=0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert env.render() is None
+    assert any("render_mode" in str(w.message) for w in caught)
+
+
+@pytest.mark.skipif(not has_display(), reason="no display: 'human' mode cannot open a window (rgb and depth are checked above)")
+def test_gymnasium_render_check_over_every_mode():
+    from gymnasium.utils.env_checker import check_env
+
+    check_env(gym.make(ENV_ID).unwrapped)
+
+
+def test_offscreen_buffer_grows_for_large_frames():
+    env = gym.make(ENV_ID, render_mode="rgb_array", width=800, height=600)
+    env.reset(seed=0)
+    try:
+        frame = env.render()
+    except RuntimeError as error:
+        pytest.skip(f"no offscreen OpenGL on this machine: {error}")
+    finally:
+        env.close()
+    assert frame.shape == (600, 800, 3)
