@@ -22,7 +22,9 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
 - ``stop_time_s``: the first logged time after which the COG speed stays below
   :attr:`Experiment.rest_speed_m_s` to the end; null when it is not below it at the end.
 - ``final_gap_m``: the obstacle's rear face x minus the front surface's x (site
-  ``front_surface``) at the end.
+  ``front_surface``) at the end; ``cog_travel_after_contact_m``: the COG's final x minus its x at
+  contact. (The paper's "stopped about 0.1 m short of the obstacle" does not say from which point
+  of the robot; its hand touched 0.1 m ahead of the front surface.)
 - ``final_orbital_energy``: eq. 24 with the final measured COG state relative to the final stance
   ankle (measured; the mean of both ankles in double support), the spring anchored at the COG of
   the contact (``status.spring_anchor_x_m``) and ``k = stop_plan.k_n_m`` (eq. 13 where k = 0, the
@@ -274,6 +276,7 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
         "modified_stride_m": _finite_or_none(stride),
         "stop_time_s": _finite_or_none(stop_t),
         "final_gap_m": float(log.obstacle_x_m[-1] - log.front_x_m[-1]),
+        "cog_travel_after_contact_m": float(log.com_x_m[-1]) - anchor if contact else None,
         "final_orbital_energy": _finite_or_none(float(energy)),
         "final_push_force_n": float(log.force_true_n[-1]),
         "final_push_force_est_n": float(log.force_est_n[-1]),
@@ -332,57 +335,44 @@ def acceptance(name: str, results: dict, f_max_n: float) -> dict[str, bool]:
 # ---------------------------------------------------------------------------- outputs
 
 
+def _number(key: str, fmt: str, scale: float = 1.0):
+    """A cell that formats ``results[key]`` (times ``scale``), "-" where it is null."""
+    return lambda case: "-" if case[key] is None else fmt.format(scale * case[key])
+
+
+def _text(key: str):
+    return lambda case: str(case[key])
+
+
+# (quantity, the paper's value for the wall, the cell of one case)
 _ROWS = (
-    ("contact time [s]", "contact_time_s", "{:.3f}"),
-    ("modified stride [m]", "modified_stride_m", "{:.4f}"),
-    ("stop time (COG < 0.01 m/s) [s]", "stop_time_s", "{:.2f}"),
-    ("final gap, front surface to obstacle [m]", "final_gap_m", "{:.3f}"),
-    ("final orbital energy E_f [J/kg]", "final_orbital_energy", "{:.4f}"),
-    ("final push, true [N]", "final_push_force_n", "{:.2f}"),
-    ("final push, estimated [N]", "final_push_force_est_n", "{:.2f}"),
-    ("max push, true [N]", "max_push_force_n", "{:.2f}"),
-    ("min ZMP margin in the sole [m]", "min_zmp_margin_m", "{:.4f}"),
-    ("collided", "collided", "{}"),
-    ("fell", "fell", "{}"),
-    ("stopped", "stopped", "{}"),
-    ("steps after contact (forward)", None, None),
-    ("obstacle travel [m]", "obstacle_travel_m", "{:.3f}"),
-    ("k_arm (eq. 20/30) [N/m]", "k_arm_n_m", "{:.1f}"),
-    ("l_stop (eq. 29) [m]", None, None),
-    ("final mode", "final_mode", "{}"),
+    ("contact time [s]", "~4.55", _number("contact_time_s", "{:.3f}")),
+    ("modified stride [m]", "0.077", _number("modified_stride_m", "{:.4f}")),
+    ("stop time (COG < 0.01 m/s) [s]", "~6", _number("stop_time_s", "{:.2f}")),
+    ("final gap, front surface to obstacle [m]", "~0.1 (from where?)", _number("final_gap_m", "{:.3f}")),
+    ("COG travel since contact [m]", "", _number("cog_travel_after_contact_m", "{:.3f}")),
+    ("final orbital energy E_f [J/kg]", "0.0015", _number("final_orbital_energy", "{:.4f}")),
+    ("final push, true [N]", "~5 (board bent)", _number("final_push_force_n", "{:.2f}")),
+    ("final push, estimated [N]", "", _number("final_push_force_est_n", "{:.2f}")),
+    ("max push, true [N]", "", _number("max_push_force_n", "{:.2f}")),
+    ("min ZMP margin in the sole [mm]", "> 0 (inside)", _number("min_zmp_margin_m", "{:.2f}", 1000.0)),
+    ("collided", "False", _text("collided")),
+    ("fell", "False", _text("fell")),
+    ("stopped", "True", _text("stopped")),
+    ("steps after contact (forward)", "", lambda case: f"{case['steps_after_contact']} ({case['forward_steps_after_contact']})"),
+    ("obstacle travel [m]", "", _number("obstacle_travel_m", "{:.3f}")),
+    ("k_arm (eq. 20/30) [N/m]", "150 (Fig. 7)", _number("k_arm_n_m", "{:.1f}")),
+    ("l_stop (eq. 29) [m]", "", lambda case: f"{case['step_change']['l_stop']:.4f}" if case["step_change"] else "-"),
+    ("final mode", "", _text("final_mode")),
 )
-_PAPER_TEXT = {
-    "contact_time_s": "~4.55",
-    "modified_stride_m": "0.077",
-    "stop_time_s": "~6",
-    "final_gap_m": "~0.1",
-    "final_orbital_energy": "0.0015",
-    "final_push_force_n": "~5 (board bent)",
-    "min_zmp_margin_m": "> 0 (inside)",
-    "k_arm_n_m": "150 (Fig. 7)",
-    "collided": "False",
-    "fell": "False",
-    "stopped": "True",
-}
-
-
-def _cell(results: dict, key: str | None, fmt: str | None, label: str) -> str:
-    if key is None and label.startswith("steps"):
-        return f"{results['steps_after_contact']} ({results['forward_steps_after_contact']})"
-    if key is None:
-        sc = results["step_change"]
-        return f"{sc['l_stop']:.4f}" if sc else "-"
-    value = results[key]
-    return "-" if value is None else fmt.format(value)
 
 
 def markdown_table(results: dict[str, dict]) -> str:
     """The paper's section-5 numbers beside each case's, one row per figure (Markdown)."""
     names = list(results)
-    lines = ["| quantity | paper | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
-    for label, key, fmt in _ROWS:
-        cells = [_cell(results[name], key, fmt, label) for name in names]
-        lines.append(f"| {label} | {_PAPER_TEXT.get(key, '')} | " + " | ".join(cells) + " |")
+    lines = ["| quantity | paper (wall) | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
+    for label, paper, cell in _ROWS:
+        lines.append(f"| {label} | {paper} | " + " | ".join(cell(results[name]) for name in names) + " |")
     return "\n".join(lines)
 
 
@@ -410,6 +400,10 @@ def markdown_report(results: dict[str, dict], wall_x_m: float, experiment: Exper
         f"Definitions: `lipm_push_env/reproduce.py`. Wall time of the three cases: {wall_time_s:.1f} s.",
         "",
         markdown_table(results),
+        "",
+        "The paper's aluminium board bent between 5 s and 6 s, which lowered its steady push to about 5 N; "
+        "the simulated wall is rigid, so the push stays at k_arm times the COG's travel since contact. "
+        "The paper's numbers are for the wall; the other two cases show what the controller does beyond it.",
         "",
         "Acceptance checks:",
         "",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -32,6 +33,7 @@ def script_out(tmp_path_factory) -> tuple[int, Path]:
     done = subprocess.run(
         [sys.executable, str(ROOT / "eval" / "reproduce_paper.py"), "--out", str(out)],
         cwd=ROOT, capture_output=True, text=True, timeout=120,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},  # this tree's package, not an installed one
     )
     assert done.returncode in (0, 1), done.stderr
     return done.returncode, out
@@ -97,6 +99,7 @@ def test_wall_figures_by_independent_computation(runs, results):
     assert wall["final_orbital_energy"] == pytest.approx(by_hand, rel=1e-9, abs=1e-12)
     # At rest the arms push as the eq. 20 spring at the COG's travel since contact.
     travel = log.com_x_m[-1] - c.status.spring_anchor_x_m
+    assert wall["cog_travel_after_contact_m"] == pytest.approx(travel)
     assert wall["final_push_force_n"] == pytest.approx(c.stop_plan.k_arm_n_m * travel, rel=0.05)
     assert wall["stop_time_s"] == pytest.approx(reproduce.stop_time(log.t_s, log.com_v_m_s, 0.01))
     assert wall["stop_time_s"] < log.t_s[-1] and np.all(np.abs(log.com_v_m_s[log.t_s >= wall["stop_time_s"]]) < 0.01)
@@ -148,7 +151,7 @@ def test_steps_after_contact_counts_completed_and_forward_steps():
 def test_markdown_and_figures(script_out, results):
     out = script_out[1]
     table = reproduce.markdown_table(results)
-    assert table.splitlines()[0] == "| quantity | paper | wall | sliding_box | wall_no_arm |"
+    assert table.splitlines()[0] == "| quantity | paper (wall) | wall | sliding_box | wall_no_arm |"
     assert "| modified stride [m] | 0.077 | " + f"{results['wall']['modified_stride_m']:.4f}" in table
     assert table in (out / "results.md").read_text()
     for name in ("fig07_phase_plane", "fig09_base_position", "fig10_arm_force", "fig11_hand_in_base_frame", "fig12_zmp"):
