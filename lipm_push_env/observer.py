@@ -55,6 +55,8 @@ class ReactionForceObserver:
         self._site = int(site_id)
         self.time_constant_s = float(time_constant_s)
         self._jacp = np.zeros((3, model.nv))
+        self._jac_rows = np.array([_SAGITTAL_ROWS[0]] * 2 + [_SAGITTAL_ROWS[1]] * 2)
+        self._jac_cols = np.array([dofs[0], dofs[1]] * 2)
         self._m_qdd = np.zeros(model.nv)
         self._qvel_prev = np.zeros(model.nv)
         self._raw = np.zeros(2)
@@ -88,20 +90,19 @@ class ReactionForceObserver:
         qdd = (data.qvel - self._qvel_prev) / dt
         self._qvel_prev[:] = data.qvel
         mujoco.mj_mulM(model, data, self._m_qdd, qdd)
-        residual = (
-            self._m_qdd[dofs]
-            + data.qfrc_bias[dofs]
-            - data.qfrc_actuator[dofs]
-            - data.qfrc_passive[dofs]
-        )
+        r0, r1 = (
+            self._m_qdd[dofs] + data.qfrc_bias[dofs] - data.qfrc_actuator[dofs] - data.qfrc_passive[dofs]
+        ).tolist()
         mujoco.mj_jacSite(model, data, self._jacp, None, self._site)
-        jac = self._jacp[np.ix_(_SAGITTAL_ROWS, dofs)]
-        try:
-            f_env = np.linalg.solve(jac.T, residual)
-        except np.linalg.LinAlgError:
+        # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.
+        a, b, c, d = self._jacp[self._jac_rows, self._jac_cols].tolist()
+        det = a * d - b * c
+        if abs(det) < 1e-12:
             # A stretched or folded arm cannot sense a force along its singular direction:
             # keep the last raw estimate rather than dividing by zero.
             f_env = -self._raw
+        else:
+            f_env = np.array(((d * r0 - c * r1) / det, (a * r1 - b * r0) / det))
         self._raw[:] = -f_env
         alpha = 1.0 - math.exp(-dt / self.time_constant_s)
         self._force += alpha * (self._raw - self._force)

@@ -17,6 +17,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import time
 
 import mujoco
 import numpy as np
@@ -117,6 +118,10 @@ class Simulation:
         self._hand_geoms = np.array(sorted(hands), dtype=int)
         self._force6 = np.zeros(6)
         self._push_est = 0.0
+        self.physics_wall_s = 0.0
+        """Wall time spent in ``mj_step`` by :meth:`advance` [s]."""
+        self.control_wall_s = 0.0
+        """Wall time :meth:`advance` spent outside ``mj_step`` [s]."""
 
     # -- set-up ------------------------------------------------------------------------------
 
@@ -171,12 +176,22 @@ class Simulation:
         return RobotState.read(self.biped, self.data, self._push_est)
 
     def advance(self) -> Measurement:
-        """Run one control period and measure its end."""
+        """Run one control period and measure its end.
+
+        Wall time spent in the physics and in the rest (sensing, controller, observers,
+        measuring) accumulates in :attr:`physics_wall_s` and :attr:`control_wall_s`.
+        """
         model, data = self.model, self.data
+        tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data)
+        tock = time.perf_counter()
         mujoco.mj_step(model, data, nstep=self.nstep)
+        tack = time.perf_counter()
         self._push_est = sum(float(o.update(data, self.period_s)[0]) for o in self.observers)
-        return self.measure()
+        measurement = self.measure()
+        self.physics_wall_s += tack - tock
+        self.control_wall_s += (tock - tick) + (time.perf_counter() - tack)
+        return measurement
 
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""

@@ -1,9 +1,10 @@
 """Walk the biped on flat ground: the loop, its metrics, plots, an optional video, and ``lipm-push walk``.
 
-The loop owns the MuJoCo data: each control period it reads the robot's state, asks the
-controller for commands, writes them and runs the physics for the period in one
-``mj_step(..., nstep=n)`` call; then it measures the ZMP (:func:`lipm_push_env.zmp.read_zmp`)
-and logs. ``eval/walk.py`` and the ``walk`` subcommand run :func:`run` with :func:`add_arguments`.
+The loop is :class:`lipm_push_env.simulation.Simulation` with the obstacle parked far away: each
+control period it reads the robot's state, asks the controller for commands, runs the physics
+for the period in one ``mj_step(..., nstep=n)`` call and measures the ZMP from the feet's contact
+sensors; this module logs and scores it. ``eval/walk.py`` and the ``walk`` subcommand run
+:func:`run` with :func:`add_arguments`.
 
 MuJoCo computes positions, contacts and the COM at the start of each physics step, so after
 ``mj_step`` they describe the state one timestep before ``data.time``; the log stamps them so
@@ -23,12 +24,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from . import zmp
-from .controller import BipedController, RobotState
-from .simulation import place_standing
 from .gait import WalkPlan
-from .model import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS, build_model
-from .params import ArmParams, GaitParams, Params, ServoParams, SimParams, TrackingParams
+from .model import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
+from .params import ArmParams, GaitParams, ObstacleParams, Params, ServoParams, SimParams, TrackingParams
+from .simulation import Simulation
 
 STAND_AFTER_S = 1.0
 """Time simulated after the plan's stop, to see that the robot stays standing."""
@@ -124,49 +123,35 @@ def simulate_walk(
     """
     if n_steps < 0 or n_steps != int(n_steps):
         raise ValueError(f"n_steps must be a whole number >= 0, got {n_steps!r}")
-    model = build_model(servo, arm, sim)
-    data = mujoco.MjData(model)
-    plan = WalkPlan(gait, int(n_steps))
-    controller = BipedController(model, plan, gait, arm, sim, tracking)
-    b = controller.biped
-    place_standing(model, data, controller)
-
-    feet = b.foot_geom_ids()
-    dt = model.opt.timestep
-    nstep = sim.steps_per_control
+    simulation = Simulation(int(n_steps), gait, servo, arm, sim, tracking)
+    simulation.configure_obstacle(ObstacleParams(kind="none"))
+    simulation.reset_standing()
+    model, plan, controller, b = simulation.model, simulation.plan, simulation.controller, simulation.biped
     n_updates = math.ceil((plan.end_time_s + STAND_AFTER_S) / controller.period_s)
     rows = {name: [] for name in ("t", "com", "zmp", "support", "margin", "legs", "setpoint", "arms", "pitch")}
     renderer = mujoco.Renderer(model, video_size[1], video_size[0]) if video_fps > 0 else None
     frames: list[np.ndarray] = []
-    render_wall = physics_wall = control_wall = 0.0
+    render_wall = 0.0
     fell = False
     start = time.perf_counter()
     for _ in range(n_updates):
-        tick = time.perf_counter()
-        controller.step(RobotState.read(b, data)).apply(b, data)
-        tock = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=nstep)
-        physics_wall += time.perf_counter() - tock
-        control_wall += tock - tick
-        t = data.time - dt
-        com_x, com_z = b.com(data)
-        reading = zmp.read_zmp(model, data, feet, b.sole_length_m)
-        rows["t"].append(t)
-        rows["com"].append((com_x, com_z))
-        rows["zmp"].append(reading.zmp_x)
-        rows["support"].append(reading.support)
-        rows["margin"].append(reading.margin_m)
+        m = simulation.advance()
+        data = simulation.data
+        rows["t"].append(m.time_s)
+        rows["com"].append((m.com_x_m, m.com_z_m))
+        rows["zmp"].append(m.zmp_x_m)
+        rows["support"].append(m.support_m)
+        rows["margin"].append(m.zmp_margin_m)
         rows["legs"].append(data.qpos[b.leg_qpos].copy())
         rows["setpoint"].append(data.act[b.leg_act].copy())
         rows["arms"].append(data.qpos[b.arm_qpos].copy())
-        pitch = b.pelvis_pose(data)[2]
-        rows["pitch"].append(pitch)
+        rows["pitch"].append(m.pitch_rad)
         if renderer is not None and len(frames) < data.time * video_fps:
             tick = time.perf_counter()
             renderer.update_scene(data, camera=CAMERA)
             frames.append(renderer.render())
             render_wall += time.perf_counter() - tick
-        if abs(pitch) > tracking.fall_pitch_rad or com_z < controller.cog_z_m - tracking.fall_height_drop_m:
+        if m.fell:
             fell = True
             break
     wall = time.perf_counter() - start - render_wall
@@ -185,7 +170,12 @@ def simulate_walk(
         arms_rad=np.array(rows["arms"]),
         pitch_rad=np.array(rows["pitch"]),
     )
-    timing = {"sim_time_s": float(data.time), "wall_time_s": wall, "physics_wall_time_s": physics_wall, "control_wall_time_s": control_wall}
+    timing = {
+        "sim_time_s": float(simulation.data.time),
+        "wall_time_s": wall,
+        "physics_wall_time_s": simulation.physics_wall_s,
+        "control_wall_time_s": simulation.control_wall_s,
+    }
     metrics = walk_metrics(log, plan, controller.cog_z_m, fell, timing, sim)
     params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking}
     return WalkResult(metrics, log, plan, params, frames)

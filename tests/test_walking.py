@@ -14,6 +14,7 @@ from lipm_push_env import walking
 from lipm_push_env.controller import BipedController, RobotState
 from lipm_push_env.gait import WalkPlan
 from lipm_push_env.model import build_model
+from lipm_push_env.simulation import place_standing
 from lipm_push_env.params import GaitParams, ServoParams, SimParams
 
 PAPER = GaitParams(stride_m=0.1, step_period_s=1.0)
@@ -82,7 +83,7 @@ def test_servo_set_points_ramp_from_one_update_to_the_next():
     data = mujoco.MjData(model)
     plan = WalkPlan(PAPER, 2)
     controller = BipedController(model, plan, PAPER, sim=sim)
-    walking.place_standing(model, data, controller)
+    place_standing(model, data, controller)
     b = controller.biped
     lead = ServoParams().kv_nm_s_per_rad / ServoParams().kp_nm_per_rad
     period = controller.period_s
