@@ -60,6 +60,8 @@ HAND_HEIGHT_KV_N_S_PER_M = 8.0
 MIN_RETARGET_S = 0.4
 """Shortest time left to touch-down at which the swing foot is sent to a new foothold when the
 obstacle gives way mid-step [s]."""
+MIN_STEP_LENGTH_M = 0.01
+"""A stopping step shorter than this is not taken: the robot stops on the stance foot [m]."""
 MIN_STEP_S = 0.35
 """Shortest step while pushing through [s]."""
 MAX_STEP_FACTOR = 1.5
@@ -435,6 +437,11 @@ class BipedController:
             return
         x_end, v_end, _ = segment.state(remaining)
         l_stop = float(lipm.next_step_length(max(float(x_end) - anchor, 0.0), float(v_end), z_b, k, m))
+        if float(x_end) + l_stop < MIN_STEP_LENGTH_M:
+            # The COG ends this step (nearly) above the ankle at rest (E_f ~ 0, e.g. after a
+            # capture-point step without arm force): a further step would not move; stop here.
+            self._stop_here(state, sample, segment)
+            return
         self.plan.replan(state.time_s, segment, stance_x + float(x_end) + l_stop + shift)
 
     def _stop_here(self, state: RobotState, sample, segment) -> None:

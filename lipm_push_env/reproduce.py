@@ -97,7 +97,7 @@ class Experiment(Params):
     n_steps: int = bounded(8, ge=1, doc="walking steps of the plan before it stops (enough to walk on through the run)")
     duration_s: float = bounded(10.0, gt=0, doc="simulated time of each case [s]")
     touch_time_s: float = bounded(4.53, gt=0, doc="time into the free walk at which the hand's front is where the wall goes; the observer feels it ~0.02 s later [s]")
-    box_mass_kg: float = bounded(1.2, gt=0, doc="mass of the sliding box [kg]")
+    box_mass_kg: float = bounded(1.5, gt=0, doc="mass of the sliding box [kg]")
     box_friction: float = bounded(0.1, gt=0, doc="Coulomb friction coefficient of the sliding box on the floor (dimensionless)")
     rest_speed_m_s: float = bounded(0.01, gt=0, doc="COG speed below which the robot is at rest [m/s]")
 
