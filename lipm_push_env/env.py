@@ -6,8 +6,9 @@ snapshot of steady walking and places the obstacle where the hand will touch it 
 contact phase; each :meth:`LipmPushEnv.step` turns the action into a
 :class:`~lipm_push_env.params.Residual` for the controller, runs a few control periods of the
 shared :class:`~lipm_push_env.simulation.Simulation` and turns what the robot measured into the
-observation, the reward terms and the outcome. The environment knows nothing of the paper's
-equations: the controller decides, the environment only scores.
+observation, the reward terms and the outcome. The controller decides; the environment only
+observes and scores (it takes eqs. 13, 24 and 26 from :mod:`lipm_push_env.lipm` for the
+observation's orbital energies, which the controller's status does not carry).
 
 The class docstring is the user's reference (``help(LipmPushEnv)``); its tables of arguments and
 observations are built from :data:`OBSERVATIONS` and the parameter dataclasses below, so they
@@ -43,6 +44,7 @@ from .params import (
     TrackingParams,
     bounded,
 )
+from .model import asset_path
 from .scenarios import SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
 from .simulation import Simulation
 
@@ -204,8 +206,7 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
         zmp_margin_m,
         *(float(status.mode is m) for m in _MODES),
     ]
-    obs = np.nan_to_num(np.array(values, dtype=np.float64), nan=0.0, posinf=np.inf, neginf=-np.inf)
-    return np.clip(obs, OBS_LOW, OBS_HIGH).astype(np.float32)
+    return np.clip(np.nan_to_num(np.array(values), nan=0.0), OBS_LOW, OBS_HIGH).astype(np.float32)
 
 
 # ---------------------------------------------------------------- action, outcome, reward
@@ -302,8 +303,8 @@ def choose_gl_backend() -> str | None:
     """Make headless offscreen rendering work: with ``MUJOCO_GL`` unset and no display, set it to
     "egl", else "osmesa", whichever library is installed; return the backend (None: the default).
 
-    Gymnasium's offscreen viewer reads ``MUJOCO_GL`` when it creates its OpenGL context (unset, it
-    would try GLFW first, which needs a display), so this must run before the first frame.
+    :class:`OffscreenRenderer` reads ``MUJOCO_GL`` when it creates its OpenGL context (unset, it
+    takes GLFW, which needs a display), so this runs just before.
     """
     backend = os.environ.get("MUJOCO_GL")
     if backend or has_display():
@@ -493,18 +494,18 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     Episodes start from steady walking: once per environment instance (lazily, at the first
     reset) the robot walks from standing to ``lead_in_s`` before the start of walking step
-    ``contact_step``; that snapshot is cached together with the path of its hands over the
-    contact step. Each reset restores the snapshot and places the obstacle's face where the hands'
-    front will be at ``t_step_start + contact_phase * T``, so the hand touches at the scenario's
-    contact phase. Uniform noise of half-width ``reset_noise_scale`` is added to the robot's joint
+    ``contact_step``; that snapshot is cached together with the path of its hand over the
+    contact step. Each reset restores the snapshot and places the obstacle's face where the front
+    of the hand will be at ``t_step_start + contact_phase * T``, so the hand touches at the
+    scenario's contact phase. Uniform noise of half-width ``reset_noise_scale`` is added to the robot's joint
     positions and velocities (not the obstacle's), seeded by ``reset(seed=...)``.
 
     The scenario is drawn at every reset from ``scenario_ranges``: the obstacle kind by its
     weights, then mass, friction, damping and contact phase uniformly. ``reset(options=...)`` pins
     any of them: ``obstacle_kind`` ("wall", "sliding", "viscous"), ``obstacle_mass_kg``,
     ``friction``, ``damping_n_s_m``, ``contact_phase`` (0-1); ``start_from_standing=True`` starts
-    the episode standing instead, one control period after t = 0 (with no noise). Unknown keys or out-of-range values
-    raise ValueError. A wall ignores mass, friction and damping; a sliding box has Coulomb friction
+    the episode standing instead, one control period after t = 0 (with no noise). Unknown keys or
+    out-of-range values raise ValueError. A wall ignores mass, friction and damping; a sliding box has Coulomb friction
     and no damping; a viscous box damping and no Coulomb friction.
 
     ## Episode End
@@ -528,11 +529,19 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     ## Arguments
 
-    ``gymnasium.make("LipmPush-v0", **kwargs)`` or ``LipmPushEnv(**kwargs)``. The parameter sets
-    (``gait``, ``servo``, ``arm``, ``sim``, ``tracking``, ``push``, ``scenario_ranges``) take the
-    dataclass of :mod:`lipm_push_env.params`, a mapping of its fields (YAML ``env_kwargs``) or
-    None for the defaults. ``xml_file`` must be None (the biped of ``assets/``): the controller
-    reads the robot's geometry by name, so another model file would need the same names.
+    ``gymnasium.make("lipm_push_env:LipmPush-v0", **kwargs)`` (or ``"LipmPush-v0"`` once
+    ``lipm_push_env`` is imported) or ``LipmPushEnv(**kwargs)``. The parameter sets (``gait``,
+    ``servo``, ``arm``, ``sim``, ``tracking``, ``push``, ``scenario_ranges``) take the dataclass
+    of :mod:`lipm_push_env.params`, a mapping of its fields (YAML ``env_kwargs``) or None for the
+    defaults. ``xml_file`` can only name the shipped biped (``assets/biped.xml``): the simulation
+    builds that model with the parameter sets applied and reads the robot by its names.
+
+    Rendering: ``"rgb_array"`` (uint8, height x width x 3) and ``"depth_array"`` (float32 OpenGL
+    depth buffer) come from the model's ``side`` camera, which tracks the robot's centre of mass.
+    They work headless: with ``MUJOCO_GL`` unset and no display the environment sets it to egl
+    (else osmesa) before its first frame, or raises RuntimeError saying what is missing.
+    ``"human"`` opens MuJoCo's viewer and raises RuntimeError when there is no display.
+    ``metadata["render_fps"]`` is ``1 / dt``.
 
     __ARGUMENTS__
 
@@ -608,10 +617,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             width=width,
             height=height,
         )
-        if xml_file is not None:
+        if xml_file is not None and os.path.realpath(xml_file) != os.path.realpath(asset_path()):
             raise ValueError(
-                f"xml_file must be None (the biped of assets/, {os.path.basename(_default_xml())}), got {xml_file!r}: "
-                "the simulation builds that model with the parameters applied"
+                f"xml_file must be None or {asset_path()} (the shipped biped), got {xml_file!r}: "
+                "the simulation builds that model with the parameter sets applied"
             )
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise ValueError(f"render_mode must be one of {RENDER_MODES} or None, got {render_mode!r}")
@@ -654,9 +663,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self._start: _Start | None = None
         self._measurement = None
         self.start_time_s = 0.0
+        """Simulated time at the last reset [s]; ``info["time_s"]`` counts from it."""
         self.rest_time_s = 0.0
         """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
-        """Simulated time at the last reset [s]; ``info["time_s"]`` counts from it."""
         self._renderer = None
 
     # -- reset --------------------------------------------------------------------------------
@@ -670,7 +679,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     def _cached_start(self) -> _Start:
         """Walk once from standing (no obstacle): the snapshot ``lead_in_s`` before the contact
-        step and the hands' front x over the whole contact step."""
+        step and the front x of the hand over the whole contact step."""
         if self._start is not None:
             return self._start
         sim = self.simulation
@@ -715,6 +724,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         t_contact = self._contact_step_start_s() + scenario.contact_phase * self.gait.step_period_s
         obstacle = obstacle_params(scenario, float(np.interp(t_contact, start.times_s, start.hand_front_x_m)))
         sim = self.simulation
+        self.controller.residual = Residual()
         if standing:
             sim.reset_standing()
             sim.configure_obstacle(obstacle)
@@ -832,12 +842,6 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         super().close()
 
 
-def _default_xml() -> str:
-    from .model import asset_path
-
-    return asset_path()
-
-
 def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
@@ -845,7 +849,7 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
 
 
 def _arguments_table() -> str:
-    rows = [("xml_file", "None", "must be None: the biped of assets/biped.xml")]
+    rows = [("xml_file", "None", "None or the path of the shipped assets/biped.xml")]
     for cls in (EpisodeParams, ActionParams, RewardParams):
         rows += [(f.name, repr(f.default), f.metadata["doc"]) for f in dataclasses.fields(cls)]
     rows += [

@@ -35,6 +35,7 @@ from lipm_push_env.env import (
     reward_terms,
 )
 from lipm_push_env.evaluation import EpisodeResult
+from lipm_push_env.model import asset_path
 from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual
 from lipm_push_env.scenarios import OUTCOMES, SCENARIO_KEYS, Scenario
 from lipm_push_env.simulation import Simulation
@@ -435,7 +436,9 @@ def test_reward_terms_follow_their_documented_formulas():
 
 
 def test_parameter_sets_take_mappings_and_bad_kwargs_raise_naming_the_field():
-    environment = LipmPushEnv(gait={"step_period_s": 0.9}, scenario_ranges={"contact_phase_range": [0.2, 0.3]})
+    environment = LipmPushEnv(
+        gait={"step_period_s": 0.9}, scenario_ranges={"contact_phase_range": [0.2, 0.3]}, xml_file=asset_path()
+    )
     assert environment.gait == GaitParams(step_period_s=0.9)
     _, info = environment.reset(seed=0)
     assert 0.2 <= info["scenario"]["contact_phase"] <= 0.3
@@ -445,7 +448,7 @@ def test_parameter_sets_take_mappings_and_bad_kwargs_raise_naming_the_field():
         ({"k_arm_scale_max": 0.5}, "ActionParams.k_arm_scale_max must be > 1"),
         ({"ctrl_cost_weight": -1.0}, "RewardParams.ctrl_cost_weight must be >= 0"),
         ({"render_mode": "ascii"}, "render_mode must be one of"),
-        ({"xml_file": "other.xml"}, "xml_file must be None"),
+        ({"xml_file": "other.xml"}, "xml_file must be None or"),
         ({"push": 3}, "push must be a PushParams"),
     ):
         with pytest.raises(ValueError, match=message):
