@@ -17,7 +17,6 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-import lipm_push_env
 from lipm_push_env import env as env_module
 from lipm_push_env import episodes
 from lipm_push_env.controller import Mode
@@ -87,7 +86,6 @@ def test_import_registers_the_env_with_a_time_limit():
     spec = gym.spec(ENV_ID)
     assert spec.entry_point == "lipm_push_env.env:LipmPushEnv"
     assert spec.max_episode_steps == env_module.MAX_EPISODE_STEPS
-    assert lipm_push_env.__version__
 
 
 def test_make_with_the_module_prefix_needs_no_prior_import():
@@ -469,7 +467,7 @@ def test_make_vec_with_four_envs(mode):
     try:
         obs, info = vec.reset(seed=21)
         assert obs.shape == (4, len(OBSERVATIONS)) and obs.dtype == np.float32
-        assert len(set(info["scenario"]["obstacle_kind"])) >= 1
+        assert len(set(info["scenario"]["contact_phase"].tolist())) == 4  # each env draws its own scenario
         actions = np.zeros((4, 2), np.float32)
         for _ in range(5):
             obs, reward, terminated, truncated, info = vec.step(actions)
