@@ -210,18 +210,23 @@ SCENARIO_KINDS = ("wall", "sliding", "viscous")
 class ScenarioRanges(Params):
     """Where scenarios are drawn from: the obstacle kind's weights and (low, high) ranges.
 
-    The defaults suit the 35.6 kg robot whose arm pushes with at most f_max = 15 N: a sliding box
-    gives way only where its Coulomb friction ``friction * mass * g`` is below the push, so in
-    these ranges only the lighter, slipperier boxes move. Widen a range (heavier, stickier boxes,
-    later contact) with :meth:`replace` for a harder set; every value is drawn uniformly.
+    The robot weighs 35.6 kg and its arms push with at most f_max = 15 N: a sliding box gives
+    way only where its Coulomb friction ``friction * mass * g`` is below the push, so only the
+    lighter, slipperier boxes move. The default ranges are wide on purpose (boxes up to 40 kg,
+    friction up to 0.8, viscous resistance up to 200 N s/m, any contact phase): over narrower
+    ones (mass 1-20 kg, friction 0.05-0.6, damping 5-80 N s/m) the paper's controller succeeded
+    in nearly every episode, leaving a residual policy nothing to learn. Its failures are the
+    stiff viscous boxes, which give way but resist more the faster they are pushed, so that
+    walking on against a constant force (eqs. 31-32) runs the robot into them. Every value is
+    drawn uniformly; :meth:`replace` narrows or widens a range.
     """
 
     wall_weight: float = bounded(1.0, ge=0, doc="relative probability of a fixed wall")
     sliding_weight: float = bounded(1.0, ge=0, doc="relative probability of a box sliding with Coulomb friction")
     viscous_weight: float = bounded(1.0, ge=0, doc="relative probability of a box with viscous resistance")
-    mass_range_kg: tuple[float, float] = bounded((1.0, 20.0), gt=0, doc="(low, high) mass of a movable box [kg]")
-    friction_range: tuple[float, float] = bounded((0.05, 0.6), ge=0, doc="(low, high) Coulomb friction coefficient of a box on the floor (dimensionless)")
-    damping_range_n_s_m: tuple[float, float] = bounded((5.0, 80.0), ge=0, doc="(low, high) viscous resistance of a box [N s/m]")
+    mass_range_kg: tuple[float, float] = bounded((1.0, 40.0), gt=0, doc="(low, high) mass of a movable box [kg]")
+    friction_range: tuple[float, float] = bounded((0.05, 0.8), ge=0, doc="(low, high) Coulomb friction coefficient of a box on the floor (dimensionless)")
+    damping_range_n_s_m: tuple[float, float] = bounded((5.0, 200.0), ge=0, doc="(low, high) viscous resistance of a box [N s/m]")
     contact_phase_range: tuple[float, float] = bounded((0.0, 1.0), ge=0, le=1, doc="(low, high) fraction of the step period elapsed when the hand touches")
 
     def __post_init__(self) -> None:
