@@ -41,6 +41,7 @@ of interest).
 from __future__ import annotations
 
 import bisect
+import copy
 import dataclasses
 import math
 from typing import Protocol
@@ -511,6 +512,16 @@ class WalkPlan:
                 segment = LipmSegment(-0.5 * gait.stride_m, self.orbit_velocity_m_s, gait.cog_height_m)
                 stance, stance_x, lift_x, t0 = _other(stance), landing_x, stance_x, t0 + gait.step_period_s
         self._append_stop(t0 + gait.step_period_s, _other(stance), landing_x, stance_x, stance_x + x_end, v_end)
+
+    def copy(self) -> WalkPlan:
+        """An independent copy: later replans of either do not show in the other.
+
+        Spans, step records and COG tables are never changed once built (a replan replaces
+        them), so the copy shares them and copies only the lists that hold them.
+        """
+        other = copy.copy(self)
+        other._spans, other._starts, other._steps = list(self._spans), list(self._starts), list(self._steps)
+        return other
 
     # -- queries -----------------------------------------------------------------------------
 

@@ -12,6 +12,8 @@ or infinity anywhere, ...) raises a ``ValueError`` that names the argument.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 G = 9.81
@@ -48,6 +50,17 @@ def _validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarra
     """
     out = []
     for name, value in values.items():
+        if type(value) is float or type(value) is int or type(value) is np.float64:
+            # Scalars, the control loop's case: the same checks without numpy's array overhead.
+            scalar = float(value)
+            rule = (rules or {}).get(name, _RULE_OF_ARGUMENT.get(name, "finite"))
+            predicate, demand = _RULES[rule]
+            if not math.isfinite(scalar):
+                raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
+            if not predicate(scalar):
+                raise ValueError(f"{name} must be {demand}, got {value!r}")
+            out.append(np.float64(scalar))
+            continue
         array = np.asarray(value, dtype=float)
         if not np.all(np.isfinite(array)):
             raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")

@@ -270,14 +270,18 @@ class Simulation:
 
 
 def _controller_state(controller: BipedController) -> dict:
-    """The controller's mutable state (plan and the posture solver's warm start included), copied."""
-    shared = {"biped", "solver", "arm_reference", "gait", "push"}
-    state = {k: v for k, v in controller.__dict__.items() if k not in shared}
+    """The controller's mutable state, copied: its plan and the posture solver's warm start
+    included; the model, solver and parameters are shared."""
+    shared = {"biped", "solver", "arm_reference", "gait", "push", "plan"}
+    state = copy.deepcopy({k: v for k, v in controller.__dict__.items() if k not in shared})
+    state["plan"] = controller.plan.copy()
     state["solver_warm_start"] = controller.solver.warm_start
-    return copy.deepcopy(state)
+    return state
 
 
 def _set_controller_state(controller: BipedController, state: dict) -> None:
-    state = copy.deepcopy(state)
+    state = dict(state)
     controller.solver.warm_start = state.pop("solver_warm_start")
-    controller.__dict__.update(state)
+    plan = state.pop("plan").copy()
+    controller.__dict__.update(copy.deepcopy(state))
+    controller.plan = plan
