@@ -280,7 +280,8 @@ def test_without_zeroing_sb3s_orthogonal_head_keeps_the_mean_action_small():
 @pytest.mark.parametrize("env_id", ["LipmPush-v0", ENV_ID])
 def test_shipped_entries_start_the_residual_at_zero(env_id):
     config = load_config(DEFAULT_CONFIG_PATH, env_id)
-    assert config.zero_init_action and config.log_std_init == -2.0
+    # The residual starts at exactly zero and explores little: std exp(log_std_init) around exp(-2).
+    assert config.zero_init_action and -2.5 <= config.log_std_init <= -1.5
     assert config.normalize_obs and config.normalize_reward and config.env_kwargs == {}
     assert config.batch_size <= config.n_steps * config.n_envs
 

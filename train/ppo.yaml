@@ -14,20 +14,20 @@
 #   env_kwargs              passed to gymnasium.make
 
 # The residual agent: a zero action is exactly the analytic controller, so the policy starts there
-# (zero action head) and explores little around it (std exp(-2) ~= 0.14 of the action range's half
-# width), so exploration does not undo the base controller. vec_env and n_envs: DummyVecEnv beat
-# SubprocVecEnv on this 2-core machine for Walker2d-v5-priced envs; re-run
-# `train/bench_vec_env.py --env-id LipmPush-v0` once the environment exists and update both.
+# (zero action head) and explores little around it (std exp(-1.6) ~= 0.2 of the action range's
+# half width), so exploration does not undo the base controller. vec_env and n_envs: measured with
+# train/bench_vec_env.py --env-id LipmPush-v0 on this 2-core machine (one noisy rollout each):
+# DummyVecEnv 327/484/340 fps with 1/2/4 envs, SubprocVecEnv 275/428/441.
 LipmPush-v0:
-  n_envs: 4
+  n_envs: 2
   vec_env: dummy
-  n_timesteps: 200000
-  checkpoint_freq: 20000
+  n_timesteps: 600000
+  checkpoint_freq: 50000
   zero_init_action: true
   policy: MlpPolicy
   learning_rate: 3.0e-4
-  n_steps: 512
-  batch_size: 128
+  n_steps: 1024
+  batch_size: 256
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
@@ -36,7 +36,7 @@ LipmPush-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   policy_kwargs:
-    log_std_init: -2.0
+    log_std_init: -1.6
     net_arch: {pi: [64, 64], vf: [64, 64]}
     activation_fn: tanh
     ortho_init: true
