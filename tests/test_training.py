@@ -10,6 +10,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
@@ -290,7 +291,9 @@ def test_policy_kwargs_come_from_the_yaml_mapping():
     config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v0")
     kwargs = config.policy_kwargs()
     assert kwargs["net_arch"] == {"pi": list(config.net_arch_pi), "vf": list(config.net_arch_vf)}
-    assert kwargs["activation_fn"] is torch.nn.Tanh and kwargs["log_std_init"] == -2.0
+    with open(DEFAULT_CONFIG_PATH) as stream:
+        written = yaml.safe_load(stream)["LipmPush-v0"]["policy_kwargs"]["log_std_init"]
+    assert kwargs["activation_fn"] is torch.nn.Tanh and kwargs["log_std_init"] == written
 
 
 def test_config_survives_its_json_round_trip(quick_run):
