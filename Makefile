@@ -12,7 +12,7 @@ $(VENV)/.installed-dev: pyproject.toml scripts/setup-venv.sh
 setup: $(VENV)/.installed-dev
 
 run: setup
-	$(PY) -m lipm_push_env.cli paper-check
+	$(PY) -m lipm_push_env.cli eval --out-dir runs/eval
 
 test: setup
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import sys
 from collections.abc import Sequence
 
 # Subcommand name -> (module that implements it, one-line help). Each module provides
@@ -14,20 +15,26 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, sliding box, no arm): results.json, table, Figs. 7-12"),
     "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from train/ppo.yaml)"),
     "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0: env steps/s, real-time factor, env.step vs raw mj_step, profile"),
+    "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm stop-success on a seeded scenario set: HTML/Markdown report"),
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``only``, just that subcommand's options are built (and its module
+    imported), so a command does not pay for importing every other one (torch among them)."""
     parser = argparse.ArgumentParser(prog="lipm-push", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (module_name, help_text) in SUBCOMMANDS.items():
-        module = importlib.import_module(module_name)
-        module.add_arguments(sub.add_parser(name, help=help_text, description=help_text))
+        sub_parser = sub.add_parser(name, help=help_text, description=help_text)
+        if only is None or name == only:
+            importlib.import_module(module_name).add_arguments(sub_parser)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    only = argv[0] if argv and argv[0] in SUBCOMMANDS else None
+    args = build_parser(only).parse_args(argv)
     module = importlib.import_module(SUBCOMMANDS[args.command][0])
     return int(module.run(args) or 0)
 

@@ -175,3 +175,42 @@ def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
         trajectory["arm_stiffness_n_m"] = np.array(final.stop_plan.k_n_m)
         trajectory["contact_cog_x_m"] = np.array(final.stop_plan.x_c_m)
     return trajectory
+
+
+# -- the ``lipm-push eval`` command -------------------------------------------------------------
+
+SHIPPED_POLICY = "policies/residual"
+"""The trained residual policy shipped inside the package (model.zip, vecnormalize.pkl, run.json)."""
+DEFAULT_EPISODES = 300
+"""Scenarios of the default evaluation set; each policy runs every one."""
+
+
+def shipped_policy_dir() -> str:
+    """Directory of the residual policy shipped with the package."""
+    from importlib.resources import files
+
+    return str(files("lipm_push_env") / SHIPPED_POLICY)
+
+
+def add_arguments(parser) -> None:
+    """The evaluation options (:func:`lipm_push_env.evaluation.add_arguments`) and the model."""
+    from . import evaluation
+
+    evaluation.add_arguments(parser)
+    parser.set_defaults(episodes=DEFAULT_EPISODES)
+    parser.add_argument(
+        "--model-dir", default=None,
+        help="the residual policy's model directory (default: the policy shipped with the package)",
+    )
+
+
+def run(args) -> int:
+    """``lipm-push eval``: analytic, residual and no-arm policies on one seeded scenario set."""
+    import functools
+
+    from . import evaluation
+
+    model_dir = args.model_dir or shipped_policy_dir()
+    if "residual" in args.policies and not (Path(model_dir) / "model.zip").is_file():
+        raise SystemExit(f"lipm-push eval: no model.zip in {model_dir!r} (train one with 'lipm-push train')")
+    return evaluation.run(args, functools.partial(run_episode, model_dir=model_dir))

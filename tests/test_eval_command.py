@@ -1,0 +1,50 @@
+"""``lipm-push eval`` on the real environment, and the residual policy shipped with the package."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from lipm_push_env import cli
+from lipm_push_env.episodes import shipped_policy_dir
+from lipm_push_env.training import load_policy
+
+
+def test_shipped_policy_loads_with_its_statistics_and_acts():
+    env = gym.make("lipm_push_env:LipmPush-v0")
+    policy = load_policy(shipped_policy_dir(), env)
+    assert policy.normalizer.obs_rms.count > 1000  # trained statistics, frozen
+    assert not policy.normalizer.training
+    obs, _ = env.reset(seed=3)
+    for _ in range(5):
+        action = policy.predict(obs)
+        assert action.shape == (2,) and env.action_space.contains(action.astype(np.float32))
+        obs, *_ = env.step(action.astype(np.float32))
+    with open(f"{shipped_policy_dir()}/run.json") as stream:
+        assert json.load(stream)["env_id"] == "LipmPush-v0"
+
+
+def test_a_tiny_evaluation_reports_the_episodes_it_ran(tmp_path):
+    out = tmp_path / "eval"
+    code = cli.main(["eval", "--episodes", "3", "--workers", "1", "--examples", "1", "--out-dir", str(out), "--no-progress"])
+    assert code == 0
+    with (out / "episodes.csv").open() as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 3 * 3
+    assert {r["policy"] for r in rows} == {"analytic", "residual", "no_arm"}
+    episodes = json.loads((out / "episodes.json").read_text())
+    assert len(episodes) == 9
+    report = (out / "report.md").read_text()
+    for policy in ("analytic", "residual", "no_arm"):
+        successes = sum(r["is_success"] in ("True", "true", "1") for r in rows if r["policy"] == policy)
+        assert f"| {policy} | {successes} | 3 |" in report
+    assert (out / "report.html").is_file()
+
+
+def test_eval_without_a_model_says_so(tmp_path):
+    with pytest.raises(SystemExit, match="no model.zip"):
+        cli.main(["eval", "--episodes", "1", "--model-dir", str(tmp_path), "--out-dir", str(tmp_path / "e")])
