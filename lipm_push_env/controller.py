@@ -49,7 +49,8 @@ import numpy as np
 from . import lipm
 from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
 from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
-from .model import SIDES, Biped
+from .model import Biped
+from .names import SIDES
 from .params import ArmParams, GaitParams, PushParams, Residual, SimParams, TrackingParams
 from .stopping import STOP_ON_STANCE, StopPlan, plan_stop, push_through_step
 

@@ -18,7 +18,8 @@ import math
 import mujoco
 import numpy as np
 
-from .model import SIDES, Biped
+from .model import Biped
+from .names import SIDES
 from .params import ArmParams
 
 
@@ -166,7 +167,7 @@ class PostureSolver:
         """(pelvis_x, pelvis_z, leg angles) of the upright posture with its COM at (com_x, com_z).
 
         ``feet`` holds the world (x, z) of each ankle axis, left then right (the order of
-        :data:`~lipm_push_env.model.SIDES`); the feet are flat. A foot out of the legs' reach
+        :data:`~lipm_push_env.names.SIDES`); the feet are flat. A foot out of the legs' reach
         raises ValueError (from :func:`two_link_ik`), or with ``clamp`` gets a stretched leg: a
         controller tracking a robot that is falling must still return a command.
         """

@@ -2,8 +2,8 @@
 
 ``assets/biped.xml`` holds the robot's geometry and masses (the paper's Table 1); this module
 applies what the parameter dataclasses set (servo gains and limits, arm motor limits, timestep,
-integrator), names every body, joint, site, sensor and actuator once (the constants below), and
-reads from the compiled model what the controller needs: addresses, link lengths, the soles.
+integrator) and reads from the compiled model, by the names of :mod:`lipm_push_env.names`, what
+the controller needs: addresses, link lengths, the soles.
 Nothing is looked up by name after :class:`Biped` is built, so the control loop stays cheap.
 
 The obstacle (the next issue's body named ``obstacle``) slides along x on its own joint: a
@@ -20,66 +20,28 @@ from importlib.resources import files
 import mujoco
 import numpy as np
 
+from .names import (
+    ARM_ACTUATORS,
+    ARM_JOINTS,
+    COM_VELOCITY_SENSOR,
+    FRONT_SURFACE_SITE,
+    LEG_ACTUATORS,
+    LEG_JOINTS,
+    OBSTACLE_BODY,
+    OBSTACLE_GEOM,
+    OBSTACLE_JOINT,
+    OBSTACLE_LOCK,
+    ROOT_BODY,
+    ROOT_JOINTS,
+    SIDES,
+    UPPER_BODY,
+    body,
+    foot_contact_sensor,
+    hand_force_sensor,
+    hand_geom,
+    sole_geom,
+)
 from .params import ArmParams, ObstacleParams, ServoParams, SimParams
-
-# --- Names, defined once. The MJCF spells them; Python code refers to these constants. ---
-SIDES = ("left", "right")
-LEG_JOINTS = ("hip", "knee", "ankle")
-ARM_JOINTS = ("shoulder", "elbow")
-ROOT_JOINTS = ("root_x", "root_z", "root_pitch")
-ROOT_BODY = "lower_body"
-UPPER_BODY = "upper_body"
-FLOOR_GEOM = "floor"
-FRONT_SURFACE_SITE = "front_surface"
-OBSTACLE_BODY = "obstacle"
-OBSTACLE_GEOM = "obstacle"
-OBSTACLE_JOINT = "obstacle_x"
-OBSTACLE_LOCK = "obstacle_lock"
-CAMERA = "side"
-HAND_SUFFIX = "_hand"
-
-
-def leg_joint(side: str, joint: str) -> str:
-    """Name of a leg joint and of the servo that drives it, e.g. ``left_knee``."""
-    return f"{side}_{joint}"
-
-
-def arm_joint(side: str, joint: str) -> str:
-    """Name of an arm joint and of the motor that drives it, e.g. ``right_elbow``."""
-    return f"{side}_{joint}"
-
-
-def body(side: str, part: str) -> str:
-    """Name of a link body: part is thigh, shin, foot, upper_arm, lower_arm or hand."""
-    return f"{side}_{part}"
-
-
-def sole_geom(side: str) -> str:
-    """Name of the geom that carries a foot's floor contacts (two points, heel and toe)."""
-    return f"{side}_sole"
-
-
-def hand_geom(side: str) -> str:
-    """Name of a hand's geom (and of its site at the arm tip); every hand name ends in ``_hand``."""
-    return f"{side}{HAND_SUFFIX}"
-
-
-def hand_force_sensor(side: str) -> str:
-    """Name of the 3-axis force sensor at a hand (hand-site frame, force the hand transmits)."""
-    return f"{side}_hand_force"
-
-
-COM_VELOCITY_SENSOR = "com_velocity"
-"""Linear velocity of the whole robot's centre of mass (world frame)."""
-
-
-def foot_contact_sensor(side: str) -> str:
-    """Name of a foot's contact sensor: found, net force on the sole (world), its centre of pressure."""
-    return f"{side}_foot_contact"
-
-
-LEG_ACTUATORS = tuple(leg_joint(s, j) for s in SIDES for j in LEG_JOINTS)
-ARM_ACTUATORS = tuple(arm_joint(s, j) for s in SIDES for j in ARM_JOINTS)
 
 NO_OBSTACLE_X_M = 1000.0
 """Where ``kind="none"`` parks the (locked) obstacle: far beyond any walk."""

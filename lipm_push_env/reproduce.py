@@ -66,7 +66,7 @@ from matplotlib.figure import Figure
 from . import lipm
 from .controller import Mode
 from .gait import DOUBLE, StepRecord
-from .model import SIDES
+from .names import SIDES
 from .params import ObstacleParams, Params, PushParams, bounded
 from .simulation import Simulation
 

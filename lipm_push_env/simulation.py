@@ -24,7 +24,8 @@ import numpy as np
 
 from .controller import ActuatorCommand, BipedController, RobotState
 from .gait import WalkPlan
-from .model import SIDES, build_model, configure_obstacle, obstacle_face_x
+from .model import build_model, configure_obstacle, obstacle_face_x
+from .names import SIDES
 from .observer import ReactionForceObserver
 from .params import ArmParams, GaitParams, ObstacleParams, PushParams, ServoParams, SimParams, TrackingParams
 

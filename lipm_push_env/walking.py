@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from .gait import WalkPlan
-from .model import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
+from .names import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
 from .params import ArmParams, GaitParams, ObstacleParams, Params, ServoParams, SimParams, TrackingParams
 from .simulation import Simulation
 

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm, model as biped_model
+from lipm_push_env import lipm, names
 from lipm_push_env.kinematics import (
     PostureSolver,
     arm_angles,
@@ -17,7 +17,8 @@ from lipm_push_env.kinematics import (
     leg_ankle_position,
     two_link_ik,
 )
-from lipm_push_env.model import SIDES, Biped, build_model
+from lipm_push_env.model import Biped, build_model
+from lipm_push_env.names import SIDES
 from lipm_push_env.params import ArmParams
 
 
@@ -75,12 +76,12 @@ def test_leg_ik_puts_mujoco_ankle_on_target_with_foot_flat(robot):
         legs = sum((leg_angles(pelvis[0], pelvis[1], fx, fz, biped.thigh_m, biped.shin_m, pelvis[2]) for fx, fz in feet), ())
         _place(model, biped, data, pelvis, legs)
         for side, (fx, fz) in zip(SIDES, feet):
-            ankle = data.xanchor[model.joint(biped_model.leg_joint(side, "ankle")).id]
+            ankle = data.xanchor[model.joint(names.leg_joint(side, "ankle")).id]
             assert ankle[[0, 2]] == pytest.approx([fx, fz], abs=1e-12)
-            foot = data.xmat[model.body(biped_model.body(side, "foot")).id].reshape(3, 3)
+            foot = data.xmat[model.body(names.body(side, "foot")).id].reshape(3, 3)
             np.testing.assert_allclose(foot, np.eye(3), atol=1e-12)
-            knee = data.xanchor[model.joint(biped_model.leg_joint(side, "knee")).id]
-            hip = data.xanchor[model.joint(biped_model.leg_joint(side, "hip")).id]
+            knee = data.xanchor[model.joint(names.leg_joint(side, "knee")).id]
+            hip = data.xanchor[model.joint(names.leg_joint(side, "hip")).id]
             # Knee forward: ahead of the hip-ankle line, measured perpendicular to it.
             line = ankle - hip
             assert line[2] * (knee - hip)[0] - line[0] * (knee - hip)[2] < 0
@@ -94,7 +95,7 @@ def test_leg_forward_kinematics_matches_mujoco(robot):
         _place(model, biped, data, pelvis, legs)
         for i, side in enumerate(SIDES):
             x, z = leg_ankle_position(pelvis[0], pelvis[1], legs[3 * i : 3 * i + 3], biped.thigh_m, biped.shin_m, pelvis[2])
-            ankle = data.xanchor[model.joint(biped_model.leg_joint(side, "ankle")).id]
+            ankle = data.xanchor[model.joint(names.leg_joint(side, "ankle")).id]
             assert (x, z) == pytest.approx((ankle[0], ankle[2]), abs=1e-12)
 
 
@@ -110,7 +111,7 @@ def test_arm_ik_inverts_eq5_and_mujoco_hand(robot):
         assert eq5 == pytest.approx(tip, abs=1e-12)
         _place(model, biped, data, (0.0, 0.6, 0.0), arms=(theta1, theta2) * 2)
         for side in SIDES:
-            shoulder = data.xanchor[model.joint(biped_model.arm_joint(side, "shoulder")).id]
+            shoulder = data.xanchor[model.joint(names.arm_joint(side, "shoulder")).id]
             hand = data.site_xpos[biped.hand_sites[side]]
             assert (hand - shoulder)[[0, 2]] == pytest.approx(tip, abs=1e-12)
 
@@ -121,10 +122,10 @@ def test_contact_posture_puts_the_hand_where_arm_params_say(robot):
     theta = contact_arm_angles(biped, arm)
     data = mujoco.MjData(model)
     _place(model, biped, data, (0.3, 0.6, 0.0), arms=theta * 2)
-    front = data.site_xpos[model.site(biped_model.FRONT_SURFACE_SITE).id, 0]
+    front = data.site_xpos[model.site(names.FRONT_SURFACE_SITE).id, 0]
     for side in SIDES:
         hand = biped.hand_geoms[side]
-        shoulder = data.xanchor[model.joint(biped_model.arm_joint(side, "shoulder")).id]
+        shoulder = data.xanchor[model.joint(names.arm_joint(side, "shoulder")).id]
         assert data.geom_xpos[hand, 0] + model.geom_size[hand, 0] - front == pytest.approx(0.12, abs=1e-12)
         assert shoulder[2] - data.geom_xpos[hand, 2] == pytest.approx(0.25, abs=1e-12)
 
@@ -147,7 +148,7 @@ def test_posture_solver_puts_the_whole_body_com_on_target(robot):
     assert com == pytest.approx(target, abs=1e-9)
     assert data.qpos[biped.root_qpos[2]] == 0.0  # upright
     for side, (fx, fz) in zip(SIDES, feet):
-        ankle = data.xanchor[model.joint(biped_model.leg_joint(side, "ankle")).id]
+        ankle = data.xanchor[model.joint(names.leg_joint(side, "ankle")).id]
         assert ankle[[0, 2]] == pytest.approx([fx, fz], abs=1e-12)
 
 

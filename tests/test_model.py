@@ -8,9 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm, model as biped_model, zmp
+from lipm_push_env import lipm, model as biped_model, names, zmp
 from lipm_push_env.kinematics import PostureSolver, contact_arm_angles
-from lipm_push_env.model import SIDES, Biped, build_model, configure_obstacle
+from lipm_push_env.model import Biped, build_model, configure_obstacle
+from lipm_push_env.names import SIDES
 from lipm_push_env.params import ArmParams, ObstacleParams, ServoParams, SimParams
 
 G = 9.81
@@ -60,7 +61,7 @@ TABLE1_MASS_KG = {
 
 
 def test_total_mass_is_table1(model, biped):
-    root = model.body(biped_model.ROOT_BODY).id
+    root = model.body(names.ROOT_BODY).id
     assert model.body_subtreemass[root] == pytest.approx(35.6, abs=1e-9)
     assert biped.robot_mass_kg == pytest.approx(35.6, abs=1e-9)
 
@@ -68,8 +69,8 @@ def test_total_mass_is_table1(model, biped):
 @pytest.mark.parametrize("part", ["upper_arm", "lower_arm", "thigh", "shin", "foot"])
 @pytest.mark.parametrize("side", SIDES)
 def test_link_masses_are_table1(model, part, side):
-    names = [biped_model.body(side, part)] + ([biped_model.body(side, "hand")] if part == "lower_arm" else [])
-    assert sum(model.body(n).mass[0] for n in names) == pytest.approx(TABLE1_MASS_KG[part], abs=1e-9)
+    bodies = [names.body(side, part)] + ([names.body(side, "hand")] if part == "lower_arm" else [])
+    assert sum(model.body(n).mass[0] for n in bodies) == pytest.approx(TABLE1_MASS_KG[part], abs=1e-9)
 
 
 @pytest.mark.parametrize("name", ["upper_body", "lower_body"])
@@ -82,7 +83,7 @@ def test_box_sizes_are_table1_width_depth_height(model):
     for geom, (width, depth, height) in {
         "upper_body": (173, 200, 560),
         "lower_body": (519, 472, 132),
-        biped_model.body("left", "foot"): (142, 270, 55),
+        names.body("left", "foot"): (142, 270, 55),
     }.items():
         np.testing.assert_allclose(2000 * model.geom(geom).size, (depth, width, height), atol=1e-9)
 
@@ -98,8 +99,8 @@ def test_link_lengths_measured_between_joint_axes(model, biped):
         return data.xanchor[model.joint(joint).id]
 
     for side in SIDES:
-        hip, knee, ankle = (anchor(biped_model.leg_joint(side, j)) for j in biped_model.LEG_JOINTS)
-        shoulder, elbow = (anchor(biped_model.arm_joint(side, j)) for j in biped_model.ARM_JOINTS)
+        hip, knee, ankle = (anchor(names.leg_joint(side, j)) for j in names.LEG_JOINTS)
+        shoulder, elbow = (anchor(names.arm_joint(side, j)) for j in names.ARM_JOINTS)
         tip = data.site_xpos[biped.hand_sites[side]]
         assert np.linalg.norm(knee - hip) == pytest.approx(0.300, abs=1e-12)
         assert np.linalg.norm(ankle - knee) == pytest.approx(0.300, abs=1e-12)
@@ -112,7 +113,7 @@ def test_sole_is_270_mm_and_ankle_is_foot_height_above_it(model, biped):
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     left = biped.sole_geoms["left"]
-    ankle = data.xanchor[model.joint(biped_model.leg_joint("left", "ankle")).id]
+    ankle = data.xanchor[model.joint(names.leg_joint("left", "ankle")).id]
     lowest = data.geom_xpos[left, 2] - model.geom_size[left, 0]
     assert ankle[2] - lowest == pytest.approx(biped.ankle_height_m, abs=1e-12) and biped.ankle_height_m == 0.055
     assert biped.sole_length_m == pytest.approx(0.270, abs=1e-12)
@@ -124,20 +125,20 @@ def test_sole_is_270_mm_and_ankle_is_foot_height_above_it(model, biped):
 def test_every_named_constant_exists_in_the_model(model):
     for side in SIDES:
         for part in ("thigh", "shin", "foot", "upper_arm", "lower_arm", "hand"):
-            model.body(biped_model.body(side, part))
-        model.geom(biped_model.sole_geom(side))
-        assert model.geom(biped_model.hand_geom(side)).name.endswith("_hand")
-        model.site(biped_model.hand_geom(side))
-        assert model.sensor(biped_model.hand_force_sensor(side)).type == mujoco.mjtSensor.mjSENS_FORCE
-        assert model.sensor(biped_model.foot_contact_sensor(side)).dim[0] == 7  # found, force (3), pos (3)
-    for name in biped_model.LEG_ACTUATORS + biped_model.ARM_ACTUATORS:
+            model.body(names.body(side, part))
+        model.geom(names.sole_geom(side))
+        assert model.geom(names.hand_geom(side)).name.endswith("_hand")
+        model.site(names.hand_geom(side))
+        assert model.sensor(names.hand_force_sensor(side)).type == mujoco.mjtSensor.mjSENS_FORCE
+        assert model.sensor(names.foot_contact_sensor(side)).dim[0] == 7  # found, force (3), pos (3)
+    for name in names.LEG_ACTUATORS + names.ARM_ACTUATORS:
         assert model.joint(model.actuator(name).trnid[0]).name == name
-    for name in biped_model.ROOT_JOINTS + (biped_model.OBSTACLE_JOINT,):
+    for name in names.ROOT_JOINTS + (names.OBSTACLE_JOINT,):
         model.joint(name)
-    model.equality(biped_model.OBSTACLE_LOCK)
-    model.camera(biped_model.CAMERA)
+    model.equality(names.OBSTACLE_LOCK)
+    model.camera(names.CAMERA)
     hands = [model.geom(g).name for g in range(model.ngeom) if model.geom(g).name.endswith("_hand")]
-    assert sorted(hands) == sorted(biped_model.hand_geom(s) for s in SIDES)
+    assert sorted(hands) == sorted(names.hand_geom(s) for s in SIDES)
 
 
 # --- Parameters applied --------------------------------------------------------------------
@@ -186,7 +187,7 @@ def test_front_surface_is_paper_l_r_ahead_of_cog_and_hand_is_10_cm_beyond(model,
         hand = biped.hand_geoms[side]
         hand_front[side] = data.geom_xpos[hand, 0] + model.geom_size[hand, 0]
         assert hand_front[side] - front == pytest.approx(0.10, abs=1e-9)
-    arm_geoms = {model.geom(biped_model.body(s, p)).id: s for s in SIDES for p in ("upper_arm", "lower_arm")}
+    arm_geoms = {model.geom(names.body(s, p)).id: s for s in SIDES for p in ("upper_arm", "lower_arm")}
     for geom in biped.robot_geoms:
         if geom in biped.hand_geoms.values():
             continue
@@ -262,7 +263,7 @@ def test_collision_bits(model, biped):
     def collide(a, b):
         return bool((model.geom_contype[a] & model.geom_conaffinity[b]) or (model.geom_contype[b] & model.geom_conaffinity[a]))
 
-    floor = model.geom(biped_model.FLOOR_GEOM).id
+    floor = model.geom(names.FLOOR_GEOM).id
     obstacle = biped.obstacle_geom
     assert not collide(obstacle, floor)
     for geom in biped.robot_geoms:
@@ -271,7 +272,7 @@ def test_collision_bits(model, biped):
         assert not collide(a, b), (model.geom(a).name, model.geom(b).name)
     for side in SIDES:
         assert collide(biped.sole_geoms[side], floor)
-        assert not collide(model.geom(biped_model.body(side, "foot")).id, floor)  # soles carry the contacts
+        assert not collide(model.geom(names.body(side, "foot")).id, floor)  # soles carry the contacts
 
 
 def test_standing_has_two_contacts_per_sole_and_sensors_agree_with_zmp_reader(model, biped):
@@ -300,7 +301,7 @@ def test_hand_force_sensor_reads_the_hand_weight_at_rest(model, biped):
         adr = biped.hand_force_adr[side]
         site = biped.hand_sites[side]
         world = data.site_xmat[site].reshape(3, 3) @ data.sensordata[adr : adr + 3]
-        hand_mass = model.body(biped_model.body(side, "hand")).mass[0]
+        hand_mass = model.body(names.body(side, "hand")).mass[0]
         np.testing.assert_allclose(np.abs(world), [0.0, 0.0, hand_mass * G], atol=5e-3)
 
 

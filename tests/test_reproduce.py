@@ -15,7 +15,7 @@ import pytest
 from lipm_push_env import cli, lipm, reproduce
 from lipm_push_env.controller import Mode
 from lipm_push_env.gait import StepRecord
-from lipm_push_env.model import SIDES
+from lipm_push_env.names import SIDES
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_KEYS = {
