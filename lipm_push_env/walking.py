@@ -17,16 +17,15 @@ import argparse
 import dataclasses
 import json
 import math
-import os
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from .gait import WalkPlan
 from .names import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
 from .params import ArmParams, GaitParams, ObstacleParams, Params, ServoParams, SimParams, TrackingParams
+from .rendering import OffscreenRenderer
 from .simulation import Simulation
 
 STAND_AFTER_S = 1.0
@@ -118,8 +117,8 @@ def simulate_walk(
     The run ends :data:`STAND_AFTER_S` after the plan's stop, or when the robot falls (its
     upper body pitches beyond ``tracking.fall_pitch_rad`` or its COM drops more than
     ``tracking.fall_height_drop_m`` below the plan). With ``video_fps`` > 0, rgb frames of the
-    side camera are rendered at that rate (set ``MUJOCO_GL=egl`` or ``osmesa`` when headless);
-    their rendering time is not counted in the wall time.
+    side camera are rendered at that rate (headless too: egl or osmesa is picked where there is
+    no display and ``MUJOCO_GL`` is unset); their rendering time is not counted in the wall time.
     """
     if n_steps < 0 or n_steps != int(n_steps):
         raise ValueError(f"n_steps must be a whole number >= 0, got {n_steps!r}")
@@ -129,7 +128,7 @@ def simulate_walk(
     model, plan, controller, b = simulation.model, simulation.plan, simulation.controller, simulation.biped
     n_updates = math.ceil((plan.end_time_s + STAND_AFTER_S) / controller.period_s)
     rows = {name: [] for name in ("t", "com", "zmp", "support", "margin", "legs", "setpoint", "arms", "pitch")}
-    renderer = mujoco.Renderer(model, video_size[1], video_size[0]) if video_fps > 0 else None
+    renderer = OffscreenRenderer(model, video_size[0], video_size[1], CAMERA, depth=False) if video_fps > 0 else None
     frames: list[np.ndarray] = []
     render_wall = 0.0
     fell = False
@@ -148,8 +147,7 @@ def simulate_walk(
         rows["pitch"].append(m.pitch_rad)
         if renderer is not None and len(frames) < data.time * video_fps:
             tick = time.perf_counter()
-            renderer.update_scene(data, camera=CAMERA)
-            frames.append(renderer.render())
+            frames.append(renderer.render(data))
             render_wall += time.perf_counter() - tick
         if m.fell:
             fell = True
@@ -313,7 +311,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cog-height", type=float, default=gait.cog_height_m, help=f"COG height above the ankles [m] (default {gait.cog_height_m})")
     parser.add_argument("--timestep", type=float, default=sim.timestep_s, help=f"physics timestep [s] (default {sim.timestep_s})")
     parser.add_argument("--control-rate", type=float, default=sim.control_rate_hz, help=f"control rate [Hz] (default {sim.control_rate_hz})")
-    parser.add_argument("--video", action="store_true", help="also write walk.gif (headless: MUJOCO_GL=egl or osmesa)")
+    parser.add_argument("--video", action="store_true", help="also write walk.gif (works headless)")
     parser.add_argument("--video-fps", type=float, default=25.0, help="video frame rate (default 25)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
 
@@ -321,8 +319,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     gait = GaitParams(stride_m=args.stride, step_period_s=args.period, cog_height_m=args.cog_height)
     sim = SimParams(timestep_s=args.timestep, control_rate_hz=args.control_rate)
-    if args.video:
-        os.environ.setdefault("MUJOCO_GL", "egl")
     result = simulate_walk(args.steps, gait, sim=sim, video_fps=args.video_fps if args.video else 0.0)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)

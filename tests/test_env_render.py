@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
-from lipm_push_env.env import CAMERA, ENV_ID, has_display
+from lipm_push_env.env import CAMERA, ENV_ID
+from lipm_push_env.rendering import has_display
 
 ZERO = np.zeros(2, dtype=np.float32)
 
