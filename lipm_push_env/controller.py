@@ -413,7 +413,7 @@ class BipedController:
     def _on_landing(self, state: RobotState, sample) -> None:
         """A new step while pushing: stop on it, take another eq. 29 step, or keep pushing through."""
         b = self.biped
-        z_b, m, period = self.gait.cog_height_m, b.robot_mass_kg, self.gait.step_period_s
+        z_b, m = self.gait.cog_height_m, b.robot_mass_kg
         # The plan's COG state, not the measured one: a new segment that starts where the plan
         # is keeps the COG reference continuous through the landing.
         stance_x = float(sample.stance_x)

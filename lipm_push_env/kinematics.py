@@ -19,7 +19,6 @@ import mujoco
 import numpy as np
 
 from .model import Biped
-from .names import SIDES
 from .params import ArmParams
 
 

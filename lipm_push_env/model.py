@@ -22,11 +22,9 @@ import numpy as np
 
 from .names import (
     ARM_ACTUATORS,
-    ARM_JOINTS,
     COM_VELOCITY_SENSOR,
     FRONT_SURFACE_SITE,
     LEG_ACTUATORS,
-    LEG_JOINTS,
     OBSTACLE_BODY,
     OBSTACLE_GEOM,
     OBSTACLE_JOINT,
