@@ -1,8 +1,8 @@
-"""The analytic controller of the biped: walking on the LIPM plan (issue 3's tracking part).
+"""The analytic controller of the biped: walking on the LIPM plan, stopping or pushing on at contact.
 
 One :meth:`BipedController.step` takes what the robot measures (:class:`RobotState`) and returns
 actuator commands (:class:`ActuatorCommand`); it never advances the physics. The loop that owns
-the MuJoCo data (``walking.py``, later the environment) writes the commands, steps the physics
+the MuJoCo data (:class:`~lipm_push_env.simulation.Simulation`) writes the commands, steps the physics
 for one control period and calls ``step`` again.
 
 Walking (:data:`Mode.WALK`): at each update the plan is sampled one control period ahead; the
@@ -74,7 +74,7 @@ REST_HORIZON_S = 3.0
 
 
 class Mode(enum.Enum):
-    """What the controller is doing; the stop and push modes of the next issue extend this."""
+    """What the controller is doing."""
 
     WALK = "walk"
     """Following the walking plan (which ends standing); the arms hold the contact posture."""

@@ -6,7 +6,7 @@ integrator) and reads from the compiled model, by the names of :mod:`lipm_push_e
 the controller needs: addresses, link lengths, the soles.
 Nothing is looked up by name after :class:`Biped` is built, so the control loop stays cheap.
 
-The obstacle (the next issue's body named ``obstacle``) slides along x on its own joint: a
+The obstacle (the body named ``obstacle``) slides along x on its own joint: a
 frictionloss of ``mu m g`` on that joint gives Coulomb friction, its damping the viscous
 resistance, and an equality constraint locks it in place for a wall. :func:`configure_obstacle`
 sets kind, mass, friction, damping and position before a run, without editing XML.
