@@ -448,9 +448,7 @@ class BipedController:
     def _stop_here(self, state: RobotState, sample, segment) -> None:
         """The COG comes to rest on the stance foot; the swing foot lands beside it (feet together,
         at the plan's stance x, so the plan closes in double support and no step follows)."""
-        if not isinstance(segment, UntilRest):
-            segment = UntilRest(segment, REST_HORIZON_S)
-        self.plan.replan(state.time_s, segment, float(sample.stance_x))
+        self.plan.replan(state.time_s, UntilRest(segment, REST_HORIZON_S), float(sample.stance_x))
         self._stopping = True
 
     def _on_give_way(self, state: RobotState, sample) -> None:
