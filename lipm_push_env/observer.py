@@ -78,20 +78,29 @@ class ReactionForceObserver:
         """The unfiltered estimate (x, z) of the last update [N]; a copy."""
         return self._raw.copy()
 
-    def update(self, data: mujoco.MjData, dt: float) -> np.ndarray:
+    @property
+    def inertial_force(self) -> np.ndarray:
+        """``M(q) qdd`` of the last update, for all degrees of freedom (a view: do not modify)."""
+        return self._m_qdd
+
+    def update(self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None) -> np.ndarray:
         """Advance the estimate over one control period of ``dt`` seconds; return the filtered force.
 
         Call it once per control update, after the physics has advanced by ``dt``: ``data`` holds
         the inertia, bias and actuator forces MuJoCo computed during the last physics step.
+        Observers of one robot updated together may share ``M(q) qdd``: pass another one's
+        :attr:`inertial_force` of this same update, and this one skips computing it.
         """
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be > 0, got {dt!r}")
         model, dofs = self._model, self._dofs
-        qdd = (data.qvel - self._qvel_prev) / dt
+        if inertial_force is None:
+            qdd = (data.qvel - self._qvel_prev) / dt
+            mujoco.mj_mulM(model, data, self._m_qdd, qdd)
+            inertial_force = self._m_qdd
         self._qvel_prev[:] = data.qvel
-        mujoco.mj_mulM(model, data, self._m_qdd, qdd)
         r0, r1 = (
-            self._m_qdd[dofs] + data.qfrc_bias[dofs] - data.qfrc_actuator[dofs] - data.qfrc_passive[dofs]
+            inertial_force[dofs] + data.qfrc_bias[dofs] - data.qfrc_actuator[dofs] - data.qfrc_passive[dofs]
         ).tolist()
         mujoco.mj_jacSite(model, data, self._jacp, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.

@@ -188,7 +188,11 @@ class Simulation:
         tock = time.perf_counter()
         mujoco.mj_step(model, data, nstep=self.nstep)
         tack = time.perf_counter()
-        self._push_est = sum(float(o.update(data, self.period_s)[0]) for o in self.observers)
+        first, *others = self.observers
+        push = float(first.update(data, self.period_s)[0])
+        for observer in others:  # the same M(q) qdd serves every arm
+            push += float(observer.update(data, self.period_s, first.inertial_force)[0])
+        self._push_est = push
         measurement = self.measure()
         self.physics_wall_s += tack - tock
         self.control_wall_s += (tock - tick) + (time.perf_counter() - tack)

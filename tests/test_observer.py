@@ -136,3 +136,17 @@ def test_invalid_dt():
     observer.reset(data)
     with pytest.raises(ValueError, match="dt"):
         observer.update(data, 0.0)
+
+
+def test_shared_inertial_force_gives_the_same_estimate():
+    model, data, dofs, site = _arm(True)
+    own, shared = (ReactionForceObserver(model, dofs, site, time_constant_s=0.02) for _ in range(2))
+    own.reset(data)
+    shared.reset(data)
+    jacp = np.zeros((3, model.nv))
+    for i in range(100):
+        data.ctrl[:] = 0.3 * np.sin(0.1 * i)
+        mujoco.mj_jacSite(model, data, jacp, None, site)
+        data.qfrc_applied[:] = jacp.T @ np.array([-5.0, 0.0, 1.0])
+        mujoco.mj_step(model, data, nstep=SUBSTEPS)
+        np.testing.assert_array_equal(own.update(data, CONTROL_DT), shared.update(data, CONTROL_DT, own.inertial_force))
