@@ -29,16 +29,19 @@ episode depends on, so results do not depend on which episodes a worker ran befo
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
 from collections.abc import Callable, Mapping
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from . import evaluation
 from .env import ENV_ID, LipmPushEnv, params_from
 from .evaluation import EpisodeResult
 from .params import PushParams
@@ -187,15 +190,11 @@ DEFAULT_EPISODES = 300
 
 def shipped_policy_dir() -> str:
     """Directory of the residual policy shipped with the package."""
-    from importlib.resources import files
-
     return str(files("lipm_push_env") / SHIPPED_POLICY)
 
 
 def add_arguments(parser) -> None:
     """The evaluation options (:func:`lipm_push_env.evaluation.add_arguments`) and the model."""
-    from . import evaluation
-
     evaluation.add_arguments(parser)
     parser.set_defaults(episodes=DEFAULT_EPISODES)
     parser.add_argument(
@@ -206,11 +205,11 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     """``lipm-push eval``: analytic, residual and no-arm policies on one seeded scenario set."""
-    import functools
-
-    from . import evaluation
-
     model_dir = args.model_dir or shipped_policy_dir()
-    if "residual" in args.policies and not (Path(model_dir) / "model.zip").is_file():
-        raise SystemExit(f"lipm-push eval: no model.zip in {model_dir!r} (train one with 'lipm-push train')")
+    if "residual" in args.policies:
+        # The workers' own check, once, before any episode runs: a bad model fails here, clearly.
+        try:
+            _residual_policy(Path(model_dir), _env(False, {}), {})
+        except ValueError as error:
+            raise SystemExit(f"lipm-push eval: {error} (train one with 'lipm-push train')") from error
     return evaluation.run(args, functools.partial(run_episode, model_dir=model_dir))
