@@ -10,6 +10,7 @@ import pytest
 from lipm_push_env import lipm
 from lipm_push_env.controller import Mode
 from lipm_push_env.params import ObstacleParams, PushParams, Residual
+from lipm_push_env.reproduce import Experiment, wall_position
 from lipm_push_env.simulation import Simulation
 
 TOUCH_S = 4.53
@@ -19,11 +20,7 @@ TOUCH_S = 4.53
 @pytest.fixture(scope="module")
 def wall_x() -> float:
     """Where the hand's front is at TOUCH_S when walking freely (the walk is deterministic)."""
-    sim = Simulation(8)
-    sim.configure_obstacle(ObstacleParams(kind="none"))
-    sim.reset_standing()
-    sim.run_until(TOUCH_S)
-    return sim.hand_front_x()
+    return wall_position(Experiment(n_steps=8, touch_time_s=TOUCH_S))
 
 
 def _run(wall_x, duration_s=8.5, residual=Residual(), push=PushParams(), obstacle=None):
