@@ -10,4 +10,4 @@ import gymnasium
 __version__ = "0.1.0"
 
 if "LipmPush-v0" not in gymnasium.registry:
-    gymnasium.register(id="LipmPush-v0", entry_point="lipm_push_env.env:LipmPushEnv", max_episode_steps=160)
+    gymnasium.register(id="LipmPush-v0", entry_point="lipm_push_env.env:LipmPushEnv", max_episode_steps=80)

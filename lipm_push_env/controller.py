@@ -213,7 +213,8 @@ class BipedController:
         self._arm_kp = arm.hold_kp_nm_per_rad
         self._arm_kv = arm.hold_kv_nm_s_per_rad
         self._legs_now: np.ndarray | None = None
-        self._time_now = 0.0
+        self._t_reset, self._updates = 0.0, 0
+        self._time_now = self._t = 0.0
         self.gait = gait
         self.push = push
         self.residual = Residual()
@@ -247,12 +248,12 @@ class BipedController:
     @property
     def status(self) -> ControllerStatus:
         """The controller's state and decisions at its last update."""
-        sample = self.plan.sample(self._time_now - self.period_s)
+        sample = self.plan.sample(self._t)
         contact = self.stop_plan is not None
         analytic = self.analytic_plan
         return ControllerStatus(
             mode=self.mode,
-            time_s=self._time_now - self.period_s,
+            time_s=self._t,
             step_index=int(sample.step_index),
             phase=float(sample.phase),
             support=sample.support,
@@ -303,7 +304,8 @@ class BipedController:
     def reset(self, t_s: float = 0.0) -> None:
         """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""
         self._clear_contact()
-        self._time_now = t_s
+        self._t_reset, self._updates = t_s, 0
+        self._time_now = self._t = t_s
         self._legs_now = self.posture(t_s)
 
     def step(self, state: RobotState) -> ActuatorCommand:
@@ -311,9 +313,12 @@ class BipedController:
 
         An update at another time than the end of the previous period (the first one, or after
         the loop skipped time) restarts the set-point ramp from the plan at ``state.time_s``.
+        The controller keeps its own clock, ``reset``'s time plus whole control periods, within
+        1 ns of the loop's: every update samples the plan at the times the previous one did.
         """
         if self._legs_now is None or abs(state.time_s - self._time_now) > 1e-9:
             self.reset(state.time_s)
+        self._t = self._time_now
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
         return ActuatorCommand(setpoint, rate, self._arm_torques(state))
@@ -325,7 +330,7 @@ class BipedController:
         return left if support == SIDES[0] else right
 
     def _update_mode(self, state: RobotState) -> None:
-        t = state.time_s
+        t = self._t
         sample = self.plan.sample(t)
         single = sample.support != DOUBLE
         self._push_average_n += min(self.period_s / PUSH_AVERAGE_S, 1.0) * (state.push_force_est_n - self._push_average_n)
@@ -386,13 +391,13 @@ class BipedController:
         hand_x, hand_z, _, _ = self._hand(state, 0)
         self._obstacle_x = hand_x + b.hand_radius_m
         self._z_tip = hand_z - b.ankle_height_m
-        args = (x_c, v_c, min(max(state.time_s - step.t_start_s, 0.0), step.duration_s), step.duration_s,
+        args = (x_c, v_c, min(max(self._t - step.t_start_s, 0.0), step.duration_s), step.duration_s,
                 self.gait.cog_height_m, b.robot_mass_kg, self._obstacle_x - stance_x, self._z_tip, self.push)
         self.analytic_plan = plan_stop(*args)
         plan = plan_stop(*args, residual=self.residual)
         self.stop_plan = plan
         self.mode = Mode.PUSH
-        self.contact_time_s = state.time_s
+        self.contact_time_s = self._t
         self.contact_step_index = int(sample.step_index)
         self._anchor_x = state.com_x_m
         self._k_arm = plan.k_arm_n_m
@@ -407,7 +412,7 @@ class BipedController:
         if plan.mode == STOP_ON_STANCE:
             self._stop_here(state, sample, segment)
         else:
-            self.plan.replan(state.time_s, segment, stance_x + plan.next_foot_x_m)
+            self.plan.replan(self._t, segment, stance_x + plan.next_foot_x_m)
         self._step_seen = int(sample.step_index)
 
     def _on_landing(self, state: RobotState, sample) -> None:
@@ -420,7 +425,7 @@ class BipedController:
         x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
         shift = self.residual.l_stop_shift_m
         # The landing is seen at the first update after it: the step has that much less to run.
-        remaining = self.plan.steps[sample.step_index].t_end_s - state.time_s
+        remaining = self.plan.steps[sample.step_index].t_end_s - self._t
         if self.mode is Mode.PUSH_THROUGH:
             # f_v stays what it was when the obstacle gave way: a pivot moved by 1 mm changes the
             # speed at the end of a 1 s step by ~0.1 m/s. The ankles take up the difference.
@@ -443,12 +448,12 @@ class BipedController:
             # capture-point step without arm force): a further step would not move; stop here.
             self._stop_here(state, sample, segment)
             return
-        self.plan.replan(state.time_s, segment, stance_x + float(x_end) + l_stop + shift)
+        self.plan.replan(self._t, segment, stance_x + float(x_end) + l_stop + shift)
 
     def _stop_here(self, state: RobotState, sample, segment) -> None:
         """The COG comes to rest on the stance foot; the swing foot lands beside it (feet together,
         at the plan's stance x, so the plan closes in double support and no step follows)."""
-        self.plan.replan(state.time_s, UntilRest(segment, REST_HORIZON_S), float(sample.stance_x))
+        self.plan.replan(self._t, UntilRest(segment, REST_HORIZON_S), float(sample.stance_x))
         self._stopping = True
 
     def _on_give_way(self, state: RobotState, sample) -> None:
@@ -466,13 +471,13 @@ class BipedController:
         segment = ConstantForceSegment(x, v, z_b, f_v, m)
         self._f_v = f_v
         step = self.plan.steps[sample.step_index]
-        if step.t_end_s - state.time_s < MIN_RETARGET_S:
+        if step.t_end_s - self._t < MIN_RETARGET_S:
             # Too late to send the swing foot elsewhere: it lands as planned, and the next step's
             # timing and foothold bring the COG back onto the orbit.
             if push_through_step(x, v, z_b, f_v, m, self.gait.stride_m, self.gait.step_period_s,
                                  MIN_STEP_S, MAX_STEP_FACTOR * self.gait.step_period_s) is None:
                 return
-            self.plan.replan(state.time_s, segment, step.landing_x)
+            self.plan.replan(self._t, segment, step.landing_x)
         elif not self._walk_on(state, sample, segment, x, v, MIN_RETARGET_S):
             return
         self.mode = Mode.PUSH_THROUGH
@@ -489,11 +494,12 @@ class BipedController:
         if step is None:
             return False
         foot = float(sample.stance_x) + step.foothold_x_m + self.residual.l_stop_shift_m
-        self.plan.replan(state.time_s, segment, foot, end_time_s=state.time_s + step.duration_s)
+        self.plan.replan(self._t, segment, foot, end_time_s=self._t + step.duration_s)
         return True
 
     def _leg_commands(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
-        t_next = state.time_s + self.period_s
+        self._updates += 1
+        t_next = self._t_reset + self._updates * self.period_s
         legs_next = self.posture(t_next, self.ankles_x(state.qpos))
         rate = (legs_next - self._legs_now) / self.period_s
         setpoint = self._legs_now + self._lead_s * rate

@@ -49,8 +49,8 @@ from .scenarios import SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
 from .simulation import Simulation
 
 ENV_ID = "LipmPush-v0"
-MAX_EPISODE_STEPS = 160
-"""Registered time limit in env steps: 8 s of simulated time at the default 20 Hz."""
+MAX_EPISODE_STEPS = 80
+"""Registered time limit in env steps: 8 s of simulated time at the default 10 Hz."""
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
@@ -77,7 +77,7 @@ class ActionParams(Params):
 class EpisodeParams(Params):
     """Timing of an episode: the env step, where it starts, when it ends."""
 
-    control_periods_per_step: int = bounded(5, ge=1, doc="control periods per env step (the frame skip): 5 at 100 Hz is a 20 Hz env")
+    control_periods_per_step: int = bounded(5, ge=1, doc="control periods per env step (the frame skip): 5 at 50 Hz is a 10 Hz env")
     contact_step: int = bounded(2, ge=1, doc="index of the walking step during which the hand touches (0 is the first step from standing)")
     lead_in_s: float = bounded(0.5, gt=0, doc="the episode starts this long before the contact step starts (the earliest contact) [s]")
     walk_steps: int = bounded(20, ge=2, doc="walking steps of the plan; the obstacle stops the robot long before they run out")
@@ -405,8 +405,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     - "collided": a robot geom other than the hands touches the obstacle;
     - "fell": the upper body pitches or the COG drops beyond ``TrackingParams``' limits.
 
-    ``truncated`` by the registration's ``max_episode_steps`` (160 steps, 8 s at the default
-    20 Hz). ``info["outcome"]`` is the outcome decided at this step, or "timeout" while none is (what
+    ``truncated`` by the registration's ``max_episode_steps`` (80 steps, 8 s at the default
+    10 Hz). ``info["outcome"]`` is the outcome decided at this step, or "timeout" while none is (what
     it is when the time limit cuts the episode); ``info["is_success"]`` is True exactly on a success.
     ``info`` also holds the scenario (``info["scenario"]``, a dict of the reset options), every
     reward term, ``zmp_margin_m``, the residual used, the contact state, the gap, the obstacle's
@@ -434,10 +434,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     ## Version History
 
     - v0: first release: residual on k_arm and l_stop over the paper's controller; wall, sliding
-      and viscous obstacles; 20 Hz env steps over 100 Hz control and 2 ms physics.
+      and viscous obstacles; 10 Hz env steps over 50 Hz control and 2 ms physics.
     """
 
-    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 20}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
     def __init__(
         self,

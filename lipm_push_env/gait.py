@@ -57,6 +57,8 @@ DOUBLE = "double"
 
 _TABLE_STEP_S = 0.005
 """Largest node spacing of the COG interpolation tables."""
+_CACHED_SAMPLES = 4
+"""Scalar samples :meth:`WalkPlan.sample` keeps (a control update asks for the same times again)."""
 
 
 def _other(foot: str) -> str:
@@ -395,6 +397,7 @@ class WalkPlan:
         self._starts: list[float] = []
         self._steps: list[StepRecord] = []
         self._last = 0
+        self._samples: dict[float, GaitSample] = {}
         self.orbit_velocity_m_s = self._orbit_velocity()
         """COG velocity at each step change of the periodic orbit."""
         self.start_zmp_depth_m = 0.0
@@ -417,10 +420,12 @@ class WalkPlan:
         self._spans = spans
         self._starts = [span.t0 for span in spans]
         self._last = 0
+        self._samples = {}
 
     def _append(self, span: _Span) -> None:
         self._spans.append(span)
         self._starts.append(span.t0)
+        self._samples = {}
 
     def _append_double(self, t0: float, t1: float, x: float, cog, zmp, step_index: int) -> None:
         feet = tuple((name, self._foot_down(x)) for name in FEET)
@@ -521,6 +526,7 @@ class WalkPlan:
         """
         other = copy.copy(self)
         other._spans, other._starts, other._steps = list(self._spans), list(self._starts), list(self._steps)
+        other._samples = {}
         return other
 
     # -- queries -----------------------------------------------------------------------------
@@ -543,11 +549,24 @@ class WalkPlan:
         return self._last
 
     def sample(self, t) -> GaitSample:
-        """The plan at time t >= 0 (s); an array of times gives a GaitSample of arrays."""
+        """The plan at time t >= 0 (s); an array of times gives a GaitSample of arrays.
+
+        The last few scalar samples are kept until the plan changes, and a repeated time returns
+        the same object: treat samples as read-only.
+        """
         if not isinstance(t, float):
             if np.ndim(t) != 0:
                 return self._sample_array(np.asarray(t, dtype=float))
             t = float(t)
+        cached = self._samples.get(t)
+        if cached is not None:
+            return cached
+        if len(self._samples) >= _CACHED_SAMPLES:
+            self._samples = {}
+        self._samples[t] = sample = self._sample_scalar(t)
+        return sample
+
+    def _sample_scalar(self, t: float) -> GaitSample:
         if not 0.0 <= t < math.inf:
             raise ValueError(f"t must be >= 0 and finite, got {t!r}")
         span = self._spans[self._span_index(t)]

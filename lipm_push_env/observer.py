@@ -9,9 +9,17 @@ base robot the equation of motion reads, row by row for the arm's degrees of fre
 where ``M`` is the full joint-space inertia (its arm rows couple to the base and legs), ``c``
 the Coriolis, centrifugal and gravity forces, ``tau_arm`` the actuator torques, ``J_tip,arm`` the
 arm columns of the tip's translational Jacobian in the sagittal plane and ``f_env`` the force the
-environment exerts on the tip. The observer differentiates the measured joint velocities over one
-control period for ``qdd``, solves the 2x2 system of the arm for ``f_env`` and passes the result
-through a first-order low-pass filter. It reports the push force, ``-f_env``: what the tip
+environment exerts on the tip. The observer differentiates the measured joint velocities for
+``qdd`` over the interval since they were last sampled (:meth:`ReactionForceObserver.sample_velocity`,
+or the previous update), solves the 2x2 system of the arm for ``f_env`` and passes the result
+through a first-order low-pass filter that steps once per update.
+
+The terms of the equation are those of the instant of the update, so ``qdd`` should be the
+acceleration of that instant too: the simulation samples the velocities one physics timestep
+before each update (as a joint servo loop running at the physics rate would), not a whole
+control period before it. Over a 20 ms period the mean acceleration differs from the
+instantaneous one by enough to read ~0.5 N of push while walking freely; over the last 2 ms
+timestep the error is ~100 times smaller. It reports the push force, ``-f_env``: what the tip
 exerts on the obstacle (positive x when pushing forward), the ``f_push`` of eqs. 7-9 and 20.
 
 Only what a robot can know enters the estimate: its model (inertia, bias and passive forces),
@@ -52,31 +60,39 @@ class ReactionForceObserver:
             raise ValueError(f"time_constant_s must be > 0, got {time_constant_s!r}")
         self._model = model
         self._dofs = dofs
+        self._dof0, self._dof1 = int(dofs[0]), int(dofs[1])
         self._site = int(site_id)
         self.time_constant_s = float(time_constant_s)
         self._jacp = np.zeros((3, model.nv))
-        self._jac_rows = np.array([_SAGITTAL_ROWS[0]] * 2 + [_SAGITTAL_ROWS[1]] * 2)
-        self._jac_cols = np.array([dofs[0], dofs[1]] * 2)
+        self._qdd = np.zeros(model.nv)
         self._m_qdd = np.zeros(model.nv)
         self._qvel_prev = np.zeros(model.nv)
-        self._raw = np.zeros(2)
-        self._force = np.zeros(2)
+        self._time_prev = math.nan
+        self._raw = (0.0, 0.0)
+        self._force = (0.0, 0.0)
+        self._alpha_dt = (math.nan, math.nan)
+        """(dt, filter gain) of the last update: the gain's exponential is computed once per dt."""
 
     def reset(self, data: mujoco.MjData) -> None:
         """Start a new estimate from the current state, with zero force."""
+        self.sample_velocity(data)
+        self._raw = (0.0, 0.0)
+        self._force = (0.0, 0.0)
+
+    def sample_velocity(self, data: mujoco.MjData) -> None:
+        """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
         self._qvel_prev[:] = data.qvel
-        self._raw[:] = 0.0
-        self._force[:] = 0.0
+        self._time_prev = float(data.time)
 
     @property
     def force(self) -> np.ndarray:
         """The filtered push force (x, z) in the world frame [N]; a copy."""
-        return self._force.copy()
+        return np.array(self._force)
 
     @property
     def raw_force(self) -> np.ndarray:
         """The unfiltered estimate (x, z) of the last update [N]; a copy."""
-        return self._raw.copy()
+        return np.array(self._raw)
 
     @property
     def inertial_force(self) -> np.ndarray:
@@ -87,32 +103,44 @@ class ReactionForceObserver:
         """Advance the estimate over one control period of ``dt`` seconds; return the filtered force.
 
         Call it once per control update, after the physics has advanced by ``dt``: ``data`` holds
-        the inertia, bias and actuator forces MuJoCo computed during the last physics step.
+        the inertia, bias and actuator forces MuJoCo computed during the last physics step. The
+        accelerations are the change of the joint velocities since they were last sampled (by
+        :meth:`sample_velocity`, :meth:`reset` or the previous update) over the time elapsed
+        since; ``dt`` is the filter's step.
         Observers of one robot updated together may share ``M(q) qdd``: pass another one's
         :attr:`inertial_force` of this same update, and this one skips computing it.
         """
         if not (math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be > 0, got {dt!r}")
-        model, dofs = self._model, self._dofs
+        model, i, j = self._model, self._dof0, self._dof1
         if inertial_force is None:
-            qdd = (data.qvel - self._qvel_prev) / dt
-            mujoco.mj_mulM(model, data, self._m_qdd, qdd)
+            elapsed = float(data.time) - self._time_prev
+            if not elapsed > 0:
+                raise ValueError(
+                    f"no time has passed since the velocities were sampled (at {self._time_prev!r} s, now "
+                    f"{float(data.time)!r} s): call reset() first, and update() after the physics has advanced"
+                )
+            np.subtract(data.qvel, self._qvel_prev, out=self._qdd)
+            self._qdd /= elapsed
+            mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
-        self._qvel_prev[:] = data.qvel
-        r0, r1 = (
-            inertial_force[dofs] + data.qfrc_bias[dofs] - data.qfrc_actuator[dofs] - data.qfrc_passive[dofs]
-        ).tolist()
-        mujoco.mj_jacSite(model, data, self._jacp, None, self._site)
+        self.sample_velocity(data)
+        bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
+        r0 = float(inertial_force[i] + bias[i] - actuator[i] - passive[i])
+        r1 = float(inertial_force[j] + bias[j] - actuator[j] - passive[j])
+        jac = self._jacp
+        mujoco.mj_jacSite(model, data, jac, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.
-        a, b, c, d = self._jacp[self._jac_rows, self._jac_cols].tolist()
+        x, z = _SAGITTAL_ROWS
+        a, b, c, d = float(jac[x, i]), float(jac[x, j]), float(jac[z, i]), float(jac[z, j])
         det = a * d - b * c
-        if abs(det) < 1e-12:
-            # A stretched or folded arm cannot sense a force along its singular direction:
-            # keep the last raw estimate rather than dividing by zero.
-            f_env = -self._raw
-        else:
-            f_env = np.array(((d * r0 - c * r1) / det, (a * r1 - b * r0) / det))
-        self._raw[:] = -f_env
-        alpha = 1.0 - math.exp(-dt / self.time_constant_s)
-        self._force += alpha * (self._raw - self._force)
-        return self.force
+        if abs(det) >= 1e-12:
+            self._raw = (-((d * r0 - c * r1) / det), -((a * r1 - b * r0) / det))
+        # else: a stretched or folded arm cannot sense a force along its singular direction:
+        # the last raw estimate stays rather than dividing by zero.
+        if self._alpha_dt[0] != dt:
+            self._alpha_dt = (dt, 1.0 - math.exp(-dt / self.time_constant_s))
+        alpha = self._alpha_dt[1]
+        (raw_x, raw_z), (fx, fz) = self._raw, self._force
+        self._force = (fx + alpha * (raw_x - fx), fz + alpha * (raw_z - fz))
+        return np.array(self._force)

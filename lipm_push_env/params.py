@@ -127,7 +127,7 @@ class ArmParams(Params):
     hand_ahead_of_front_m: float = bounded(0.10, gt=0, doc="reach of the hand's front beyond the robot's front surface in the contact posture [m]")
     hand_below_shoulder_m: float = bounded(0.30, ge=0, doc="height of the arm tip (hand centre) below the shoulder axis in the contact posture [m]")
     hold_kp_nm_per_rad: float = bounded(40.0, ge=0, doc="stiffness holding the contact posture while walking [N m/rad]")
-    hold_kv_nm_s_per_rad: float = bounded(1.0, ge=0, doc="damping holding the contact posture while walking [N m s/rad]")
+    hold_kv_nm_s_per_rad: float = bounded(0.5, ge=0, doc="damping holding the contact posture while walking; with the torque held over a 20 ms control period, 1 N m s/rad already rings [N m s/rad]")
 
 
 _INTEGRATORS = ("Euler", "implicit", "implicitfast", "RK4")
@@ -138,7 +138,7 @@ class SimParams(Params):
     """Physics timestep and integrator, and the rate of the controller above them."""
 
     timestep_s: float = bounded(0.002, gt=0, le=0.01, doc="MuJoCo physics timestep; 2 ms is stable with implicitfast and the default servos [s]")
-    control_rate_hz: float = bounded(100.0, gt=0, doc="controller update rate; the control period must be a whole number of timesteps [Hz]")
+    control_rate_hz: float = bounded(50.0, gt=0, doc="controller update rate; the control period must be a whole number of timesteps [Hz]")
     integrator: str = "implicitfast"
     """MuJoCo integrator name: one of "Euler", "implicit", "implicitfast", "RK4"."""
 

@@ -115,8 +115,8 @@ class Simulation:
             for i, side in enumerate(SIDES)
         ]
         hands = set(b.hand_geoms.values())
-        self._body_geoms = np.array([g for g in b.robot_geoms if g not in hands], dtype=int)
-        self._hand_geoms = np.array(sorted(hands), dtype=int)
+        self._body_geoms = frozenset(int(g) for g in b.robot_geoms if g not in hands)
+        self._hand_geoms = frozenset(int(g) for g in hands)
         self._force6 = np.zeros(6)
         self._push_est = 0.0
         self.physics_wall_s = 0.0
@@ -186,7 +186,11 @@ class Simulation:
         tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data)
         tock = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=self.nstep)
+        if self.nstep > 1:
+            mujoco.mj_step(model, data, nstep=self.nstep - 1)
+        for observer in self.observers:  # the observers differentiate over the last timestep
+            observer.sample_velocity(data)
+        mujoco.mj_step(model, data)
         tack = time.perf_counter()
         first, *others = self.observers
         push = float(first.update(data, self.period_s)[0])
@@ -257,17 +261,15 @@ class Simulation:
         obstacle = b.obstacle_geom
         collided = False
         push = 0.0
-        for i in range(data.ncon):
-            contact = data.contact[i]
-            g1, g2 = int(contact.geom1), int(contact.geom2)
-            if obstacle not in (g1, g2):
+        # One read of the contacts' geom pairs; per-contact MuJoCo objects only for the obstacle's.
+        for i, (g1, g2) in enumerate(data.contact.geom.tolist()):
+            if g1 != obstacle and g2 != obstacle:
                 continue
             other = g2 if g1 == obstacle else g1
             if other in self._hand_geoms:
                 mujoco.mj_contactForce(model, data, i, self._force6)
                 # The contact frame's first axis is the normal, pointing from geom1 to geom2.
-                normal_x = contact.frame[0]
-                f = self._force6[0] * normal_x
+                f = float(self._force6[0] * data.contact.frame[i, 0])
                 push += f if g1 != obstacle else -f
             elif other in self._body_geoms:
                 collided = True

@@ -35,7 +35,7 @@ from lipm_push_env.env import (
 )
 from lipm_push_env.evaluation import EpisodeResult
 from lipm_push_env.model import asset_path
-from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual
+from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
 from lipm_push_env.scenarios import OUTCOMES, SCENARIO_KEYS, Scenario
 from lipm_push_env.simulation import Simulation
 
@@ -130,8 +130,10 @@ def test_no_obstacle_parameter_leaks_into_the_observation_before_contact(quiet_e
 
 def test_render_fps_follows_the_env_step():
     environment = LipmPushEnv(control_periods_per_step=10)
-    assert environment.dt == pytest.approx(0.1) and environment.metadata["render_fps"] == pytest.approx(10.0)
-    assert LipmPushEnv().metadata["render_fps"] == pytest.approx(20.0)
+    assert environment.dt == pytest.approx(0.2) and environment.metadata["render_fps"] == pytest.approx(5.0)
+    assert LipmPushEnv().metadata["render_fps"] == pytest.approx(10.0)
+    fast = LipmPushEnv(sim=SimParams(control_rate_hz=100.0), control_periods_per_step=2)
+    assert fast.dt == pytest.approx(0.02) and fast.metadata["render_fps"] == pytest.approx(50.0)
 
 
 # --- determinism, reset noise and options -----------------------------------------------------------
@@ -215,7 +217,8 @@ def test_the_hand_touches_at_the_pinned_contact_phase(quiet_env, phase):
 def test_start_from_standing_starts_at_rest_at_time_zero():
     environment = LipmPushEnv(reset_noise_scale=0.0)
     obs, info = environment.reset(seed=0, options={**WALL, "start_from_standing": True})
-    assert environment.start_time_s < 0.01 + 1e-9 and info["time_s"] == 0.0
+    period = 1.0 / environment.sim_params.control_rate_hz
+    assert environment.start_time_s < period + 1e-9 and info["time_s"] == 0.0
     assert abs(obs[OBS_INDEX["cog_vx_m_s"]]) < 0.01 and obs[OBS_INDEX["double_support"]] == 1.0
     walking, _ = environment.reset(seed=0, options=WALL)
     assert environment.start_time_s == pytest.approx(
