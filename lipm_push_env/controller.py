@@ -39,9 +39,9 @@ shifts every foothold computed after contact; the default leaves the paper's con
 
 from __future__ import annotations
 
-import dataclasses
 import enum
 import math
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -86,8 +86,7 @@ class Mode(enum.Enum):
     """Stopped after contact: standing, the arms still pushing."""
 
 
-@dataclasses.dataclass(frozen=True)
-class RobotState:
+class RobotState(NamedTuple):
     """What the controller measures at one update: joint state, bias forces and the COM.
 
     ``qpos``, ``qvel`` and ``qfrc_bias`` are copies of MuJoCo's vectors. The COM is the whole
@@ -115,8 +114,7 @@ class RobotState:
         )
 
 
-@dataclasses.dataclass(frozen=True)
-class ControllerStatus:
+class ControllerStatus(NamedTuple):
     """What the controller knows and decided, for observations, logs and reports.
 
     Positions in the world frame unless named otherwise; the analytic values are those of the
@@ -148,8 +146,7 @@ class ControllerStatus:
     """World x of the COG at contact, where the arm spring is anchored (eq. 20's x_c); nan before."""
 
 
-@dataclasses.dataclass(frozen=True)
-class ActuatorCommand:
+class ActuatorCommand(NamedTuple):
     """Commands of one control period, in the order of :class:`~lipm_push_env.model.Biped`'s indices."""
 
     leg_setpoint: np.ndarray

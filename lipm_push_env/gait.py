@@ -44,7 +44,7 @@ import bisect
 import copy
 import dataclasses
 import math
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -194,6 +194,8 @@ class UntilRest:
             low, high = float(taus[crossing[0]]), float(taus[crossing[0] + 1])
             for _ in range(50):
                 middle = 0.5 * (low + high)
+                if middle == low or middle == high:
+                    break  # adjacent floats: the interval cannot shrink further
                 low, high = (middle, high) if float(segment.state(middle)[1]) > 0.0 else (low, middle)
             self.rest_time_s = high
             self.rest_x = float(segment.state(high)[0])
@@ -298,8 +300,7 @@ class _Path:
         return p, dp / self.duration, ddp / self.duration**2
 
 
-@dataclasses.dataclass(frozen=True, slots=True)
-class FootSample:
+class FootSample(NamedTuple):
     """Planned ankle joint of one foot: x, its height z above the floor, their rates; world frame."""
 
     x: float
@@ -311,8 +312,7 @@ class FootSample:
     in_contact: bool
 
 
-@dataclasses.dataclass(frozen=True, slots=True)
-class GaitSample:
+class GaitSample(NamedTuple):
     """The plan at time t (world frame). Fields are arrays when :meth:`WalkPlan.sample` got an array.
 
     ``zmp_x`` is the planned ZMP: at the stance ankle during LIPM single support, moving within
@@ -398,6 +398,7 @@ class WalkPlan:
         self._steps: list[StepRecord] = []
         self._last = 0
         self._samples: dict[float, GaitSample] = {}
+        self._stop_response: np.ndarray | None = None
         self.orbit_velocity_m_s = self._orbit_velocity()
         """COG velocity at each step change of the periodic orbit."""
         self.start_zmp_depth_m = 0.0
@@ -468,10 +469,12 @@ class WalkPlan:
         duration = gait.step_period_s
         basis = _stop_basis(duration)
         free = np.array(LipmSegment(x0, v0, gait.cog_height_m).state(duration)[:2], dtype=float)
-        response = np.column_stack(
-            [np.array(MovingZmpSegment(0.0, 0.0, gait.cog_height_m, b).state(duration)[:2], dtype=float) for b in basis]
-        )
-        weights = np.linalg.solve(response, -free)
+        if self._stop_response is None:
+            # The end state each basis correction alone gives: fixed by the gait, so computed once.
+            self._stop_response = np.column_stack(
+                [np.array(MovingZmpSegment(0.0, 0.0, gait.cog_height_m, b).state(duration)[:2], dtype=float) for b in basis]
+            )
+        weights = np.linalg.solve(self._stop_response, -free)
         return MovingZmpSegment(x0, v0, gait.cog_height_m, weights[0] * basis[0] + weights[1] * basis[1])
 
     def _append_stop(self, t0: float, front: str, front_x: float, rear_x: float, cog_x: float, cog_v: float) -> None:

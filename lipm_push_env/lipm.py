@@ -86,11 +86,31 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     sinh(r)/r-type ratios, which stay accurate as r -> 0, so there is no cancellation near s = 0
     and the three regimes join continuously.
     """
+    if type(s) is np.float64 and type(t) is np.float64:
+        return _flow_basis_scalar(float(s), float(t))
     hyperbolic = s >= 0
     root = np.sqrt(np.abs(s)) * t
     c = np.where(hyperbolic, np.cosh(root), np.cos(root))
     # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
     return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
+
+
+def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
+    """:func:`_flow_basis` for one s and one t without arrays (the control loop's case).
+
+    The hyperbolic functions stay numpy's: the math module's differ from them in the last bit
+    for about a quarter of the arguments, and the two paths must agree exactly.
+    """
+    hyperbolic = s >= 0
+    root = math.sqrt(abs(s)) * t
+    c = float(np.cosh(root)) if hyperbolic else math.cos(root)
+    return c, t * _sinh_ratio_scalar(root, hyperbolic), 0.5 * t**2 * _sinh_ratio_scalar(0.5 * root, hyperbolic) ** 2
+
+
+def _sinh_ratio_scalar(r: float, hyperbolic: bool) -> float:
+    if not r > 0:
+        return 1.0
+    return (float(np.sinh(r)) if hyperbolic else math.sin(r)) / r
 
 
 def _affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:

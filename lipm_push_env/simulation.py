@@ -15,8 +15,8 @@ is stamped so.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import math
+from typing import NamedTuple
 import time
 
 import mujoco
@@ -33,8 +33,7 @@ SETTLE_S = 0.1
 """Time the robot stands on its soles before the run's clock starts, so that it starts loaded."""
 
 
-@dataclasses.dataclass(frozen=True)
-class Measurement:
+class Measurement(NamedTuple):
     """What one control period ended with (world frame, SI units)."""
 
     time_s: float

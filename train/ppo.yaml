@@ -21,7 +21,7 @@
 LipmPush-v0:
   n_envs: 2
   vec_env: dummy
-  n_timesteps: 600000
+  n_timesteps: 400000
   checkpoint_freq: 50000
   zero_init_action: true
   policy: MlpPolicy
