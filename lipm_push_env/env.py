@@ -155,6 +155,7 @@ OBSERVATIONS = (
 
 OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
 OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
+_OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
 
 
 def orbital_energies(measurement, status, z_b: float, m: float) -> tuple[float, float]:
@@ -206,7 +207,11 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
         zmp_margin_m,
         *(float(status.mode is m) for m in _MODES),
     ]
-    return np.clip(np.nan_to_num(np.array(values), nan=0.0), OBS_LOW, OBS_HIGH).astype(np.float32)
+    # Clipped as float64 then rounded to float32, entry by entry (faster than numpy for 22 values).
+    return np.array(
+        [0.0 if v != v else min(max(v, low), high) for v, low, high in zip(values, _OBS_LOW_64, _OBS_HIGH_64)],
+        dtype=np.float32,
+    )
 
 
 # ---------------------------------------------------------------- action, outcome, reward
@@ -223,11 +228,11 @@ def action_to_residual(action: Any, params: ActionParams) -> Residual:
     a = np.asarray(action, dtype=np.float64)
     if a.shape != (2,):
         raise ValueError(f"action must have shape (2,) (k_arm scale, l_stop shift), got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be finite, got {a.tolist()}")
-    if np.any(np.abs(a) > 1.0):
-        raise ValueError(f"action must lie in [-1, 1] in each entry, got {a.tolist()}")
     a0, a1 = a.tolist()
+    if not (math.isfinite(a0) and math.isfinite(a1)):
+        raise ValueError(f"action must be finite, got {[a0, a1]}")
+    if abs(a0) > 1.0 or abs(a1) > 1.0:
+        raise ValueError(f"action must lie in [-1, 1] in each entry, got {[a0, a1]}")
     return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
 
 
