@@ -30,12 +30,9 @@ and touch-down.
 :meth:`WalkPlan.replan` hands the rest of a step to another :class:`CogSegment` (the push of
 eqs. 22-23, the constant force of eqs. 31-32) with a new foothold; the plan then ends with a stop.
 
-Sampling cost: the closed forms of :mod:`lipm_push_env.lipm` validate and broadcast numpy
-arrays (tens of microseconds a call), too slow for a control loop at 200-500 Hz. Each phase's
-COG is therefore evaluated once, vectorised, at nodes 5 ms apart, and :meth:`WalkPlan.sample`
-interpolates position, velocity and acceleration with the quintic through the exact values at
-the interval's ends (errors ~1e-13 m in position, ~1e-8 m/s^2 in acceleration at the gaits
-of interest).
+Sampling: every phase's COG is evaluated in closed form at the sampled time. The segments check
+their parameters once, when built, and then evaluate :func:`lipm_push_env.lipm.affine_flow`,
+which has no checks and a scalar path on the math module (a few microseconds a sample).
 """
 
 from __future__ import annotations
@@ -48,15 +45,13 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from .lipm import G, constant_force_state, lipm_state, push_state
+from .lipm import G, affine_flow, constant_force_state, lipm_state, push_flow_coefficients, push_state
 from .params import GaitParams
 
 FEET = ("left", "right")
 DOUBLE = "double"
 """``GaitSample.support`` when both soles are on the floor."""
 
-_TABLE_STEP_S = 0.005
-"""Largest node spacing of the COG interpolation tables."""
 _CACHED_SAMPLES = 4
 """Scalar samples :meth:`WalkPlan.sample` keeps (a control update asks for the same times again)."""
 
@@ -132,10 +127,11 @@ class LipmSegment:
     def __init__(self, x0: float, v0: float, z_b: float, g: float = G):
         lipm_state(x0, v0, 0.0, z_b, g)  # validates the arguments, naming the bad one
         self.x0, self.v0, self.z_b, self.g = float(x0), float(v0), float(z_b), float(g)
+        self._s = self.g / self.z_b
 
     def state(self, tau):
-        x, v = lipm_state(self.x0, self.v0, tau, self.z_b, self.g)
-        return x, v, self.g / self.z_b * x
+        x, v = affine_flow(self.x0, self.v0, tau, self._s, 0.0)
+        return x, v, self._s * x
 
 
 class PushSegment:
@@ -156,9 +152,10 @@ class PushSegment:
         self.x_c, self.v_c, self.z_b, self.k, self.m, self.g = (float(q) for q in (x_c, v_c, z_b, k, m, g))
         self.x_spring = self.x_c if x_spring is None else _finite("x_spring", x_spring)
         self._shift = self.k * self.z_b * (self.x_spring - self.x_c) / (self.m * self.g)
+        self._s, self._a = push_flow_coefficients(self.x_c + self._shift, self.z_b, self.k, self.m, self.g)
 
     def state(self, tau):
-        x, v = push_state(self.x_c + self._shift, self.v_c, tau, self.z_b, self.k, self.m, self.g)
+        x, v = affine_flow(self.x_c + self._shift, self.v_c, tau, self._s, self._a)
         x = x - self._shift
         return x, v, self.g / self.z_b * x - self.k / self.m * (x - self.x_spring)
 
@@ -169,10 +166,11 @@ class ConstantForceSegment:
     def __init__(self, x_v: float, v_v: float, z_b: float, f_v: float, m: float, g: float = G):
         constant_force_state(x_v, v_v, 0.0, z_b, f_v, m, g)  # validates the arguments, naming the bad one
         self.x_v, self.v_v, self.z_b, self.f_v, self.m, self.g = (float(q) for q in (x_v, v_v, z_b, f_v, m, g))
+        self._s, self._a = self.g / self.z_b, -self.f_v / self.m
 
     def state(self, tau):
-        x, v = constant_force_state(self.x_v, self.v_v, tau, self.z_b, self.f_v, self.m, self.g)
-        return x, v, self.g / self.z_b * x - self.f_v / self.m
+        x, v = affine_flow(self.x_v, self.v_v, tau, self._s, self._a)
+        return x, v, self._s * x + self._a
 
 
 class UntilRest:
@@ -201,8 +199,10 @@ class UntilRest:
             self.rest_x = float(segment.state(high)[0])
 
     def state(self, tau):
+        if isinstance(tau, float) and tau >= self.rest_time_s:
+            return self.rest_x, 0.0, 0.0
         x, v, a = self.segment.state(tau)
-        if math.isinf(self.rest_time_s):
+        if math.isinf(self.rest_time_s) or isinstance(tau, float):
             return x, v, a
         resting = np.asarray(tau) >= self.rest_time_s
         return np.where(resting, self.rest_x, x), np.where(resting, 0.0, v), np.where(resting, 0.0, a)
@@ -233,15 +233,23 @@ class MovingZmpSegment:
         self._particular_rate = np.polynomial.polynomial.polyder(series)
         self._x_h0 = self.x0 - series[0]
         self._v_h0 = self.v0 - self._particular_rate[0]
+        self._s = self.g / self.z_b
+        self._series_list, self._zmp_list = series.tolist(), coefficients.tolist()
 
     def zmp(self, tau):
+        if isinstance(tau, float):
+            return _horner(self._zmp_list, tau)[0]
         return np.polynomial.polynomial.polyval(tau, self.zmp_coefficients)
 
     def state(self, tau):
-        x_h, v_h = lipm_state(self._x_h0, self._v_h0, tau, self.z_b, self.g)
+        x_h, v_h = affine_flow(self._x_h0, self._v_h0, tau, self._s, 0.0)
+        if isinstance(tau, float):
+            x_p, v_p, _ = _horner(self._series_list, tau)
+            x = x_h + x_p
+            return x, v_h + v_p, self._s * (x - self.zmp(tau))
         x = x_h + np.polynomial.polynomial.polyval(tau, self._particular)
         v = v_h + np.polynomial.polynomial.polyval(tau, self._particular_rate)
-        return x, v, self.g / self.z_b * (x - self.zmp(tau))
+        return x, v, self._s * (x - self.zmp(tau))
 
 
 def _bump_coefficients(duration: float, depth: float):
@@ -263,29 +271,21 @@ class _Rest:
         return zero, zero, zero
 
 
-class _CogTable:
-    """A segment's (x, v, a) on [0, duration], by quintic interpolation between exact nodes."""
+class _CogPath:
+    """A segment's (x, v, a) on [0, duration], in closed form (floats for a float tau)."""
 
     def __init__(self, segment: CogSegment, duration: float):
-        n = max(1, math.ceil(duration / _TABLE_STEP_S - 1e-9))
-        self._h = duration / n
-        self._n = n
-        nodes = np.linspace(0.0, duration, n + 1)
-        x, v, a = (np.broadcast_to(np.asarray(q, dtype=float), nodes.shape) for q in segment.state(nodes))
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+        # The closed forms grow monotonically (hyperbolic) or stay bounded (harmonic): a finite
+        # end state means a finite state over the whole step.
+        if not all(math.isfinite(float(q)) for q in segment.state(float(duration))):
             raise ValueError("the COG segment's state is not finite over the step")
-        self._coefficients = np.array(quintic_coefficients((x[:-1], v[:-1], a[:-1]), (x[1:], v[1:], a[1:]), self._h))
-        self._rows = self._coefficients.T.tolist()
+        self.segment = segment
 
     def eval(self, tau):
-        h = self._h
+        x, v, a = self.segment.state(tau)
         if isinstance(tau, float):
-            j = min(max(int(tau / h), 0), self._n - 1)
-            p, dp, ddp = _horner(self._rows[j], tau / h - j)
-        else:
-            j = np.clip(np.floor(tau / h).astype(int), 0, self._n - 1)
-            p, dp, ddp = _horner(self._coefficients[:, j], tau / h - j)
-        return p, dp / h, ddp / h**2
+            return float(x), float(v), float(a)
+        return tuple(np.broadcast_to(np.asarray(q, dtype=float), np.shape(tau)) for q in (x, v, a))
 
 
 class _Path:
@@ -361,7 +361,7 @@ class _Span:
     t0: float
     t1: float
     origin_x: float
-    cog: _CogTable | _Rest
+    cog: _CogPath | _Rest
     zmp: _Path | None
     step_index: int
     support: str
@@ -451,7 +451,7 @@ class WalkPlan:
                 t0,
                 t0 + duration,
                 stance_x,
-                _CogTable(segment, duration),
+                _CogPath(segment, duration),
                 self._zmp_path(t0, segment),
                 index,
                 stance,
@@ -484,7 +484,7 @@ class WalkPlan:
         duration = self.gait.step_period_s
         end = t0 + duration
         if rear_x == front_x:
-            self._append_double(t0, end, front_x, _CogTable(segment, duration), self._zmp_path(t0, segment), index)
+            self._append_double(t0, end, front_x, _CogPath(segment, duration), self._zmp_path(t0, segment), index)
         else:
             self._append_step(t0, front, front_x, rear_x, front_x, segment, "stop")
         self._append_double(end, math.inf, front_x, _Rest(), None, index)
@@ -505,8 +505,8 @@ class WalkPlan:
         self.start_zmp_depth_m = float(self.orbit_velocity_m_s / v_end_unit)
         bump = _bump_coefficients(gait.start_shift_s, -self.start_zmp_depth_m)
         shift = MovingZmpSegment(0.0, 0.0, gait.cog_height_m, bump)
-        table = _CogTable(shift, gait.start_shift_s)
-        self._append_double(shift_start, gait.stand_time_s, x0, table, self._zmp_path(shift_start, shift), -1)
+        cog = _CogPath(shift, gait.start_shift_s)
+        self._append_double(shift_start, gait.stand_time_s, x0, cog, self._zmp_path(shift_start, shift), -1)
         x, v, _ = shift.state(gait.start_shift_s)
         segment = LipmSegment(float(x), float(v), gait.cog_height_m)
         stance, stance_x, lift_x, t0 = _other(first_swing), x0, x0, gait.stand_time_s
@@ -524,7 +524,7 @@ class WalkPlan:
     def copy(self) -> WalkPlan:
         """An independent copy: later replans of either do not show in the other.
 
-        Spans, step records and COG tables are never changed once built (a replan replaces
+        Spans, step records and COG paths are never changed once built (a replan replaces
         them), so the copy shares them and copies only the lists that hold them.
         """
         other = copy.copy(self)
@@ -669,7 +669,7 @@ class WalkPlan:
         if not t_end > t_s:
             raise ValueError(f"end_time_s must be after t_s = {t_s!r} s, got {end_time_s!r}")
         duration = t_end - t_s
-        cog = _CogTable(segment, duration)
+        cog = _CogPath(segment, duration)
         swing_x = _Path(t_s, duration, quintic_coefficients(span.swing_x.eval(t_s), (next_foot_x, 0.0, 0.0), duration))
         swing_z = span.swing_z
         if end_time_s is not None:

@@ -86,7 +86,7 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     sinh(r)/r-type ratios, which stay accurate as r -> 0, so there is no cancellation near s = 0
     and the three regimes join continuously.
     """
-    if type(s) is np.float64 and type(t) is np.float64:
+    if type(t) in _SCALARS and type(s) in _SCALARS:
         return _flow_basis_scalar(float(s), float(t))
     hyperbolic = s >= 0
     root = np.sqrt(np.abs(s)) * t
@@ -95,28 +95,34 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 
 
-def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
-    """:func:`_flow_basis` for one s and one t without arrays (the control loop's case).
+_SCALARS = (float, np.float64)
 
-    The hyperbolic functions stay numpy's: the math module's differ from them in the last bit
-    for about a quarter of the arguments, and the two paths must agree exactly.
-    """
+
+def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
+    """:func:`_flow_basis` for one s and one t, with the math module (the control loop's case)."""
     hyperbolic = s >= 0
     root = math.sqrt(abs(s)) * t
-    c = float(np.cosh(root)) if hyperbolic else math.cos(root)
+    c = math.cosh(root) if hyperbolic else math.cos(root)
     return c, t * _sinh_ratio_scalar(root, hyperbolic), 0.5 * t**2 * _sinh_ratio_scalar(0.5 * root, hyperbolic) ** 2
 
 
 def _sinh_ratio_scalar(r: float, hyperbolic: bool) -> float:
     if not r > 0:
         return 1.0
-    return (float(np.sinh(r)) if hyperbolic else math.sin(r)) / r
+    return (math.sinh(r) if hyperbolic else math.sin(r)) / r
 
 
-def _affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
-    """State at time t of x'' = s x + a from (x0, v0): the common form of eqs. 11-12, 22-23, 31-32."""
+def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
+    """State (x, v) at time t of ``x'' = s x + a`` from (x0, v0): the common form of eqs. 11-12
+    (s = g/z_b, a = 0), 22-23 (s = w_f^2, a = a_f) and 31-32 (s = g/z_b, a = -f_v/m).
+
+    All three regimes of s (hyperbolic, parabolic, harmonic) in one form that is continuous
+    across s = 0. No argument checks: it serves trajectory code that checked its parameters once
+    (the public functions of this module check theirs at every call). Floats in, floats out.
+    """
     c, sh, d = _flow_basis(s, t)
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
+
 
 
 def _affine_energy(x, v, s, a) -> np.ndarray:
@@ -130,7 +136,7 @@ def lipm_state(x0, v0, t, z_b, g=G) -> tuple[np.ndarray, np.ndarray]:
     ``x_b(t) = x0 cosh(w t) + v0/w sinh(w t)``, ``w = sqrt(g / z_b)``, from (x0, v0) at t = 0.
     """
     x0, v0, t, z_b, g = _validated(x0=x0, v0=v0, t=t, z_b=z_b, g=g)
-    return _affine_flow(x0, v0, t, g / z_b, 0.0)
+    return affine_flow(x0, v0, t, g / z_b, 0.0)
 
 
 def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
@@ -143,8 +149,11 @@ def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
     return _affine_energy(x, v, g / z_b, 0.0)
 
 
-def _push_coefficients(x_c, z_b, k, m, g) -> tuple[np.ndarray, np.ndarray]:
-    """(w_f^2, a_f) of the pushed LIPM x'' = w_f^2 x + a_f: ``w_f^2 = g/z_b - k/m``, ``a_f = k x_c / m``."""
+def push_flow_coefficients(x_c, z_b, k, m, g=G) -> tuple[np.ndarray, np.ndarray]:
+    """(w_f^2, a_f) of the pushed LIPM x'' = w_f^2 x + a_f (eq. 19): ``w_f^2 = g/z_b - k/m``, ``a_f = k x_c / m``.
+
+    No argument checks, like :func:`affine_flow`, whose s and a they are.
+    """
     return g / z_b - k / m, k * x_c / m
 
 
@@ -159,7 +168,7 @@ def push_state(x_c, v_c, t, z_b, k, m, g=G) -> tuple[np.ndarray, np.ndarray]:
     that is continuous across w_f^2 = 0. ``k`` is the stiffness seen at the COG (eq. 21).
     """
     x_c, v_c, t, z_b, k, m, g = _validated(x_c=x_c, v_c=v_c, t=t, z_b=z_b, k=k, m=m, g=g)
-    return _affine_flow(x_c, v_c, t, *_push_coefficients(x_c, z_b, k, m, g))
+    return affine_flow(x_c, v_c, t, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
 def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
@@ -168,7 +177,7 @@ def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     Constant along eqs. 22-23 for the contact position x_c; w_f^2 keeps its sign.
     """
     x, v, x_c, z_b, k, m, g = _validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
-    return _affine_energy(x, v, *_push_coefficients(x_c, z_b, k, m, g))
+    return _affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
 def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
@@ -181,7 +190,7 @@ def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
     only valid for a COG behind the saddle; :func:`can_stop_without_step` handles every state.
     """
     x_c, z_b, k, m, g = _validated(x_c=x_c, z_b=z_b, k=k, m=m, g=g)
-    w2, a_f = _push_coefficients(x_c, z_b, k, m, g)
+    w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
     saddle = w2 > 0
     return np.where(saddle, a_f**2 / (2.0 * np.where(saddle, w2, 1.0)), np.inf)
 
@@ -207,7 +216,7 @@ def can_stop_without_step(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     their velocity never reaches zero, or they balance with no margin.
     """
     x, v, x_c, z_b, k, m, g = _validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
-    w2, a_f = _push_coefficients(x_c, z_b, k, m, g)
+    w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
     # w_f times the growing mode's coefficient: no division by w_f^2, so it stays finite and
     # meets the parabolic case continuously as w_f^2 -> 0+.
     growing = w2 * x + a_f + np.sqrt(np.maximum(w2, 0.0)) * v
@@ -248,7 +257,7 @@ def constant_force_state(x_v, v_v, t, z_b, f_v, m, g=G) -> tuple[np.ndarray, np.
     from (x_v, v_v) at the switch; f_v > 0 pushes the COG backward.
     """
     x_v, v_v, t, z_b, f_v, m, g = _validated(x_v=x_v, v_v=v_v, t=t, z_b=z_b, f_v=f_v, m=m, g=g)
-    return _affine_flow(x_v, v_v, t, g / z_b, -f_v / m)
+    return affine_flow(x_v, v_v, t, g / z_b, -f_v / m)
 
 
 def cog_force(f_push, z_tip, z_b) -> np.ndarray:

@@ -102,6 +102,20 @@ def test_push_state_is_smooth_across_the_parabolic_boundary():
         assert np.max(np.abs(residual[np.abs(rel) < 1e-8])) < 1e-13 * abs(at_zero)
 
 
+@pytest.mark.parametrize("s", [4.0, 1e-12, 0.0, -1e-12, -9.0])
+def test_affine_flow_scalar_path_matches_integration_and_the_array_path(s, rng):
+    """The float path (math module, the control loop's) and the numpy path are the same function."""
+    for _ in range(10):
+        x0, v0, a = rng.uniform(-0.2, 0.2), rng.uniform(-0.8, 0.8), rng.uniform(-3.0, 3.0)
+        t = rng.uniform(0.0, 1.5)
+        x, v = lipm.affine_flow(x0, v0, t, s, a)
+        assert type(x) is float and type(v) is float
+        assert_state_close((x, v), integrate(lambda q: s * q + a, x0, v0, t))
+        xs, vs = lipm.affine_flow(x0, v0, np.array([0.0, t]), s, a)
+        assert (xs[0], vs[0]) == (pytest.approx(x0, abs=1e-15), pytest.approx(v0, abs=1e-15))
+        assert xs[1] == pytest.approx(x, rel=1e-14, abs=1e-15) and vs[1] == pytest.approx(v, rel=1e-14, abs=1e-15)
+
+
 def test_constant_force_state_matches_integration(rng):
     for _ in range(15):
         x_v, v_v, z_b, m = random_contact(rng)
