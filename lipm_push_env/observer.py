@@ -82,7 +82,7 @@ class ReactionForceObserver:
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
         self._qvel_prev[:] = data.qvel
-        self._time_prev = float(data.time)
+        self._time_prev = data.time
 
     @property
     def force(self) -> np.ndarray:
@@ -93,6 +93,11 @@ class ReactionForceObserver:
     def raw_force(self) -> np.ndarray:
         """The unfiltered estimate (x, z) of the last update [N]; a copy."""
         return np.array(self._raw)
+
+    @property
+    def push_x(self) -> float:
+        """The filtered push force along world x [N] (the first entry of :attr:`force`)."""
+        return self._force[0]
 
     @property
     def inertial_force(self) -> np.ndarray:
@@ -110,29 +115,31 @@ class ReactionForceObserver:
         Observers of one robot updated together may share ``M(q) qdd``: pass another one's
         :attr:`inertial_force` of this same update, and this one skips computing it.
         """
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"dt must be > 0, got {dt!r}")
+        if not dt > 0 or dt == math.inf:
+            raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
+        qvel = data.qvel
         if inertial_force is None:
-            elapsed = float(data.time) - self._time_prev
+            elapsed = data.time - self._time_prev
             if not elapsed > 0:
                 raise ValueError(
                     f"no time has passed since the velocities were sampled (at {self._time_prev!r} s, now "
                     f"{float(data.time)!r} s): call reset() first, and update() after the physics has advanced"
                 )
-            np.subtract(data.qvel, self._qvel_prev, out=self._qdd)
+            np.subtract(qvel, self._qvel_prev, out=self._qdd)
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
-        self.sample_velocity(data)
+        self._qvel_prev[:] = qvel
+        self._time_prev = data.time
         bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
-        r0 = float(inertial_force[i] + bias[i] - actuator[i] - passive[i])
-        r1 = float(inertial_force[j] + bias[j] - actuator[j] - passive[j])
+        r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
+        r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
         jac = self._jacp
         mujoco.mj_jacSite(model, data, jac, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.
         x, z = _SAGITTAL_ROWS
-        a, b, c, d = float(jac[x, i]), float(jac[x, j]), float(jac[z, i]), float(jac[z, j])
+        a, b, c, d = jac.item(x, i), jac.item(x, j), jac.item(z, i), jac.item(z, j)
         det = a * d - b * c
         if abs(det) >= 1e-12:
             self._raw = (-((d * r0 - c * r1) / det), -((a * r1 - b * r0) / det))

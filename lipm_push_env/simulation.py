@@ -118,6 +118,8 @@ class Simulation:
         self._hand_geoms = frozenset(int(g) for g in hands)
         self._force6 = np.zeros(6)
         self._push_est = 0.0
+        self._pitch_qpos = int(b.root_qpos[2])
+        self._hand_site = int(b.hand_sites[SIDES[0]])
         self.physics_wall_s = 0.0
         """Wall time spent in ``mj_step`` by :meth:`advance` [s]."""
         self.control_wall_s = 0.0
@@ -185,16 +187,18 @@ class Simulation:
         tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data)
         tock = time.perf_counter()
+        first, *others = self.observers
         if self.nstep > 1:
             mujoco.mj_step(model, data, nstep=self.nstep - 1)
-        for observer in self.observers:  # the observers differentiate over the last timestep
-            observer.sample_velocity(data)
+        # The observers differentiate over the last timestep; the others take the first one's M(q) qdd.
+        first.sample_velocity(data)
         mujoco.mj_step(model, data)
         tack = time.perf_counter()
-        first, *others = self.observers
-        push = float(first.update(data, self.period_s)[0])
-        for observer in others:  # the same M(q) qdd serves every arm
-            push += float(observer.update(data, self.period_s, first.inertial_force)[0])
+        first.update(data, self.period_s)
+        push = first.push_x
+        for observer in others:
+            observer.update(data, self.period_s, first.inertial_force)
+            push += observer.push_x
         self._push_est = push
         measurement = self.measure()
         self.physics_wall_s += tack - tock
@@ -204,25 +208,26 @@ class Simulation:
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""
         model, data, b = self.model, self.data, self.biped
-        com_x, com_z = b.com(data)
+        com = data.subtree_com
+        com_x, com_z = com.item(b.root_body, 0), com.item(b.root_body, 2)
         zmp_x, support, margin = self._zmp()
-        pitch = float(data.qpos[b.root_qpos[2]])
+        pitch = data.qpos.item(self._pitch_qpos)
         tracking = self.tracking
         fell = abs(pitch) > tracking.fall_pitch_rad or com_z < self.controller.cog_z_m - tracking.fall_height_drop_m
         collided, push_true = self._obstacle_contacts()
-        hand = data.site_xpos[b.hand_sites[SIDES[0]]]
-        root = data.xpos[b.root_body]
+        site_xpos, xpos = data.site_xpos, data.xpos
+        hand, root = self._hand_site, b.root_body
         c, s = math.cos(pitch), math.sin(pitch)
-        dx, dz = float(hand[0] - root[0]), float(hand[2] - root[2])
+        dx, dz = site_xpos.item(hand, 0) - xpos.item(root, 0), site_xpos.item(hand, 2) - xpos.item(root, 2)
         return Measurement(
-            time_s=float(data.time - model.opt.timestep),
+            time_s=data.time - model.opt.timestep,
             com_x_m=com_x,
             com_z_m=com_z,
-            com_vx_m_s=float(data.sensordata[b.com_velocity_adr]),
+            com_vx_m_s=data.sensordata.item(b.com_velocity_adr),
             zmp_x_m=zmp_x,
             support_m=support,
             zmp_margin_m=margin,
-            fell=bool(fell),
+            fell=fell,
             collided=collided,
             push_force_est_n=self._push_est,
             push_force_true_n=push_true,
