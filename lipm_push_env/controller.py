@@ -219,6 +219,8 @@ class BipedController:
         b = self.biped
         l1, l2 = b.upper_arm_m, b.lower_arm_m
         self._arm_nominal_tip = arm_tip_and_jacobian(theta[0], theta[1], l1, l2)[:2]
+        self._arms_of: RobotState | None = None
+        self._arms: list = []
         self._clear_contact()
 
     def _clear_contact(self) -> None:
@@ -358,14 +360,19 @@ class BipedController:
 
     def _hand_front_x(self, state: RobotState) -> float:
         """World x of the front of the hands (the arm tips plus the hand radius), left arm."""
-        x, _, _, _ = self._hand(state, 0)
-        return x + self.biped.hand_radius_m
+        return self._hand(state, 0)[0] + self.biped.hand_radius_m
 
     def _hand(self, state: RobotState, arm: int):
-        """World (x, z) of one arm tip, the Jacobian of eq. 6 in the base frame, and the body pitch."""
+        """World (x, z) of one arm tip, the Jacobian of eq. 6 in the base frame, the body pitch,
+        and the tip (x, z) from the shoulder in the base frame (eq. 5); computed once per update."""
+        if self._arms_of is not state:
+            self._arms_of, self._arms = state, [self._arm_kinematics(state, i) for i in range(len(SIDES))]
+        return self._arms[arm]
+
+    def _arm_kinematics(self, state: RobotState, arm: int):
         b = self.biped
         q = state.qpos
-        theta1, theta2 = q[b.arm_qpos[2 * arm]], q[b.arm_qpos[2 * arm + 1]]
+        theta1, theta2 = q.item(b.arm_qpos[2 * arm]), q.item(b.arm_qpos[2 * arm + 1])
         tx, tz, jac = arm_tip_and_jacobian(theta1, theta2, b.upper_arm_m, b.lower_arm_m)
         px, pz, pitch = q[b.root_qpos].tolist()
         bx, bz = b.shoulder_m[0] + tx, b.shoulder_m[1] + tz
@@ -375,6 +382,7 @@ class BipedController:
             pz + b.pelvis_offset_m[1] + s_ * bx + c * bz,
             jac,
             pitch,
+            (tx, tz),
         )
 
     def _on_contact(self, state: RobotState, sample) -> None:
@@ -385,7 +393,7 @@ class BipedController:
         # reference stays continuous. The obstacle and the hand height are measured.
         stance_x = float(sample.stance_x)
         x_c, v_c = float(sample.cog_x) - stance_x, float(sample.cog_v)
-        hand_x, hand_z, _, _ = self._hand(state, 0)
+        hand_x, hand_z, _, _, _ = self._hand(state, 0)
         self._obstacle_x = hand_x + b.hand_radius_m
         self._z_tip = hand_z - b.ankle_height_m
         args = (x_c, v_c, min(max(self._t - step.t_start_s, 0.0), step.duration_s), step.duration_s,
@@ -517,11 +525,8 @@ class BipedController:
         self._force_cmd = force
         torques = np.empty(2 * len(SIDES))
         for arm in range(len(SIDES)):
-            _, _, jac, pitch = self._hand(state, arm)
-            dofs = b.arm_dof[2 * arm: 2 * arm + 2]
-            theta_dot = state.qvel[dofs]
-            z_tip = arm_tip_and_jacobian(*state.qpos[b.arm_qpos[2 * arm: 2 * arm + 2]], b.upper_arm_m, b.lower_arm_m)[1]
-            z_dot = jac[2] * theta_dot[0] + jac[3] * theta_dot[1]
+            _, _, jac, pitch, (_, z_tip) = self._hand(state, arm)
+            z_dot = jac[2] * state.qvel.item(b.arm_dof[2 * arm]) + jac[3] * state.qvel.item(b.arm_dof[2 * arm + 1])
             f_z = HAND_HEIGHT_KP_N_PER_M * (self._arm_nominal_tip[1] - z_tip) - HAND_HEIGHT_KV_N_S_PER_M * z_dot
             # The push acts along the world's x; the arm's Jacobian is in the (pitched) base frame.
             c, s_ = math.cos(pitch), math.sin(pitch)
@@ -537,8 +542,7 @@ class BipedController:
         if not self.push.use_arm_force:
             return 0.0
         if self._yielding:
-            b = self.biped
-            tip_x = arm_tip_and_jacobian(state.qpos[b.arm_qpos[0]], state.qpos[b.arm_qpos[1]], b.upper_arm_m, b.lower_arm_m)[0]
+            tip_x = self._hand(state, 0)[4][0]
             compression = self._arm_nominal_tip[0] - tip_x
         else:
             compression = state.com_x_m - self._anchor_x

@@ -627,6 +627,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             self._add_reset_noise()
             self._measurement = sim.measure()
         self.scenario, self.obstacle = scenario, obstacle
+        self._scenario_options = scenario.as_options()
         self.start_time_s = self._measurement.time_s
         self.rest_time_s = 0.0
         self.periods = []
@@ -695,7 +696,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         return {
             "is_success": outcome in SUCCESSES,
             "outcome": outcome or "timeout",
-            "scenario": self.scenario.as_options(),
+            "scenario": dict(self._scenario_options),
             **terms,
             "zmp_margin_m": margin,
             "time_s": m.time_s - self.start_time_s,

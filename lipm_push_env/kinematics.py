@@ -123,6 +123,7 @@ class PostureSolver:
         self._data.qpos[biped.arm_qpos] = arm_angles
         self._iterations = int(iterations)
         self._qpos = self._data.qpos
+        self._root, self._legs = _as_slice(biped.root_qpos), _as_slice(biped.leg_qpos)
         self._com = self._data.subtree_com[biped.root_body]
         mujoco.mj_kinematics(model, self._data)
         mujoco.mj_comPos(model, self._data)
@@ -156,11 +157,11 @@ class PostureSolver:
         """Kinematic COM (x, z) of the upright posture with the pelvis at (pelvis_x, pelvis_z)."""
         b = self._biped
         q = self._qpos
-        q[b.root_qpos] = (pelvis_x - b.pelvis_offset_m[0], pelvis_z - b.pelvis_offset_m[1], 0.0)
-        q[b.leg_qpos] = legs
+        q[self._root] = (pelvis_x - b.pelvis_offset_m[0], pelvis_z - b.pelvis_offset_m[1], 0.0)
+        q[self._legs] = legs
         mujoco.mj_kinematics(self._model, self._data)
         mujoco.mj_comPos(self._model, self._data)
-        return float(self._com[0]), float(self._com[2])
+        return self._com.item(0), self._com.item(2)
 
     def solve(self, com_x: float, com_z: float, feet, clamp: bool = False) -> tuple[float, float, tuple[float, ...]]:
         """(pelvis_x, pelvis_z, leg angles) of the upright posture with its COM at (com_x, com_z).
@@ -198,6 +199,12 @@ class PostureSolver:
         q[b.leg_qpos] = legs
         q[b.obstacle_qpos] = 0.0
         return q
+
+
+def _as_slice(indices):
+    """A slice for consecutive ascending indices (cheaper to assign through), else the indices."""
+    first, last = int(indices[0]), int(indices[-1])
+    return slice(first, last + 1) if list(indices) == list(range(first, last + 1)) else indices
 
 
 def arm_tip_and_jacobian(theta1: float, theta2: float, l1: float, l2: float) -> tuple[float, float, tuple[float, float, float, float]]:
