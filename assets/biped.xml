@@ -151,8 +151,6 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
   </actuator>
 
   <sensor>
-    <force name="left_hand_force" site="left_hand"/>
-    <force name="right_hand_force" site="right_hand"/>
     <contact name="left_foot_contact" geom1="floor" geom2="left_sole" data="found force pos" reduce="netforce" num="1"/>
     <contact name="right_foot_contact" geom1="floor" geom2="right_sole" data="found force pos" reduce="netforce" num="1"/>
     <subtreelinvel name="com_velocity" body="lower_body"/>

@@ -35,7 +35,6 @@ from .names import (
     UPPER_BODY,
     body,
     foot_contact_sensor,
-    hand_force_sensor,
     hand_geom,
     sole_geom,
 )
@@ -103,8 +102,6 @@ class Biped:
     sole_geoms: dict[str, int]
     hand_geoms: dict[str, int]
     hand_sites: dict[str, int]
-    hand_force_adr: dict[str, int]
-    """sensordata address of each hand's 3-axis force (hand-site frame)."""
     foot_contact_adr: dict[str, int]
     """sensordata address of each foot's contact sensor: found, net force (world, on the sole), centre of pressure."""
     com_velocity_adr: int
@@ -170,7 +167,6 @@ class Biped:
             sole_geoms={s: model.geom(sole_geom(s)).id for s in SIDES},
             hand_geoms={s: model.geom(hand_geom(s)).id for s in SIDES},
             hand_sites={s: model.site(hand_geom(s)).id for s in SIDES},
-            hand_force_adr={s: int(model.sensor(hand_force_sensor(s)).adr[0]) for s in SIDES},
             foot_contact_adr={s: int(model.sensor(foot_contact_sensor(s)).adr[0]) for s in SIDES},
             com_velocity_adr=int(model.sensor(COM_VELOCITY_SENSOR).adr[0]),
             front_surface_site=model.site(FRONT_SURFACE_SITE).id,

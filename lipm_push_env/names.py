@@ -48,10 +48,6 @@ def hand_geom(side: str) -> str:
     return f"{side}{HAND_SUFFIX}"
 
 
-def hand_force_sensor(side: str) -> str:
-    """Name of the 3-axis force sensor at a hand (hand-site frame, force the hand transmits)."""
-    return f"{side}_hand_force"
-
 
 COM_VELOCITY_SENSOR = "com_velocity"
 """Linear velocity of the whole robot's centre of mass (world frame)."""

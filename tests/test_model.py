@@ -129,7 +129,6 @@ def test_every_named_constant_exists_in_the_model(model):
         model.geom(names.sole_geom(side))
         assert model.geom(names.hand_geom(side)).name.endswith("_hand")
         model.site(names.hand_geom(side))
-        assert model.sensor(names.hand_force_sensor(side)).type == mujoco.mjtSensor.mjSENS_FORCE
         assert model.sensor(names.foot_contact_sensor(side)).dim[0] == 7  # found, force (3), pos (3)
     for name in names.LEG_ACTUATORS + names.ARM_ACTUATORS:
         assert model.joint(model.actuator(name).trnid[0]).name == name
@@ -292,17 +291,6 @@ def test_standing_has_two_contacts_per_sole_and_sensors_agree_with_zmp_reader(mo
     reading = zmp.read_zmp(model, data, biped.foot_geom_ids(), biped.sole_length_m)
     assert reading.zmp_x == pytest.approx(cop_moment / total, abs=1e-6)
     assert reading.margin_m > 0.1  # standing still: the ZMP sits near the sole's centre
-
-
-def test_hand_force_sensor_reads_the_hand_weight_at_rest(model, biped):
-    data, _ = standing(model, biped)
-    hold(model, biped, data, data.qfrc_bias[biped.arm_dof], 0.5)
-    for side in SIDES:
-        adr = biped.hand_force_adr[side]
-        site = biped.hand_sites[side]
-        world = data.site_xmat[site].reshape(3, 3) @ data.sensordata[adr : adr + 3]
-        hand_mass = model.body(names.body(side, "hand")).mass[0]
-        np.testing.assert_allclose(np.abs(world), [0.0, 0.0, hand_mass * G], atol=5e-3)
 
 
 # --- Obstacle ------------------------------------------------------------------------------
