@@ -227,10 +227,10 @@ class MovingZmpSegment:
         term, scale = coefficients, 1.0
         while np.any(term != 0):
             series[: term.size] += scale * term
-            term = np.polynomial.polynomial.polyder(term, 2)
+            term = _derivative(_derivative(term))
             scale *= self.z_b / self.g
         self._particular = series
-        self._particular_rate = np.polynomial.polynomial.polyder(series)
+        self._particular_rate = _derivative(series)
         self._x_h0 = self.x0 - series[0]
         self._v_h0 = self.v0 - self._particular_rate[0]
         self._s = self.g / self.z_b
@@ -250,6 +250,14 @@ class MovingZmpSegment:
         x = x_h + np.polynomial.polynomial.polyval(tau, self._particular)
         v = v_h + np.polynomial.polynomial.polyval(tau, self._particular_rate)
         return x, v, self._s * (x - self.zmp(tau))
+
+
+def _derivative(coefficients: np.ndarray) -> np.ndarray:
+    """Coefficients (ascending powers) of a polynomial's derivative: numpy's ``polyder`` without its
+    argument handling, which costs more than the arithmetic on these few coefficients."""
+    if coefficients.size <= 1:
+        return coefficients[:1] * 0
+    return coefficients[1:] * np.arange(1, coefficients.size)
 
 
 def _bump_coefficients(duration: float, depth: float):
