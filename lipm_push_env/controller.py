@@ -277,9 +277,11 @@ class BipedController:
         (the servos yield a little) do not accumulate into the COG over the steps.
         """
         sample = self.plan.sample(t_s)
-        feet = tuple(
-            (ankles_x[i] if ankles_x is not None and foot.in_contact else foot.x, foot.z)
-            for i, foot in enumerate(sample.feet[side] for side in SIDES)
+        left, right = sample.feet[SIDES[0]], sample.feet[SIDES[1]]
+        measured = ankles_x is not None
+        feet = (
+            (ankles_x[0] if measured and left.in_contact else left.x, left.z),
+            (ankles_x[1] if measured and right.in_contact else right.x, right.z),
         )
         return np.array(self.solver.solve(sample.cog_x, self.cog_z_m, feet, clamp=True)[2])
 
