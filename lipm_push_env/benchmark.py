@@ -10,11 +10,19 @@ All figures come from one run in one process pinned to one core:
    same episodes; the timed pass restores each state and repeats exactly that call, so the physics
    sees the same contacts and solver work as in the environment;
 3. the ratio of the two: what an env step costs per unit of the physics it runs;
-4. where the rest of the time goes: a cProfile of the same episodes, grouped by module.
+4. where the rest of the time goes: a cProfile of the same episodes, grouped by module;
+5. for reference, the real-time factor of Gymnasium's Walker2d-v5 and Humanoid-v5 (zero actions,
+   resets not timed) measured in the same run, where Gymnasium's MuJoCo environments import.
+
+Each timed pass is repeated (``--repeats``) and the fastest kept, as ``timeit`` does: a shared
+machine only ever slows a pass down. The reference envs matter because the machine's speed
+drifts: on the project's 2-core machine Walker2d-v5 ran at ~80x real time on one day and ~40x
+on another, and every figure here moves with it.
 
 Targets (printed with the figures): a real-time factor of at least :data:`TARGET_REAL_TIME_FACTOR`
-(Gymnasium's Walker2d-v5 reaches about 80 and Humanoid-v5 about 67 on the project's machine, with
-no controller inside them) and env.step at most :data:`TARGET_STEP_OVER_PHYSICS` times its raw physics.
+(what Gymnasium's Walker2d-v5, with no controller inside it, reached on the project's machine
+when the target was set; Humanoid-v5 reached ~67) and env.step at most
+:data:`TARGET_STEP_OVER_PHYSICS` times its raw physics.
 """
 
 from __future__ import annotations
@@ -37,6 +45,8 @@ from .env import ENV_ID
 
 TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_STEP_OVER_PHYSICS = 2.0
+REFERENCE_ENVS = ("Walker2d-v5", "Humanoid-v5")
+"""Gymnasium's MuJoCo envs timed beside LipmPush-v0 for scale."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -46,12 +56,17 @@ class BenchResult:
     step_wall_s: float
     """Wall time inside env.step (resets excluded) [s]."""
     physics_calls: int
+    physics_steps: int
+    """Physics timesteps those calls ran (a call runs ``nstep`` of them)."""
     physics_wall_s: float
     """Wall time of the same mj_step calls, replayed [s]."""
     components: dict[str, float]
     """Share of the profiled step time per part of the step, callees included."""
     profile: dict[str, float]
     """Share of the profiled step time per group's own time (module, or the C function called)."""
+    references: dict[str, float] = dataclasses.field(default_factory=dict)
+    """Real-time factor of each of :data:`REFERENCE_ENVS` measured in the same run (absent where
+    Gymnasium's MuJoCo envs do not import)."""
 
     @property
     def steps_per_s(self) -> float:
@@ -107,6 +122,29 @@ def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | None = No
             steps += 1
             done = terminated or truncated
     return steps, steps * env.unwrapped.dt, wall
+
+
+def _fastest(repeats: int, timed):
+    """The result of ``timed()`` with the smallest wall time (its last element) over ``repeats`` calls."""
+    return min((timed() for _ in range(repeats)), key=lambda result: result[-1])
+
+
+def reference_real_time_factor(env_id: str, steps: int = 2000) -> float:
+    """Real-time factor of ``env_id``'s env.step with zero actions over ``steps`` steps, resets not timed."""
+    env = gym.make(env_id)
+    try:
+        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+        env.reset(seed=0)
+        wall = 0.0
+        for _ in range(steps):
+            tick = time.perf_counter()
+            _, _, terminated, truncated, _ = env.step(action)
+            wall += time.perf_counter() - tick
+            if terminated or truncated:
+                env.reset()
+        return steps * env.unwrapped.dt / wall
+    finally:
+        env.close()
 
 
 def _record_physics(env: gym.Env, seeds: range) -> list[tuple[np.ndarray, int]]:
@@ -190,19 +228,31 @@ def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict
     return components, own
 
 
-def measure(episodes: int = 20, seed: int = 0, **env_kwargs) -> BenchResult:
-    """The figures of the module docstring over ``episodes`` zero-action episodes (seeds from ``seed``)."""
+def measure(
+    episodes: int = 20, seed: int = 0, repeats: int = 3, reference_steps: int = 2000, **env_kwargs
+) -> BenchResult:
+    """The figures of the module docstring over ``episodes`` zero-action episodes (seeds from
+    ``seed``), each timing the fastest of ``repeats`` passes; ``reference_steps`` per reference
+    env (0: none)."""
     env = gym.make(ENV_ID, **env_kwargs)
     try:
         seeds = range(seed, seed + episodes)
         _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
-        steps, sim_time, step_wall = _episodes(env, seeds)
+        steps, sim_time, step_wall = _fastest(repeats, lambda: _episodes(env, seeds))
         calls = _record_physics(env, seeds)
-        physics_wall = _replay_physics(env, calls)
+        physics_wall = _fastest(repeats, lambda: (_replay_physics(env, calls),))[0]
         components, profile = profile_episodes(env, seeds)
     finally:
         env.close()
-    return BenchResult(steps, sim_time, step_wall, len(calls), physics_wall, components, profile)
+    references = {}
+    for env_id in REFERENCE_ENVS if reference_steps > 0 else ():
+        try:
+            references[env_id] = max(reference_real_time_factor(env_id, reference_steps) for _ in range(repeats))
+        except (ImportError, gym.error.Error) as error:  # Gymnasium's MuJoCo envs need imageio
+            gym.logger.warn(f"bench: {env_id} not measured ({error})")
+    return BenchResult(
+        steps, sim_time, step_wall, len(calls), sum(n for _, n in calls), physics_wall, components, profile, references
+    )
 
 
 def report(result: BenchResult, top: int = 12) -> str:
@@ -213,10 +263,16 @@ def report(result: BenchResult, top: int = 12) -> str:
         f"{ENV_ID}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated",
         f"  env.step:          {r.steps_per_s:8.0f} steps/s, real-time factor {r.real_time_factor:6.1f} "
         f"(target >= {TARGET_REAL_TIME_FACTOR:g}: {met(r.real_time_factor >= TARGET_REAL_TIME_FACTOR)})",
-        f"  raw mj_step:       {r.sim_time_s / r.physics_calls / r.physics_wall_s * r.physics_calls:8.0f}x real time "
-        f"({r.physics_calls} calls, {1e6 * r.physics_wall_s / r.physics_calls:.0f} us each)",
+        f"  raw mj_step:       {r.physics_real_time_factor:8.0f}x real time "
+        f"({r.physics_calls} calls, {r.physics_steps} timesteps, {1e6 * r.physics_wall_s / r.physics_steps:.1f} us each)",
         f"  env.step / physics: {r.step_over_physics:6.2f}x (target <= {TARGET_STEP_OVER_PHYSICS:g}x: "
         f"{met(r.step_over_physics <= TARGET_STEP_OVER_PHYSICS)})",
+    ]
+    lines += [
+        f"  {env_id} in this run: real-time factor {rtf:6.1f} ({ENV_ID} is {r.real_time_factor / rtf:.2f}x as fast)"
+        for env_id, rtf in r.references.items()
+    ]
+    lines += [
         "  where env.step's time goes (cProfile, which inflates Python's share), by part, callees included:",
     ]
     lines += [f"    {share:6.1%}  {label}" for label, share in r.components.items()]
@@ -230,14 +286,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
     parser.add_argument("--top", type=int, default=12, help="profile groups to print (default 12)")
+    parser.add_argument("--repeats", type=int, default=3, help="timed passes per figure, the fastest kept (default 3)")
+    parser.add_argument(
+        "--reference-steps", type=int, default=2000,
+        help=f"env steps of each of {', '.join(REFERENCE_ENVS)} timed for scale (default 2000; 0: none)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     if args.episodes < 1:
         raise SystemExit("bench: --episodes must be >= 1")
+    if args.repeats < 1:
+        raise SystemExit("bench: --repeats must be >= 1")
+    if args.reference_steps < 0:
+        raise SystemExit("bench: --reference-steps must be >= 0")
     core = pin_to_one_core()
     print(f"pinned to core {core}" if core is not None else "could not pin to one core on this platform")
-    result = measure(args.episodes, args.seed)
+    result = measure(args.episodes, args.seed, args.repeats, args.reference_steps)
     print(report(result, args.top))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
