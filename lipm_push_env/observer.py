@@ -17,9 +17,9 @@ through a first-order low-pass filter that steps once per update.
 The terms of the equation are those of the instant of the update, so ``qdd`` should be the
 acceleration of that instant too: the simulation samples the velocities one physics timestep
 before each update (as a joint servo loop running at the physics rate would), not a whole
-control period before it. Over a 20 ms period the mean acceleration differs from the
-instantaneous one by enough to read ~0.5 N of push while walking freely; over the last 2 ms
-timestep the error is ~100 times smaller. It reports the push force, ``-f_env``: what the tip
+control period before it. Walking freely at 50 Hz control, differentiating over the whole 20 ms
+period reads up to 0.04 N of push that is not there (and ~0.5 N while the arms swing fast),
+over the last 2 ms timestep 0.009 N; the contact threshold is 0.5 N. It reports the push force, ``-f_env``: what the tip
 exerts on the obstacle (positive x when pushing forward), the ``f_push`` of eqs. 7-9 and 20.
 
 Only what a robot can know enters the estimate: its model (inertia, bias and passive forces),
