@@ -101,7 +101,7 @@ def test_without_arm_force_the_step_goes_to_the_capture_point(wall_x):
     assert max(m.push_force_true_n for m, mode in log if mode is not Mode.WALK) < 2.0
 
 
-@pytest.mark.parametrize("mass_kg, friction", [(1.5, 0.1), (2.0, 0.1), (1.0, 0.2)])
+@pytest.mark.parametrize("mass_kg, friction", [(1.5, 0.1), (2.0, 0.1), (1.0, 0.2), (1.0, 0.1)])
 def test_a_light_box_gives_way_and_the_robot_walks_on_pushing_it(wall_x, mass_kg, friction):
     box = ObstacleParams(kind="sliding", x_m=wall_x, mass_kg=mass_kg, friction=friction)
     sim, log = _run(wall_x, duration_s=9.5, obstacle=box)
@@ -116,6 +116,14 @@ def test_a_light_box_gives_way_and_the_robot_walks_on_pushing_it(wall_x, mass_kg
     # The box keeps moving ahead of the robot, pushed by the hands.
     assert log[-1][0].obstacle_x_m > wall_x + 0.2
     assert np.mean([m.push_force_true_n for m in pushing[-100:]]) > 0.5 * mass_kg * friction * lipm.G
+
+
+def test_status_before_the_first_update_is_the_plans_start():
+    sim = Simulation(4)
+    sim.reset_standing()
+    status = sim.controller.status
+    assert status.mode is Mode.WALK and status.time_s == 0.0 and not status.contact
+    assert status.support == "double" and status.k_arm_n_m == 0.0
 
 
 def test_snapshot_restore_continues_identically(wall_x):
