@@ -457,7 +457,9 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
     denominator = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denominator
     half = z / denominator * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # The interval always holds p (its bounds are exactly 0 and 1 at 0/n and n/n), which rounding
+    # can break by an ulp: 300/300 gave an upper bound of 1 - 1e-16.
+    return max(0.0, min(centre - half, p)), min(1.0, max(centre + half, p))
 
 
 @dataclasses.dataclass(frozen=True)

@@ -302,6 +302,16 @@ def test_wilson_interval_matches_its_definition(successes, n):
     assert wilson_interval(successes, n) == pytest.approx(_wilson_by_root_finding(successes, n), abs=1e-10)
 
 
+def test_wilson_interval_holds_the_observed_rate_exactly():
+    """Rounding must not put the rate outside its interval (300/300 once gave an upper bound of
+    1 - 1e-16, and the report's error bars refused the negative length)."""
+    for n in range(1, 601):
+        for successes in {0, 1, n // 2, n - 1, n}:
+            low, high = wilson_interval(successes, n)
+            assert low <= successes / n <= high
+        assert wilson_interval(n, n)[1] == 1.0 and wilson_interval(0, n)[0] == 0.0
+
+
 def test_wilson_interval_known_values():
     z2 = stats.norm.ppf(0.975) ** 2
     assert wilson_interval(0, 10) == pytest.approx((0.0, z2 / (10 + z2)))
