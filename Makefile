@@ -15,7 +15,7 @@ run: setup
 	$(PY) -m lipm_push_env.cli eval --out-dir runs/eval
 
 test: setup
-	$(PY) -m ruff check --select F,E9 lipm_push_env tests eval train
+	$(PY) -m ruff check --select F,E9 lipm_push_env tests eval train scripts
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q
 
 clean:

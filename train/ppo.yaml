@@ -16,8 +16,9 @@
 # The residual agent: a zero action is exactly the analytic controller, so the policy starts there
 # (zero action head) and explores little around it (std exp(-1.6) ~= 0.2 of the action range's
 # half width), so exploration does not undo the base controller. vec_env and n_envs: measured with
-# train/bench_vec_env.py --env-id LipmPush-v0 on this 2-core machine (one noisy rollout each):
-# DummyVecEnv 327/484/340 fps with 1/2/4 envs, SubprocVecEnv 275/428/441.
+# train/bench_vec_env.py --env-id LipmPush-v0 on this 2-core machine (two noisy rollouts each, 10 Hz
+# env over 50 Hz control): DummyVecEnv 347/498/394 fps with 1/2/4 envs, SubprocVecEnv 369/322/337.
+# n_timesteps: 400k 10 Hz steps (~11 h simulated) reach 98% rollout success; 16 min here.
 LipmPush-v0:
   n_envs: 2
   vec_env: dummy
