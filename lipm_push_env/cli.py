@@ -20,13 +20,14 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
-    """The parser; with ``only``, just that subcommand's options are built (and its module
-    imported), so a command does not pay for importing every other one (torch among them)."""
+    """The parser. Only the ``only`` subcommand's options are built (and its module imported), so
+    a command does not pay for importing every other one (torch among them); without it (``lipm-push
+    --help``) the subcommands are listed with their one-line help and nothing is imported."""
     parser = argparse.ArgumentParser(prog="lipm-push", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (module_name, help_text) in SUBCOMMANDS.items():
         sub_parser = sub.add_parser(name, help=help_text, description=help_text)
-        if only is None or name == only:
+        if name == only:
             importlib.import_module(module_name).add_arguments(sub_parser)
     return parser
 
