@@ -179,7 +179,10 @@ def push_through_step(
         low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])
         for _ in range(40):
             middle = 0.5 * (low + high)
-            low, high = (middle, high) if float(lipm.lipm_state(y, v, middle, z_b, g)[1]) < v_nom else (low, middle)
+            if middle == low or middle == high:
+                break  # adjacent floats: the interval cannot shrink further
+            # affine_flow is lipm_state without its argument checks, done above
+            low, high = (middle, high) if lipm.affine_flow(y, v, middle, g / z_b, 0.0)[1] < v_nom else (low, middle)
         tau, rejoins = high, True
     else:
         tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)
