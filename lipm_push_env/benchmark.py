@@ -14,8 +14,9 @@ All figures come from one run in one process pinned to one core:
 5. for reference, the real-time factor of Gymnasium's Walker2d-v5 and Humanoid-v5 (zero actions,
    resets not timed) measured in the same run, where Gymnasium's MuJoCo environments import.
 
-Each timed pass is repeated (``--repeats``) and the fastest kept, as ``timeit`` does: a shared
-machine only ever slows a pass down. The reference envs matter because the machine's speed
+Each timed pass is repeated (``--repeats``): the rates are the fastest pass's, as ``timeit``
+does (a shared machine only ever slows a pass down); the env.step / physics ratio is the median
+of the passes' own ratios, each pass's env.step timed right before its physics replay. The reference envs matter because the machine's speed
 drifts: on the project's 2-core machine Walker2d-v5 ran at ~80x real time on one day and ~40x
 on another, and every figure here moves with it.
 
@@ -33,6 +34,7 @@ import dataclasses
 import json
 import os
 import pstats
+import statistics
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -54,12 +56,14 @@ class BenchResult:
     env_steps: int
     sim_time_s: float
     step_wall_s: float
-    """Wall time inside env.step (resets excluded) [s]."""
+    """Wall time inside env.step (resets excluded), the fastest pass [s]."""
     physics_calls: int
     physics_steps: int
     """Physics timesteps those calls ran (a call runs ``nstep`` of them)."""
     physics_wall_s: float
-    """Wall time of the same mj_step calls, replayed [s]."""
+    """Wall time of the same mj_step calls, replayed, the fastest pass [s]."""
+    pass_walls_s: tuple[tuple[float, float], ...]
+    """(env.step, replayed physics) wall times of each pass, the two timed back to back [s]."""
     components: dict[str, float]
     """Share of the profiled step time per part of the step, callees included."""
     profile: dict[str, float]
@@ -82,7 +86,9 @@ class BenchResult:
 
     @property
     def step_over_physics(self) -> float:
-        return self.step_wall_s / self.physics_wall_s
+        """The median over passes of each pass's env.step time over its own physics replay: the two
+        run back to back, so a machine that slows down for a while slows both."""
+        return statistics.median(step / physics for step, physics in self.pass_walls_s)
 
     def as_json(self) -> dict:
         return {
@@ -122,11 +128,6 @@ def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | None = No
             steps += 1
             done = terminated or truncated
     return steps, steps * env.unwrapped.dt, wall
-
-
-def _fastest(repeats: int, timed):
-    """The result of ``timed()`` with the smallest wall time (its last element) over ``repeats`` calls."""
-    return min((timed() for _ in range(repeats)), key=lambda result: result[-1])
 
 
 def reference_real_time_factor(env_id: str, steps: int = 2000) -> float:
@@ -229,7 +230,7 @@ def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict
 
 
 def measure(
-    episodes: int = 20, seed: int = 0, repeats: int = 3, reference_steps: int = 2000, **env_kwargs
+    episodes: int = 20, seed: int = 0, repeats: int = 5, reference_steps: int = 2000, **env_kwargs
 ) -> BenchResult:
     """The figures of the module docstring over ``episodes`` zero-action episodes (seeds from
     ``seed``), each timing the fastest of ``repeats`` passes; ``reference_steps`` per reference
@@ -238,9 +239,11 @@ def measure(
     try:
         seeds = range(seed, seed + episodes)
         _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
-        steps, sim_time, step_wall = _fastest(repeats, lambda: _episodes(env, seeds))
         calls = _record_physics(env, seeds)
-        physics_wall = _fastest(repeats, lambda: (_replay_physics(env, calls),))[0]
+        passes = []
+        for _ in range(repeats):
+            steps, sim_time, step_wall = _episodes(env, seeds)
+            passes.append((step_wall, _replay_physics(env, calls)))
         components, profile = profile_episodes(env, seeds)
     finally:
         env.close()
@@ -251,7 +254,8 @@ def measure(
         except (ImportError, gym.error.Error) as error:  # Gymnasium's MuJoCo envs need imageio
             gym.logger.warn(f"bench: {env_id} not measured ({error})")
     return BenchResult(
-        steps, sim_time, step_wall, len(calls), sum(n for _, n in calls), physics_wall, components, profile, references
+        steps, sim_time, min(step for step, _ in passes), len(calls), sum(n for _, n in calls),
+        min(physics for _, physics in passes), tuple(passes), components, profile, references,
     )
 
 
@@ -286,7 +290,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
     parser.add_argument("--top", type=int, default=12, help="profile groups to print (default 12)")
-    parser.add_argument("--repeats", type=int, default=3, help="timed passes per figure, the fastest kept (default 3)")
+    parser.add_argument("--repeats", type=int, default=5, help="timed passes per figure, the fastest kept (default 5)")
     parser.add_argument(
         "--reference-steps", type=int, default=2000,
         help=f"env steps of each of {', '.join(REFERENCE_ENVS)} timed for scale (default 2000; 0: none)",

@@ -158,9 +158,10 @@ class ActuatorCommand(NamedTuple):
 
     def apply(self, biped: Biped, data: mujoco.MjData) -> None:
         """Write the commands into ``data`` (before stepping the physics)."""
-        data.act[biped.leg_act] = self.leg_setpoint
-        data.ctrl[biped.leg_actuators] = self.leg_setpoint_rate
-        data.ctrl[biped.arm_actuators] = self.arm_torque
+        ix = biped.slices
+        data.act[ix.leg_act] = self.leg_setpoint
+        data.ctrl[ix.leg_actuators] = self.leg_setpoint_rate
+        data.ctrl[ix.arm_actuators] = self.arm_torque
 
 
 class BipedController:
@@ -294,10 +295,10 @@ class BipedController:
     def ankles_x(self, qpos: np.ndarray) -> tuple[float, float]:
         """World x of the (left, right) ankle axes from the measured joint angles (forward kinematics)."""
         b = self.biped
-        px, pz, pitch = qpos[b.root_qpos].tolist()
+        px, pz, pitch = qpos[b.slices.root_qpos].tolist()
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
         hip_z = pz + b.pelvis_offset_m[1] + b.hip_offset_m[1]
-        legs = qpos[b.leg_qpos].tolist()
+        legs = qpos[b.slices.leg_qpos].tolist()
         left = leg_ankle_position(hip_x, hip_z, legs[0:3], b.thigh_m, b.shin_m, pitch)
         right = leg_ankle_position(hip_x, hip_z, legs[3:6], b.thigh_m, b.shin_m, pitch)
         return left[0], right[0]
@@ -376,7 +377,7 @@ class BipedController:
         q = state.qpos
         theta1, theta2 = q.item(b.arm_qpos[2 * arm]), q.item(b.arm_qpos[2 * arm + 1])
         tx, tz, jac = arm_tip_and_jacobian(theta1, theta2, b.upper_arm_m, b.lower_arm_m)
-        px, pz, pitch = q[b.root_qpos].tolist()
+        px, pz, pitch = q[b.slices.root_qpos].tolist()
         bx, bz = b.shoulder_m[0] + tx, b.shoulder_m[1] + tz
         c, s_ = math.cos(pitch), math.sin(pitch)
         return (
@@ -518,11 +519,12 @@ class BipedController:
         """Arm torques on top of the bias (gravity) torques: the posture hold before contact, the
         push of eq. 20 (``tau = J^T f``, eq. 7) with the hands' height held after it."""
         b = self.biped
-        bias = state.qfrc_bias[b.arm_dof]
+        ix = b.slices
+        bias = state.qfrc_bias[ix.arm_dof]
         if self.mode is Mode.WALK:
             self._force_cmd = 0.0
-            error = self.arm_reference - state.qpos[b.arm_qpos]
-            return bias + self._arm_kp * error - self._arm_kv * state.qvel[b.arm_dof]
+            error = self.arm_reference - state.qpos[ix.arm_qpos]
+            return bias + self._arm_kp * error - self._arm_kv * state.qvel[ix.arm_dof]
         force = self._push_force(state)
         self._force_cmd = force
         torques = np.empty(2 * len(SIDES))

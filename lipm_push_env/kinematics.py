@@ -123,7 +123,7 @@ class PostureSolver:
         self._data.qpos[biped.arm_qpos] = arm_angles
         self._iterations = int(iterations)
         self._qpos = self._data.qpos
-        self._root, self._legs = _as_slice(biped.root_qpos), _as_slice(biped.leg_qpos)
+        self._root, self._legs = biped.slices.root_qpos, biped.slices.leg_qpos
         self._com = self._data.subtree_com[biped.root_body]
         mujoco.mj_kinematics(model, self._data)
         mujoco.mj_comPos(model, self._data)
@@ -199,12 +199,6 @@ class PostureSolver:
         q[b.leg_qpos] = legs
         q[b.obstacle_qpos] = 0.0
         return q
-
-
-def _as_slice(indices):
-    """A slice for consecutive ascending indices (cheaper to assign through), else the indices."""
-    first, last = int(indices[0]), int(indices[-1])
-    return slice(first, last + 1) if list(indices) == list(range(first, last + 1)) else indices
 
 
 def arm_tip_and_jacobian(theta1: float, theta2: float, l1: float, l2: float) -> tuple[float, float, tuple[float, float, float, float]]:

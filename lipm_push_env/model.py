@@ -15,7 +15,9 @@ sets kind, mass, friction, damping and position before a run, without editing XM
 from __future__ import annotations
 
 import dataclasses
+import functools
 from importlib.resources import files
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -76,6 +78,24 @@ def build_model(
 def _limit_force(model: mujoco.MjModel, actuator: int, limit_nm: float) -> None:
     model.actuator_forcelimited[actuator] = 1
     model.actuator_forcerange[actuator] = (-limit_nm, limit_nm)
+
+
+def index_slice(indices) -> slice | np.ndarray:
+    """``slice(first, last + 1)`` for consecutive ascending indices, else the indices unchanged."""
+    first, last = int(indices[0]), int(indices[-1])
+    return slice(first, last + 1) if list(indices) == list(range(first, last + 1)) else indices
+
+
+class IndexSlices(NamedTuple):
+    """:class:`Biped`'s index arrays of the same names as slices where possible (:attr:`Biped.slices`)."""
+
+    root_qpos: slice | np.ndarray
+    leg_qpos: slice | np.ndarray
+    arm_qpos: slice | np.ndarray
+    arm_dof: slice | np.ndarray
+    leg_act: slice | np.ndarray
+    leg_actuators: slice | np.ndarray
+    arm_actuators: slice | np.ndarray
 
 
 @dataclasses.dataclass(frozen=True)
@@ -194,6 +214,12 @@ class Biped:
             front_surface_x_m=float(model.site_pos[model.site(FRONT_SURFACE_SITE).id, 0]),
             robot_mass_kg=float(model.body_subtreemass[root]),
         )
+
+    @functools.cached_property
+    def slices(self) -> IndexSlices:
+        """The index arrays the control loop reads and writes every update, as slices where their
+        indices are consecutive (numpy reads and assigns through a slice several times faster)."""
+        return IndexSlices(*(index_slice(getattr(self, name)) for name in IndexSlices._fields))
 
     def foot_geom_ids(self) -> dict[str, list[int]]:
         """Foot name -> its sole geom ids, as :func:`lipm_push_env.zmp.read_zmp` takes them."""

@@ -21,7 +21,11 @@ def test_figures_are_consistent(result):
     assert result.physics_calls == 2 * 5 * result.env_steps
     assert result.physics_steps == round(result.sim_time_s / 0.002)
     assert result.step_wall_s > result.physics_wall_s > 0
-    assert result.step_over_physics == pytest.approx(result.step_wall_s / result.physics_wall_s)
+    assert len(result.pass_walls_s) == 2
+    assert result.step_wall_s == min(step for step, _ in result.pass_walls_s)
+    assert result.physics_wall_s == min(physics for _, physics in result.pass_walls_s)
+    ratios = sorted(step / physics for step, physics in result.pass_walls_s)
+    assert result.step_over_physics == pytest.approx(sum(ratios) / 2)  # the median of two
     assert sum(result.components.values()) == pytest.approx(1.0)
     assert 0 < result.components["physics: mujoco.mj_step"] < 1
     assert set(result.references) == set(benchmark.REFERENCE_ENVS)

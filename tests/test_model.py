@@ -10,7 +10,7 @@ import pytest
 
 from lipm_push_env import lipm, model as biped_model, names, zmp
 from lipm_push_env.kinematics import PostureSolver, contact_arm_angles
-from lipm_push_env.model import Biped, build_model, configure_obstacle
+from lipm_push_env.model import Biped, build_model, configure_obstacle, index_slice
 from lipm_push_env.names import SIDES
 from lipm_push_env.params import ArmParams, ObstacleParams, ServoParams, SimParams
 
@@ -377,3 +377,12 @@ def test_sim_params_reject_a_control_period_between_timesteps():
         SimParams(timestep_s=0.002, control_rate_hz=300.0)
     with pytest.raises(ValueError, match="integrator"):
         SimParams(integrator="verlet")
+
+
+def test_index_slices_select_what_the_index_arrays_select(model, biped):
+    values = np.arange(max(model.nq, model.nv, model.nu, model.na, 1) + 5, dtype=float)
+    for name, fast in biped.slices._asdict().items():
+        np.testing.assert_array_equal(values[fast], values[getattr(biped, name)])
+    assert index_slice(np.array([3, 4, 5])) == slice(3, 6)
+    scattered = np.array([1, 3, 4])
+    assert index_slice(scattered) is scattered and index_slice(np.array([4, 3])).tolist() == [4, 3]
