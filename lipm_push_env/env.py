@@ -660,13 +660,20 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         margin = math.inf
         collided = fell = False
         self.periods = []
-        for _ in range(self.episode.control_periods_per_step):
-            m = sim.advance()
-            margin = min(margin, m.zmp_margin_m)
-            if self.record_periods:
-                self.periods.append((m, self.controller.status, sim.biped.pelvis_pose(sim.data)[0]))
-            collided, fell = collided or m.collided, fell or m.fell
+        periods = self.episode.control_periods_per_step
+        for period in range(periods):
+            # The step's last period is measured in full; the others only checked (margin, collision, fall).
+            full = self.record_periods or period == periods - 1
+            if full:
+                m = sim.advance()
+                period_margin, collided, fell = m.zmp_margin_m, m.collided, m.fell
+                if self.record_periods:
+                    self.periods.append((m, self.controller.status, sim.biped.pelvis_pose(sim.data)[0]))
+            else:
+                period_margin, collided, fell = sim.advance_checked()
+            margin = min(margin, period_margin)
             if collided or fell:
+                m = m if full else sim.measure()
                 break
         self._measurement = m
         status = self.controller.status

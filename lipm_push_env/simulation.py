@@ -119,6 +119,7 @@ class Simulation:
         self._force6 = np.zeros(6)
         self._push_est = 0.0
         self._pitch_qpos = int(b.root_qpos[2])
+        self._feet = tuple((b.foot_contact_adr[side], b.sole_geoms[side]) for side in SIDES)
         self._hand_site = int(b.hand_sites[SIDES[0]])
         self.physics_wall_s = 0.0
         """Wall time spent in ``mj_step`` by :meth:`advance` [s]."""
@@ -183,6 +184,28 @@ class Simulation:
         Wall time spent in the physics and in the rest (sensing, controller, observers,
         measuring) accumulates in :attr:`physics_wall_s` and :attr:`control_wall_s`.
         """
+        tick = self._run_period()
+        measurement = self.measure()
+        self.control_wall_s += time.perf_counter() - tick
+        return measurement
+
+    def advance_checked(self) -> tuple[float, bool, bool]:
+        """Run one control period and check only what ends an episode at its end: (ZMP margin,
+        a body collision with the obstacle, a fall), as :meth:`measure` would report them.
+
+        For the periods inside one env step, whose full measurements nobody reads; the state is
+        the same, so :meth:`measure` can still be called after it.
+        """
+        tick = self._run_period()
+        margin = self._zmp()[2]
+        fell = self._fell(self.data.subtree_com.item(self.biped.root_body, 2), self.data.qpos.item(self._pitch_qpos))
+        collided = self._obstacle_contacts()[0]
+        self.control_wall_s += time.perf_counter() - tick
+        return margin, collided, fell
+
+    def _run_period(self) -> float:
+        """Sense, control, step the physics and update the observers for one control period;
+        return the time (perf_counter) from which the rest of the update is timed."""
         model, data = self.model, self.data
         tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data)
@@ -200,10 +223,13 @@ class Simulation:
             observer.update(data, self.period_s, first.inertial_force)
             push += observer.push_x
         self._push_est = push
-        measurement = self.measure()
         self.physics_wall_s += tack - tock
-        self.control_wall_s += (tock - tick) + (time.perf_counter() - tack)
-        return measurement
+        self.control_wall_s += tock - tick
+        return tack
+
+    def _fell(self, com_z: float, pitch: float) -> bool:
+        tracking = self.tracking
+        return abs(pitch) > tracking.fall_pitch_rad or com_z < self.controller.cog_z_m - tracking.fall_height_drop_m
 
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""
@@ -212,8 +238,7 @@ class Simulation:
         com_x, com_z = com.item(b.root_body, 0), com.item(b.root_body, 2)
         zmp_x, support, margin = self._zmp()
         pitch = data.qpos.item(self._pitch_qpos)
-        tracking = self.tracking
-        fell = abs(pitch) > tracking.fall_pitch_rad or com_z < self.controller.cog_z_m - tracking.fall_height_drop_m
+        fell = self._fell(com_z, pitch)
         collided, push_true = self._obstacle_contacts()
         site_xpos, xpos = data.site_xpos, data.xpos
         hand, root = self._hand_site, b.root_body
@@ -243,16 +268,16 @@ class Simulation:
         half = 0.5 * b.sole_length_m
         total = moment = 0.0
         lo, hi = math.inf, -math.inf
-        for side in SIDES:
-            adr = b.foot_contact_adr[side]
-            if data.sensordata[adr] <= 0.0:
+        sensors = data.sensordata
+        for adr, sole in self._feet:
+            if sensors.item(adr) <= 0.0:
                 continue
-            fz = float(data.sensordata[adr + 3])
+            fz = sensors.item(adr + 3)
             if fz <= 0.0:
                 continue
             total += fz
-            moment += fz * float(data.sensordata[adr + 4])
-            centre = float(data.geom_xpos[b.sole_geoms[side], 0])
+            moment += fz * sensors.item(adr + 4)
+            centre = data.geom_xpos.item(sole, 0)
             lo, hi = min(lo, centre - half), max(hi, centre + half)
         if total <= 0.0:
             return math.nan, (math.nan, math.nan), -math.inf
