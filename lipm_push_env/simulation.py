@@ -197,11 +197,14 @@ class Simulation:
         the same, so :meth:`measure` can still be called after it.
         """
         tick = self._run_period()
+        checked = self._check()
+        self.control_wall_s += time.perf_counter() - tick
+        return checked
+
+    def _check(self) -> tuple[float, bool, bool]:
         margin = self._zmp()[2]
         fell = self._fell(self.data.subtree_com.item(self.biped.root_body, 2), self.data.qpos.item(self._pitch_qpos))
-        collided = self._obstacle_contacts()[0]
-        self.control_wall_s += time.perf_counter() - tick
-        return margin, collided, fell
+        return margin, self._obstacle_contacts()[0], fell
 
     def _run_period(self) -> float:
         """Sense, control, step the physics and update the observers for one control period;
