@@ -27,6 +27,7 @@ _RULES = {
     "nonnegative": (lambda a: a >= 0, ">= 0"),
     "nonzero": (lambda a: a != 0, "nonzero"),
 }
+_SCALAR_ARGUMENTS = (float, int, np.float64)
 _RULE_OF_ARGUMENT = {
     "z_b": "positive",
     "m": "positive",
@@ -50,15 +51,14 @@ def _validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarra
     """
     out = []
     for name, value in values.items():
-        if type(value) is float or type(value) is int or type(value) is np.float64:
+        if type(value) in _SCALAR_ARGUMENTS:
             # Scalars, the control loop's case: the same checks without numpy's array overhead.
             scalar = float(value)
-            rule = (rules or {}).get(name, _RULE_OF_ARGUMENT.get(name, "finite"))
-            predicate, demand = _RULES[rule]
             if not math.isfinite(scalar):
                 raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
-            if not predicate(scalar):
-                raise ValueError(f"{name} must be {demand}, got {value!r}")
+            rule = rules.get(name) if rules and name in rules else _RULE_OF_ARGUMENT.get(name)
+            if rule is not None and not _RULES[rule][0](scalar):  # "finite" is checked already
+                raise ValueError(f"{name} must be {_RULES[rule][1]}, got {value!r}")
             out.append(np.float64(scalar))
             continue
         array = np.asarray(value, dtype=float)

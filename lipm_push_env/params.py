@@ -9,7 +9,9 @@ Every numeric field declares its valid range once, through :func:`bounded`; the 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+import operator
 from typing import Any
 
 
@@ -26,6 +28,9 @@ def bounded(
     return dataclasses.field(default=default, metadata={"gt": gt, "ge": ge, "lt": lt, "le": le, "doc": doc})
 
 
+_BOUND_CHECKS = (("gt", operator.gt, ">"), ("ge", operator.ge, ">="), ("lt", operator.lt, "<"), ("le", operator.le, "<="))
+
+
 def _check_value(owner: str, name: str, value: Any, meta: dict[str, Any]) -> None:
     values = value if isinstance(value, tuple) else (value,)
     for v in values:
@@ -33,15 +38,16 @@ def _check_value(owner: str, name: str, value: Any, meta: dict[str, Any]) -> Non
             raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
         if not math.isfinite(v):
             raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
-        for key, ok, word in (
-            ("gt", lambda a, b: a > b, ">"),
-            ("ge", lambda a, b: a >= b, ">="),
-            ("lt", lambda a, b: a < b, "<"),
-            ("le", lambda a, b: a <= b, "<="),
-        ):
+        for key, ok, word in _BOUND_CHECKS:
             bound = meta.get(key)
             if bound is not None and not ok(v, bound):
                 raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")
+
+
+@functools.cache
+def _bounded_fields(cls: type) -> tuple[dataclasses.Field, ...]:
+    """The fields of a Params class declared with :func:`bounded` (computed once per class)."""
+    return tuple(f for f in dataclasses.fields(cls) if "doc" in f.metadata)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,9 +56,8 @@ class Params:
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
-        for f in dataclasses.fields(self):
-            if "doc" in f.metadata:  # declared with bounded()
-                _check_value(owner, f.name, getattr(self, f.name), f.metadata)
+        for f in _bounded_fields(type(self)):
+            _check_value(owner, f.name, getattr(self, f.name), f.metadata)
 
     def replace(self, **changes: Any):
         """A copy with some fields changed (validated again); unknown names raise TypeError."""
