@@ -2,10 +2,13 @@
 
 One :meth:`Simulation.advance` is one control period: the robot senses (its joint state, COM and
 the observers' force estimate), the controller computes commands, MuJoCo integrates the period in
-one ``mj_step(..., nstep=n)`` call (no Python in between) and the observers update from the motion.
+two calls, ``mj_step(..., nstep=n - 1)`` and one more timestep (the only Python in between keeps
+the joint velocities the observers differentiate from), and the observers update from the motion.
 It then measures what scripts and the environment report: the ZMP and its margin from the foot
 contact sensors, whether the robot fell, whether a robot geom other than the hands touches the
 obstacle, and the true hand-obstacle contact force (evaluation only: the controller never sees it).
+:meth:`Simulation.advance_checked` runs the same period and checks only the ZMP margin, the
+collision and the fall, for the periods inside an env step whose full measurement nobody reads.
 
 MuJoCo computes positions, contacts and the COM at the start of each physics step, so after
 ``mj_step`` they describe the state one timestep before ``data.time``; ``Measurement.time_s``
