@@ -2,7 +2,7 @@
 
 The loop is :class:`lipm_push_env.simulation.Simulation` with the obstacle parked far away: each
 control period it reads the robot's state, asks the controller for commands, runs the physics
-for the period in one ``mj_step(..., nstep=n)`` call and measures the ZMP from the feet's contact
+for the period (no controller Python inside it) and measures the ZMP from the feet's contact
 sensors; this module logs and scores it. ``eval/walk.py`` and the ``walk`` subcommand run
 :func:`run` with :func:`add_arguments`.
 
