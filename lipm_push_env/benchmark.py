@@ -16,9 +16,10 @@ All figures come from one run in one process pinned to one core:
 
 Each timed pass is repeated (``--repeats``): the rates are the fastest pass's, as ``timeit``
 does (a shared machine only ever slows a pass down); the env.step / physics ratio is the median
-of the passes' own ratios, each pass's env.step timed right before its physics replay. The reference envs matter because the machine's speed
-drifts: on the project's 2-core machine Walker2d-v5 ran at ~80x real time on one day and ~40x
-on another, and every figure here moves with it.
+of the passes' own ratios, each pass's env.step timed right before its physics replay. The
+reference envs matter because the machine's speed drifts: on the project's 2-core machine
+Walker2d-v5 ran at ~80x real time on one day and ~40x on another, and every figure here moves
+with it.
 
 Targets (printed with the figures): a real-time factor of at least :data:`TARGET_REAL_TIME_FACTOR`
 (what Gymnasium's Walker2d-v5, with no controller inside it, reached on the project's machine

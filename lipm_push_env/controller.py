@@ -212,7 +212,7 @@ class BipedController:
         self._arm_kv = arm.hold_kv_nm_s_per_rad
         self._legs_now: np.ndarray | None = None
         self._t_reset, self._updates = 0.0, 0
-        self._time_now = self._t = 0.0
+        self._t = 0.0
         self.gait = gait
         self.push = push
         self.residual = Residual()
@@ -307,7 +307,7 @@ class BipedController:
         """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""
         self._clear_contact()
         self._t_reset, self._updates = t_s, 0
-        self._time_now = self._t = t_s
+        self._t = t_s
         self._legs_now = self.posture(t_s)
 
     def step(self, state: RobotState) -> ActuatorCommand:
@@ -318,14 +318,18 @@ class BipedController:
         The controller keeps its own clock, ``reset``'s time plus whole control periods, within
         1 ns of the loop's: every update samples the plan at the times the previous one did.
         """
-        if self._legs_now is None or abs(state.time_s - self._time_now) > 1e-9:
+        if self._legs_now is None or abs(state.time_s - self._clock()) > 1e-9:
             self.reset(state.time_s)
-        self._t = self._time_now
+        self._t = self._clock()
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
         return ActuatorCommand(setpoint, rate, self._arm_torques(state))
 
     # -- contact, stop and push-through --------------------------------------------------------
+
+    def _clock(self) -> float:
+        """The time the next update is due: ``reset``'s time plus the updates made since."""
+        return self._t_reset + self._updates * self.period_s
 
     def _stance_x(self, state: RobotState, support: str) -> float:
         left, right = self.ankles_x(state.qpos)
@@ -507,12 +511,11 @@ class BipedController:
 
     def _leg_commands(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         self._updates += 1
-        t_next = self._t_reset + self._updates * self.period_s
+        t_next = self._clock()
         legs_next = self.posture(t_next, self.ankles_x(state.qpos))
         rate = (legs_next - self._legs_now) / self.period_s
         setpoint = self._legs_now + self._lead_s * rate
         self._legs_now = legs_next
-        self._time_now = t_next
         return setpoint, rate
 
     def _arm_torques(self, state: RobotState) -> np.ndarray:

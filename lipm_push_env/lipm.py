@@ -27,7 +27,8 @@ _RULES = {
     "nonnegative": (lambda a: a >= 0, ">= 0"),
     "nonzero": (lambda a: a != 0, "nonzero"),
 }
-_SCALAR_ARGUMENTS = (float, int, np.float64)
+_SCALARS = (float, int, np.float64)
+"""Argument types taken as one number, checked and computed without numpy arrays."""
 _RULE_OF_ARGUMENT = {
     "z_b": "positive",
     "m": "positive",
@@ -51,7 +52,7 @@ def _validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarra
     """
     out = []
     for name, value in values.items():
-        if type(value) in _SCALAR_ARGUMENTS:
+        if type(value) in _SCALARS:
             # Scalars, the control loop's case: the same checks without numpy's array overhead.
             scalar = float(value)
             if not math.isfinite(scalar):
@@ -95,9 +96,6 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 
 
-_SCALARS = (float, np.float64)
-
-
 def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
     """:func:`_flow_basis` for one s and one t, with the math module (the control loop's case)."""
     hyperbolic = s >= 0
@@ -122,7 +120,6 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     """
     c, sh, d = _flow_basis(s, t)
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
-
 
 
 def _affine_energy(x, v, s, a) -> np.ndarray:

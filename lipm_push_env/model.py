@@ -232,8 +232,8 @@ class Biped:
 
     def com(self, data: mujoco.MjData) -> tuple[float, float]:
         """World (x, z) of the whole robot's centre of mass (obstacle excluded), as of the last forward pass."""
-        c = data.subtree_com[self.root_body]
-        return float(c[0]), float(c[2])
+        c = data.subtree_com
+        return c.item(self.root_body, 0), c.item(self.root_body, 2)
 
 
 def configure_obstacle(model: mujoco.MjModel, data: mujoco.MjData, obstacle: ObstacleParams) -> None:

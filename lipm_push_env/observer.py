@@ -19,8 +19,10 @@ acceleration of that instant too: the simulation samples the velocities one phys
 before each update (as a joint servo loop running at the physics rate would), not a whole
 control period before it. Walking freely at 50 Hz control, differentiating over the whole 20 ms
 period reads up to 0.04 N of push that is not there (and ~0.5 N while the arms swing fast),
-over the last 2 ms timestep 0.009 N; the contact threshold is 0.5 N. It reports the push force, ``-f_env``: what the tip
-exerts on the obstacle (positive x when pushing forward), the ``f_push`` of eqs. 7-9 and 20.
+over the last 2 ms timestep 0.009 N; the contact threshold is 0.5 N.
+
+The observer reports the push force, ``-f_env``: what the tip exerts on the obstacle (positive x
+when pushing forward), the ``f_push`` of eqs. 7-9 and 20.
 
 Only what a robot can know enters the estimate: its model (inertia, bias and passive forces),
 its joint positions, velocities and torques. Contact forces are never read.
@@ -59,7 +61,6 @@ class ReactionForceObserver:
         if not (math.isfinite(time_constant_s) and time_constant_s > 0):
             raise ValueError(f"time_constant_s must be > 0, got {time_constant_s!r}")
         self._model = model
-        self._dofs = dofs
         self._dof0, self._dof1 = int(dofs[0]), int(dofs[1])
         self._site = int(site_id)
         self.time_constant_s = float(time_constant_s)
@@ -130,8 +131,7 @@ class ReactionForceObserver:
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
-        self._qvel_prev[:] = qvel
-        self._time_prev = data.time
+        self.sample_velocity(data)
         bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
         r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
         r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)

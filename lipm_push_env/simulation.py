@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import NamedTuple
 import time
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -206,8 +206,8 @@ class Simulation:
 
     def _check(self) -> tuple[float, bool, bool]:
         margin = self._zmp()[2]
-        fell = self._fell(self.data.subtree_com.item(self.biped.root_body, 2), self.data.qpos.item(self._pitch_qpos))
-        return margin, self._obstacle_contacts()[0], fell
+        fell = self._fell(self.biped.com(self.data)[1], self.data.qpos.item(self._pitch_qpos))
+        return margin, self._obstacle_contacts(with_push=False)[0], fell
 
     def _run_period(self) -> float:
         """Sense, control, step the physics and update the observers for one control period;
@@ -240,8 +240,7 @@ class Simulation:
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""
         model, data, b = self.model, self.data, self.biped
-        com = data.subtree_com
-        com_x, com_z = com.item(b.root_body, 0), com.item(b.root_body, 2)
+        com_x, com_z = b.com(data)
         zmp_x, support, margin = self._zmp()
         pitch = data.qpos.item(self._pitch_qpos)
         fell = self._fell(com_z, pitch)
@@ -290,8 +289,9 @@ class Simulation:
         zmp_x = moment / total
         return zmp_x, (lo, hi), min(zmp_x - lo, hi - zmp_x)
 
-    def _obstacle_contacts(self) -> tuple[bool, float]:
-        """(a non-hand robot geom touches the obstacle, the hands' push on it along x)."""
+    def _obstacle_contacts(self, with_push: bool = True) -> tuple[bool, float]:
+        """(a non-hand robot geom touches the obstacle, the hands' push on it along x); without
+        ``with_push`` the push is not computed (0)."""
         model, data, b = self.model, self.data, self.biped
         obstacle = b.obstacle_geom
         collided = False
@@ -302,6 +302,8 @@ class Simulation:
                 continue
             other = g2 if g1 == obstacle else g1
             if other in self._hand_geoms:
+                if not with_push:
+                    continue
                 mujoco.mj_contactForce(model, data, i, self._force6)
                 # The contact frame's first axis is the normal, pointing from geom1 to geom2.
                 f = float(self._force6[0] * data.contact.frame[i, 0])
