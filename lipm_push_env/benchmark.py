@@ -12,18 +12,22 @@ All figures come from one run in one process pinned to one core:
 3. the ratio of the two: what an env step costs per unit of the physics it runs;
 4. where the rest of the time goes: a cProfile of the same episodes, grouped by module;
 5. for reference, the real-time factor of Gymnasium's Walker2d-v5 and Humanoid-v5 (zero actions,
-   resets not timed) measured in the same run, where Gymnasium's MuJoCo environments import.
+   resets not timed) measured in the same passes, where Gymnasium's MuJoCo environments import;
+6. the real-time factor scaled to the target's reference machine: ``LipmPush-v0``'s over
+   Walker2d-v5's, times :data:`TARGET_REAL_TIME_FACTOR`, the real-time factor Walker2d-v5 had on
+   the machine where the target was set.
 
 Each timed pass is repeated (``--repeats``): the rates are the fastest pass's, as ``timeit``
 does (a shared machine only ever slows a pass down); the env.step / physics ratio is the median
-of the passes' own ratios, each pass's env.step timed right before its physics replay. The
-reference envs matter because the machine's speed drifts: on the project's 2-core machine
-Walker2d-v5 ran at ~80x real time on one day and ~40x on another, and every figure here moves
-with it.
+of the passes' own ratios, each pass's env.step timed right before its physics replay and the
+reference envs right after it. The reference envs matter because the machine's speed drifts: on
+the project's 2-core machine Walker2d-v5 ran at ~80x real time on one day and ~40x on another,
+and every absolute figure here moves with it; the scaled real-time factor (the median over
+passes of each pass's own ratio to Walker2d-v5, times 80) does not, or much less.
 
 Targets (printed with the figures): a real-time factor of at least :data:`TARGET_REAL_TIME_FACTOR`
 (what Gymnasium's Walker2d-v5, with no controller inside it, reached on the project's machine
-when the target was set; Humanoid-v5 reached ~67) and env.step at most
+when the target was set; Humanoid-v5 reached ~67), absolute and scaled, and env.step at most
 :data:`TARGET_STEP_OVER_PHYSICS` times its raw physics.
 """
 
@@ -50,6 +54,8 @@ TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_STEP_OVER_PHYSICS = 2.0
 REFERENCE_ENVS = ("Walker2d-v5", "Humanoid-v5")
 """Gymnasium's MuJoCo envs timed beside LipmPush-v0 for scale."""
+SCALE_ENV = REFERENCE_ENVS[0]
+"""The reference env whose real-time factor was :data:`TARGET_REAL_TIME_FACTOR` where the target was set."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,9 +75,25 @@ class BenchResult:
     """Share of the profiled step time per part of the step, callees included."""
     profile: dict[str, float]
     """Share of the profiled step time per group's own time (module, or the C function called)."""
-    references: dict[str, float] = dataclasses.field(default_factory=dict)
-    """Real-time factor of each of :data:`REFERENCE_ENVS` measured in the same run (absent where
-    Gymnasium's MuJoCo envs do not import)."""
+    reference_passes: dict[str, tuple[float, ...]] = dataclasses.field(default_factory=dict)
+    """Real-time factor of each of :data:`REFERENCE_ENVS` in each pass, timed right after that
+    pass's env.step and physics (absent where Gymnasium's MuJoCo envs do not import)."""
+
+    @property
+    def references(self) -> dict[str, float]:
+        """Each reference env's real-time factor, the fastest pass's."""
+        return {env_id: max(rates) for env_id, rates in self.reference_passes.items()}
+
+    @property
+    def scaled_real_time_factor(self) -> float | None:
+        """The real-time factor on a machine where :data:`SCALE_ENV` runs at
+        :data:`TARGET_REAL_TIME_FACTOR`: the median over passes of each pass's real-time factor
+        over the reference's in the same pass, times the target (None without the reference)."""
+        rates = self.reference_passes.get(SCALE_ENV)
+        if not rates:
+            return None
+        own = (self.sim_time_s / step for step, _ in self.pass_walls_s)
+        return TARGET_REAL_TIME_FACTOR * statistics.median(mine / ref for mine, ref in zip(own, rates))
 
     @property
     def steps_per_s(self) -> float:
@@ -98,6 +120,8 @@ class BenchResult:
             "real_time_factor": self.real_time_factor,
             "physics_real_time_factor": self.physics_real_time_factor,
             "step_over_physics": self.step_over_physics,
+            "references": self.references,
+            "scaled_real_time_factor": self.scaled_real_time_factor,
         }
 
 
@@ -131,22 +155,30 @@ def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | None = No
     return steps, steps * env.unwrapped.dt, wall
 
 
-def reference_real_time_factor(env_id: str, steps: int = 2000) -> float:
-    """Real-time factor of ``env_id``'s env.step with zero actions over ``steps`` steps, resets not timed."""
-    env = gym.make(env_id)
-    try:
-        action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-        env.reset(seed=0)
-        wall = 0.0
-        for _ in range(steps):
-            tick = time.perf_counter()
-            _, _, terminated, truncated, _ = env.step(action)
-            wall += time.perf_counter() - tick
-            if terminated or truncated:
-                env.reset()
-        return steps * env.unwrapped.dt / wall
-    finally:
-        env.close()
+def reference_real_time_factor(env: gym.Env, steps: int = 2000) -> float:
+    """Real-time factor of a reference env's env.step with zero actions over ``steps`` steps from
+    ``reset(seed=0)``, resets not timed."""
+    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    env.reset(seed=0)
+    wall = 0.0
+    for _ in range(steps):
+        tick = time.perf_counter()
+        _, _, terminated, truncated, _ = env.step(action)
+        wall += time.perf_counter() - tick
+        if terminated or truncated:
+            env.reset()
+    return steps * env.unwrapped.dt / wall
+
+
+def _reference_envs(steps: int) -> dict[str, gym.Env]:
+    """The reference envs that make here (none for ``steps`` 0)."""
+    envs = {}
+    for env_id in REFERENCE_ENVS if steps > 0 else ():
+        try:
+            envs[env_id] = gym.make(env_id)
+        except (ImportError, gym.error.Error) as error:  # Gymnasium's MuJoCo envs need imageio
+            gym.logger.warn(f"bench: {env_id} not measured ({error})")
+    return envs
 
 
 def _record_physics(env: gym.Env, seeds: range) -> list[tuple[np.ndarray, int]]:
@@ -238,26 +270,27 @@ def measure(
     ``seed``), each timing the fastest of ``repeats`` passes; ``reference_steps`` per reference
     env (0: none)."""
     env = gym.make(ENV_ID, **env_kwargs)
+    references = _reference_envs(reference_steps)
     try:
         seeds = range(seed, seed + episodes)
         _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
         calls = _record_physics(env, seeds)
         passes = []
+        reference_passes: dict[str, list[float]] = {env_id: [] for env_id in references}
         for _ in range(repeats):
             steps, sim_time, step_wall = _episodes(env, seeds)
             passes.append((step_wall, _replay_physics(env, calls)))
+            for env_id, reference in references.items():
+                reference_passes[env_id].append(reference_real_time_factor(reference, reference_steps))
         components, profile = profile_episodes(env, seeds)
     finally:
         env.close()
-    references = {}
-    for env_id in REFERENCE_ENVS if reference_steps > 0 else ():
-        try:
-            references[env_id] = max(reference_real_time_factor(env_id, reference_steps) for _ in range(repeats))
-        except (ImportError, gym.error.Error) as error:  # Gymnasium's MuJoCo envs need imageio
-            gym.logger.warn(f"bench: {env_id} not measured ({error})")
+        for reference in references.values():
+            reference.close()
     return BenchResult(
         steps, sim_time, min(step for step, _ in passes), len(calls), sum(n for _, n in calls),
-        min(physics for _, physics in passes), tuple(passes), components, profile, references,
+        min(physics for _, physics in passes), tuple(passes), components, profile,
+        {env_id: tuple(rates) for env_id, rates in reference_passes.items()},
     )
 
 
@@ -278,6 +311,12 @@ def report(result: BenchResult, top: int = 12) -> str:
         f"  {env_id} in this run: real-time factor {rtf:6.1f} ({ENV_ID} is {r.real_time_factor / rtf:.2f}x as fast)"
         for env_id, rtf in r.references.items()
     ]
+    scaled = r.scaled_real_time_factor
+    if scaled is not None:
+        lines.append(
+            f"  scaled to {SCALE_ENV} at {TARGET_REAL_TIME_FACTOR:g}x (the target's machine): real-time factor "
+            f"{scaled:6.1f} (target >= {TARGET_REAL_TIME_FACTOR:g}: {met(scaled >= TARGET_REAL_TIME_FACTOR)})"
+        )
     lines += [
         "  where env.step's time goes (cProfile, which inflates Python's share), by part, callees included:",
     ]
