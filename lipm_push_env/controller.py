@@ -204,6 +204,7 @@ class BipedController:
         self.cog_z_m = self.biped.ankle_height_m + gait.cog_height_m
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
+        self._arm_reference = self.arm_reference.tolist()
         self.solver = PostureSolver(model, self.biped, self.arm_reference, tracking.com_iterations)
         legs = self.biped.leg_actuators
         # Servo force kp (act - q) - kv qdot: leading act by kv/kp times the rate adds kv qdot_ref.
@@ -523,11 +524,18 @@ class BipedController:
         push of eq. 20 (``tau = J^T f``, eq. 7) with the hands' height held after it."""
         b = self.biped
         ix = b.slices
-        bias = state.qfrc_bias[ix.arm_dof]
         if self.mode is Mode.WALK:
             self._force_cmd = 0.0
-            error = self.arm_reference - state.qpos[ix.arm_qpos]
-            return bias + self._arm_kp * error - self._arm_kv * state.qvel[ix.arm_dof]
+            kp, kv = self._arm_kp, self._arm_kv
+            # Per joint, in floats: numpy's per-call cost exceeds the arithmetic on four numbers.
+            return np.array([
+                bias + kp * (reference - q) - kv * qd
+                for bias, reference, q, qd in zip(
+                    state.qfrc_bias[ix.arm_dof].tolist(), self._arm_reference, state.qpos[ix.arm_qpos].tolist(),
+                    state.qvel[ix.arm_dof].tolist(),
+                )
+            ])
+        bias = state.qfrc_bias[ix.arm_dof]
         force = self._push_force(state)
         self._force_cmd = force
         torques = np.empty(2 * len(SIDES))

@@ -20,7 +20,7 @@ G = 9.81
 """Default gravitational acceleration, m/s^2."""
 
 # Argument name -> (predicate on a float array, what the predicate demands). An argument not
-# listed only has to be finite; a function can tighten a rule for one call (see _validated).
+# listed only has to be finite; a function can tighten a rule for one call (see validated).
 _RULES = {
     "finite": (np.isfinite, "finite"),
     "positive": (lambda a: a > 0, "> 0"),
@@ -45,9 +45,13 @@ _RULE_OF_ARGUMENT = {
 }
 
 
-def _validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray, ...]:
+def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray, ...]:
     """The arguments as float arrays, in order, after checking each against its rule.
 
+    The rules are this module's, by argument name: ``z_b``, ``g``, ``m``, ``z_tip`` and the arm
+    lengths ``l1``, ``l2`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``, ``f_max``, ``tau_max``
+    >= 0; any other argument finite; a ValueError names the first argument that breaks its rule. Other modules
+    checking the same quantities call it too, so that a bad ``z_b`` reads the same everywhere.
     ``rules`` overrides the rule of some arguments for one call (e.g. ``{"x_c": "nonzero"}``).
     """
     out = []
@@ -132,7 +136,7 @@ def lipm_state(x0, v0, t, z_b, g=G) -> tuple[np.ndarray, np.ndarray]:
 
     ``x_b(t) = x0 cosh(w t) + v0/w sinh(w t)``, ``w = sqrt(g / z_b)``, from (x0, v0) at t = 0.
     """
-    x0, v0, t, z_b, g = _validated(x0=x0, v0=v0, t=t, z_b=z_b, g=g)
+    x0, v0, t, z_b, g = validated(x0=x0, v0=v0, t=t, z_b=z_b, g=g)
     return affine_flow(x0, v0, t, g / z_b, 0.0)
 
 
@@ -142,7 +146,7 @@ def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
     Constant along a LIPM trajectory. For a COG behind the ankle (x < 0) moving forward, E > 0
     means it passes over the ankle and E < 0 that it stops and falls back before reaching it.
     """
-    x, v, z_b, g = _validated(x=x, v=v, z_b=z_b, g=g)
+    x, v, z_b, g = validated(x=x, v=v, z_b=z_b, g=g)
     return _affine_energy(x, v, g / z_b, 0.0)
 
 
@@ -164,7 +168,7 @@ def push_state(x_c, v_c, t, z_b, k, m, g=G) -> tuple[np.ndarray, np.ndarray]:
     parabolic (w_f^2 = 0) or harmonic (w_f^2 < 0, cos/sin); all three are evaluated by one form
     that is continuous across w_f^2 = 0. ``k`` is the stiffness seen at the COG (eq. 21).
     """
-    x_c, v_c, t, z_b, k, m, g = _validated(x_c=x_c, v_c=v_c, t=t, z_b=z_b, k=k, m=m, g=g)
+    x_c, v_c, t, z_b, k, m, g = validated(x_c=x_c, v_c=v_c, t=t, z_b=z_b, k=k, m=m, g=g)
     return affine_flow(x_c, v_c, t, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
@@ -173,7 +177,7 @@ def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
 
     Constant along eqs. 22-23 for the contact position x_c; w_f^2 keeps its sign.
     """
-    x, v, x_c, z_b, k, m, g = _validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
+    x, v, x_c, z_b, k, m, g = validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     return _affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
@@ -186,7 +190,7 @@ def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
     back, and in the parabolic one for contact behind the ankle (x_c < 0). The test alone is
     only valid for a COG behind the saddle; :func:`can_stop_without_step` handles every state.
     """
-    x_c, z_b, k, m, g = _validated(x_c=x_c, z_b=z_b, k=k, m=m, g=g)
+    x_c, z_b, k, m, g = validated(x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
     saddle = w2 > 0
     return np.where(saddle, a_f**2 / (2.0 * np.where(saddle, w2, 1.0)), np.inf)
@@ -212,7 +216,7 @@ def can_stop_without_step(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     Marginal states (on the saddle's stable manifold, drifting at constant speed) are False:
     their velocity never reaches zero, or they balance with no margin.
     """
-    x, v, x_c, z_b, k, m, g = _validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
+    x, v, x_c, z_b, k, m, g = validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
     # w_f times the growing mode's coefficient: no division by w_f^2, so it stays finite and
     # meets the parabolic case continuously as w_f^2 -> 0+.
@@ -229,7 +233,7 @@ def next_step_length(l_rest, v0, z_b, k, m, g=G) -> np.ndarray:
     ``l_rest`` is how far the COG has moved since contact when the step changes, ``v0`` its
     velocity then. Written as ``v0^2 / (sqrt(...) + (k/m) l_rest)``, free of cancellation.
     """
-    l_rest, v0, z_b, k, m, g = _validated(l_rest=l_rest, v0=v0, z_b=z_b, k=k, m=m, g=g)
+    l_rest, v0, z_b, k, m, g = validated(l_rest=l_rest, v0=v0, z_b=z_b, k=k, m=m, g=g)
     b = k / m * l_rest
     denominator = np.sqrt(b**2 + v0**2 * (k / m + g / z_b)) + b
     moving = denominator > 0
@@ -243,7 +247,7 @@ def stop_stiffness(x_c, v_c, z_b, m, g=G) -> np.ndarray:
     k_stop >= 0, the COG comes to rest exactly above the ankle. A negative value means the COG
     would stop short of the ankle without any arm force. x_c = 0 raises: no stiffness can act.
     """
-    x_c, v_c, z_b, m, g = _validated({"x_c": "nonzero"}, x_c=x_c, v_c=v_c, z_b=z_b, m=m, g=g)
+    x_c, v_c, z_b, m, g = validated({"x_c": "nonzero"}, x_c=x_c, v_c=v_c, z_b=z_b, m=m, g=g)
     return m * (v_c**2 / x_c**2 - g / z_b)
 
 
@@ -253,7 +257,7 @@ def constant_force_state(x_v, v_v, t, z_b, f_v, m, g=G) -> tuple[np.ndarray, np.
     ``x = (x_v - f_v/(m w^2)) cosh(w t) + v_v/w sinh(w t) + f_v/(m w^2)``, ``w = sqrt(g/z_b)``,
     from (x_v, v_v) at the switch; f_v > 0 pushes the COG backward.
     """
-    x_v, v_v, t, z_b, f_v, m, g = _validated(x_v=x_v, v_v=v_v, t=t, z_b=z_b, f_v=f_v, m=m, g=g)
+    x_v, v_v, t, z_b, f_v, m, g = validated(x_v=x_v, v_v=v_v, t=t, z_b=z_b, f_v=f_v, m=m, g=g)
     return affine_flow(x_v, v_v, t, g / z_b, -f_v / m)
 
 
@@ -263,7 +267,7 @@ def cog_force(f_push, z_tip, z_b) -> np.ndarray:
     ``f = (z_tip / z_b) f_push``: equal moments about the ankle (eq. 17), with z_tip the arm
     tip's height above the ankle.
     """
-    f_push, z_tip, z_b = _validated(f_push=f_push, z_tip=z_tip, z_b=z_b)
+    f_push, z_tip, z_b = validated(f_push=f_push, z_tip=z_tip, z_b=z_b)
     return z_tip / z_b * f_push
 
 
@@ -273,7 +277,7 @@ def arm_spring_coefficient(f_max, x_obstacle, l_r, x_c) -> np.ndarray:
     The arm force ``k_arm (x - x_c)`` then reaches f_max exactly when the robot's front
     surface, l_r ahead of the COG, would reach the obstacle at x_obstacle.
     """
-    f_max, x_obstacle, l_r, x_c = _validated(f_max=f_max, x_obstacle=x_obstacle, l_r=l_r, x_c=x_c)
+    f_max, x_obstacle, l_r, x_c = validated(f_max=f_max, x_obstacle=x_obstacle, l_r=l_r, x_c=x_c)
     gap = x_obstacle - l_r - x_c
     if not np.all(gap > 0):
         raise ValueError(
@@ -290,7 +294,7 @@ def arm_tip_position(theta1, theta2, l1, l2, shoulder=(0.0, 0.0)) -> np.ndarray:
     measured from the forward horizontal axis, positive downward (toward -z), and theta2 is the
     elbow angle relative to the upper arm in the same sense. ``shoulder`` is (x_sh, z_sh).
     """
-    theta1, theta2, l1, l2, shoulder = _validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, shoulder=shoulder)
+    theta1, theta2, l1, l2, shoulder = validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, shoulder=shoulder)
     q12 = theta1 + theta2
     x = l1 * np.cos(theta1) + l2 * np.cos(q12) + shoulder[..., 0]
     z = -l1 * np.sin(theta1) - l2 * np.sin(q12) + shoulder[..., 1]
@@ -302,7 +306,7 @@ def arm_jacobian(theta1, theta2, l1, l2) -> np.ndarray:
 
     ``[[-l1 S1 - l2 S12, -l2 S12], [-l1 C1 - l2 C12, -l2 C12]]``.
     """
-    theta1, theta2, l1, l2 = _validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2)
+    theta1, theta2, l1, l2 = validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2)
     q12 = theta1 + theta2
     dx2, dz2 = -l2 * np.sin(q12), -l2 * np.cos(q12)
     dx1, dz1, dx2, dz2 = np.broadcast_arrays(-l1 * np.sin(theta1) + dx2, -l1 * np.cos(theta1) + dz2, dx2, dz2)
@@ -320,7 +324,7 @@ def arm_torques(theta1, theta2, l1, l2, f_x) -> np.ndarray:
 
     ``tau = J_arm^T (f_x, 0)``, i.e. ``tau1 = (z_tip - z_sh) f_x`` and ``tau2 = -l2 S12 f_x``.
     """
-    theta1, theta2, l1, l2, f_x = _validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, f_x=f_x)
+    theta1, theta2, l1, l2, f_x = validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, f_x=f_x)
     return _horizontal_lever_arms(theta1, theta2, l1, l2) * f_x[..., None]
 
 
@@ -331,7 +335,7 @@ def max_arm_force(theta1, theta2, l1, l2, tau_max) -> np.ndarray:
     tau_max is (shoulder, elbow) on the last axis or one value for both. A joint with no lever
     arm sets no limit; with neither (arm straight along x) the result is +inf.
     """
-    theta1, theta2, l1, l2, tau_max = _validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, tau_max=tau_max)
+    theta1, theta2, l1, l2, tau_max = validated(theta1=theta1, theta2=theta2, l1=l1, l2=l2, tau_max=tau_max)
     lever = np.abs(_horizontal_lever_arms(theta1, theta2, l1, l2))
     limited = lever > 0
     per_joint = np.where(limited, tau_max / np.where(limited, lever, 1.0), np.inf)

@@ -161,7 +161,7 @@ def push_through_step(
     ``E*`` instead (its timing then corrects the rest). Returns None when the COG does not pass
     over the pivot (it would stop and fall back) or is too slow for any forward foothold.
     """
-    x, v, z_b, f_v, m, g = (float(a) for a in lipm._validated(x=x, v=v, z_b=z_b, f_v=f_v, m=m, g=g))
+    x, v, z_b, f_v, m, g = (float(a) for a in lipm.validated(x=x, v=v, z_b=z_b, f_v=f_v, m=m, g=g))
     w2 = g / z_b
     w = math.sqrt(w2)
     d = f_v / (m * w2)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -395,3 +397,19 @@ INVALID_CALLS = [
 def test_invalid_input_raises_naming_the_argument(function, kwargs, name):
     with pytest.raises(ValueError, match=rf"^{name} must be"):
         function(**kwargs)
+
+
+def test_validated_checks_scalars_and_arrays_alike_and_takes_a_rule_override():
+    x, z_b = lipm.validated(x=-0.1, z_b=np.array([0.5, 0.6]))
+    assert x == -0.1 and isinstance(x, np.float64)
+    np.testing.assert_array_equal(z_b, [0.5, 0.6])
+    for z_b in (0.0, np.array([0.5, -0.6])):
+        with pytest.raises(ValueError, match=r"^z_b must be > 0"):
+            lipm.validated(x=0.1, z_b=z_b)
+    with pytest.raises(ValueError, match=r"^k must be >= 0"):
+        lipm.validated(k=-1)
+    with pytest.raises(ValueError, match=r"^x must be finite"):
+        lipm.validated(x=math.inf)
+    with pytest.raises(ValueError, match=r"^x_c must be nonzero"):
+        lipm.validated({"x_c": "nonzero"}, x_c=0.0)
+    assert lipm.validated(x_c=0.0) == (0.0,)  # finite is all it needs without the override
