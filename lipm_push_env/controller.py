@@ -146,6 +146,28 @@ class ControllerStatus(NamedTuple):
     """World x of the COG at contact, where the arm spring is anchored (eq. 20's x_c); nan before."""
 
 
+def orbital_energies(status: ControllerStatus, com_x_m: float, com_vx_m_s: float, z_b: float, m: float) -> tuple[float, float]:
+    """(E, E_eq) per unit mass [J/kg] of a measured COG state (world x, horizontal velocity) under
+    the controller's ``status``, in the frame of its stance ankle.
+
+    Before contact E is the LIPM's orbital energy (eq. 13) and E_eq is 0, the energy of the COG at
+    rest above the ankle. After it, E is the extended orbital energy of eq. 24 for the arm spring
+    the controller uses (eq. 21's k of its decision at contact, anchored where the COG was then)
+    and E_eq is eq. 26 (+inf where w_f^2 <= 0): behind the saddle, E < E_eq means the COG stops
+    before crossing it (:func:`~lipm_push_env.lipm.can_stop_without_step` covers every state).
+    ``z_b`` is the COG height above the ankles and ``m`` the robot's mass.
+    """
+    x = com_x_m - status.stance_x_m
+    if not status.contact or status.stop_plan is None:
+        return float(lipm.orbital_energy(x, com_vx_m_s, z_b)), 0.0
+    anchor = status.spring_anchor_x_m - status.stance_x_m
+    k = status.stop_plan.k_n_m
+    return (
+        float(lipm.push_orbital_energy(x, com_vx_m_s, anchor, z_b, k, m)),
+        float(lipm.push_equilibrium_energy(anchor, z_b, k, m)),
+    )
+
+
 class ActuatorCommand(NamedTuple):
     """Commands of one control period, in the order of :class:`~lipm_push_env.model.Biped`'s indices."""
 

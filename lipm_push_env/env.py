@@ -7,8 +7,8 @@ contact phase; each :meth:`LipmPushEnv.step` turns the action into a
 :class:`~lipm_push_env.params.Residual` for the controller, runs a few control periods of the
 shared :class:`~lipm_push_env.simulation.Simulation` and turns what the robot measured into the
 observation, the reward terms and the outcome. The controller decides; the environment only
-observes and scores (it takes eqs. 13, 24 and 26 from :mod:`lipm_push_env.lipm` for the
-observation's orbital energies, which the controller's status does not carry).
+observes and scores (the observation's orbital energies, eqs. 13, 24 and 26, come from
+:func:`lipm_push_env.controller.orbital_energies`, which knows the controller's decision).
 
 The class docstring is the user's reference (``help(LipmPushEnv)``); its tables of arguments and
 observations are built from :data:`OBSERVATIONS` and the parameter dataclasses below, so they
@@ -28,8 +28,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces, utils
 
-from . import lipm
-from .controller import Mode
+from .controller import Mode, orbital_energies
 from .params import (
     ArmParams,
     GaitParams,
@@ -158,29 +157,9 @@ OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
 _OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
 
 
-def orbital_energies(measurement, status, z_b: float, m: float) -> tuple[float, float]:
-    """(E, E_eq) per unit mass in the stance ankle's frame [J/kg].
-
-    Before contact E is the LIPM's orbital energy (eq. 13) and E_eq is 0, the energy of the COG at
-    rest above the ankle. After it, E is the extended orbital energy of eq. 24 for the arm spring
-    the controller uses (eq. 21's k of its decision at contact, anchored where the COG was then)
-    and E_eq is eq. 26 (+inf where w_f^2 <= 0).
-    """
-    x = measurement.com_x_m - status.stance_x_m
-    v = measurement.com_vx_m_s
-    if not status.contact or status.stop_plan is None:
-        return float(lipm.orbital_energy(x, v, z_b)), 0.0
-    anchor = status.spring_anchor_x_m - status.stance_x_m
-    k = status.stop_plan.k_n_m
-    return (
-        float(lipm.push_orbital_energy(x, v, anchor, z_b, k, m)),
-        float(lipm.push_equilibrium_energy(anchor, z_b, k, m)),
-    )
-
-
 def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
     """The observation vector of :data:`OBSERVATIONS` from a Measurement, a ControllerStatus and
-    :func:`orbital_energies`.
+    :func:`~lipm_push_env.controller.orbital_energies`.
 
     ``zmp_margin_m`` is the step's smallest margin (the measurement holds only its last period's).
     Non-finite entries (no ZMP with no foot loaded, eq. 26's +inf) clip to the nearer bound.
@@ -686,8 +665,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         return obs, sum(terms.values()), outcome is not None, False, self._info(status, outcome, terms, margin, residual)
 
     def energies(self, measurement, status) -> tuple[float, float]:
-        """:func:`orbital_energies` for this robot."""
-        return orbital_energies(measurement, status, self.gait.cog_height_m, self.simulation.biped.robot_mass_kg)
+        """:func:`~lipm_push_env.controller.orbital_energies` of a measurement under a status, for this robot."""
+        return orbital_energies(
+            status, measurement.com_x_m, measurement.com_vx_m_s, self.gait.cog_height_m, self.simulation.biped.robot_mass_kg
+        )
 
     def _observation(self, measurement, status, margin: float) -> np.ndarray:
         return observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)

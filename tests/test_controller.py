@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lipm_push_env import lipm
-from lipm_push_env.controller import Mode
+from lipm_push_env.controller import Mode, orbital_energies
 from lipm_push_env.params import ObstacleParams, PushParams, Residual
 from lipm_push_env.reproduce import Experiment, wall_position
 from lipm_push_env.simulation import Simulation
@@ -137,3 +137,31 @@ def test_snapshot_restore_continues_identically(wall_x):
     second = [sim.advance() for _ in range(150)]
     assert first == second
     assert sim.controller.mode is not Mode.WALK
+
+
+def test_orbital_energies_follow_eqs_13_24_26_and_predict_the_stop(wall_x):
+    sim = Simulation(8)
+    sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
+    sim.reset_standing()
+    z_b, m = sim.params["gait"].cog_height_m, sim.biped.robot_mass_kg
+    rows = []
+    while sim.data.time < 7.5:
+        measured, status = sim.advance(), sim.controller.status
+        rows.append((measured, status, orbital_energies(status, measured.com_x_m, measured.com_vx_m_s, z_b, m)))
+    before = [(mm, s, e) for mm, s, e in rows if not s.contact]
+    after = [(mm, s, e) for mm, s, e in rows if s.contact]
+    assert before and after
+    for mm, s, (energy, equilibrium) in before[::25]:
+        assert energy == float(lipm.orbital_energy(mm.com_x_m - s.stance_x_m, mm.com_vx_m_s, z_b))
+        assert equilibrium == 0.0
+    contact_step = after[0][1].step_index
+    for mm, s, (energy, equilibrium) in after[::10]:
+        anchor, k = s.spring_anchor_x_m - s.stance_x_m, s.stop_plan.k_n_m
+        assert energy == float(lipm.push_orbital_energy(mm.com_x_m - s.stance_x_m, mm.com_vx_m_s, anchor, z_b, k, m))
+        assert equilibrium == float(lipm.push_equilibrium_energy(anchor, z_b, k, m))
+    # Eq. 26 on the simulated robot: once on the stopping foot the COG stays behind the saddle
+    # (E < E_eq in every period) and comes to rest.
+    landed = [(mm, e) for mm, s, e in after if s.step_index > contact_step]
+    assert len(landed) > 50
+    assert all(energy < equilibrium for _, (energy, equilibrium) in landed)
+    assert abs(landed[-1][0].com_vx_m_s) < 1e-3
