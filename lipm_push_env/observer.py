@@ -105,8 +105,9 @@ class ReactionForceObserver:
         """``M(q) qdd`` of the last update, for all degrees of freedom (a view: do not modify)."""
         return self._m_qdd
 
-    def update(self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None) -> np.ndarray:
-        """Advance the estimate over one control period of ``dt`` seconds; return the filtered force.
+    def update(self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None) -> None:
+        """Advance the estimate over one control period of ``dt`` seconds; read it from
+        :attr:`force` (or :attr:`push_x`).
 
         Call it once per control update, after the physics has advanced by ``dt``: ``data`` holds
         the inertia, bias and actuator forces MuJoCo computed during the last physics step. The
@@ -114,7 +115,8 @@ class ReactionForceObserver:
         :meth:`sample_velocity`, :meth:`reset` or the previous update) over the time elapsed
         since; ``dt`` is the filter's step.
         Observers of one robot updated together may share ``M(q) qdd``: pass another one's
-        :attr:`inertial_force` of this same update, and this one skips computing it.
+        :attr:`inertial_force` of this same update, and this one skips computing it, and sampling
+        the velocities (it does not differentiate them).
         """
         if not dt > 0 or dt == math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
@@ -131,7 +133,7 @@ class ReactionForceObserver:
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
-        self.sample_velocity(data)
+            self.sample_velocity(data)
         bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
         r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
         r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
@@ -150,4 +152,3 @@ class ReactionForceObserver:
         alpha = self._alpha_dt[1]
         (raw_x, raw_z), (fx, fz) = self._raw, self._force
         self._force = (fx + alpha * (raw_x - fx), fz + alpha * (raw_z - fz))
-        return np.array(self._force)

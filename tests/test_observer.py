@@ -67,7 +67,8 @@ def _run(model, data, dofs, site, observer, duration_s, f_env, base_force=lambda
             if model.nv > 2:
                 data.qfrc_applied[0] += base_force(data.time)
             mujoco.mj_step(model, data)
-        history.append((data.time, observer.update(data, CONTROL_DT)))
+        observer.update(data, CONTROL_DT)
+        history.append((data.time, observer.force))
     return history
 
 
@@ -149,4 +150,6 @@ def test_shared_inertial_force_gives_the_same_estimate():
         mujoco.mj_jacSite(model, data, jacp, None, site)
         data.qfrc_applied[:] = jacp.T @ np.array([-5.0, 0.0, 1.0])
         mujoco.mj_step(model, data, nstep=SUBSTEPS)
-        np.testing.assert_array_equal(own.update(data, CONTROL_DT), shared.update(data, CONTROL_DT, own.inertial_force))
+        own.update(data, CONTROL_DT)
+        shared.update(data, CONTROL_DT, own.inertial_force)
+        np.testing.assert_array_equal(own.force, shared.force)
