@@ -226,7 +226,6 @@ class BipedController:
         self.cog_z_m = self.biped.ankle_height_m + gait.cog_height_m
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
-        self._arm_reference = self.arm_reference.tolist()
         self.solver = PostureSolver(model, self.biped, self.arm_reference, tracking.com_iterations)
         legs = self.biped.leg_actuators
         # Servo force kp (act - q) - kv qdot: leading act by kv/kp times the rate adds kv qdot_ref.
@@ -553,7 +552,7 @@ class BipedController:
             return np.array([
                 bias + kp * (reference - q) - kv * qd
                 for bias, reference, q, qd in zip(
-                    state.qfrc_bias[ix.arm_dof].tolist(), self._arm_reference, state.qpos[ix.arm_qpos].tolist(),
+                    state.qfrc_bias[ix.arm_dof].tolist(), self.arm_reference.tolist(), state.qpos[ix.arm_qpos].tolist(),
                     state.qvel[ix.arm_dof].tolist(),
                 )
             ])

@@ -50,8 +50,9 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
 
     The rules are this module's, by argument name: ``z_b``, ``g``, ``m``, ``z_tip`` and the arm
     lengths ``l1``, ``l2`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``, ``f_max``, ``tau_max``
-    >= 0; any other argument finite; a ValueError names the first argument that breaks its rule. Other modules
-    checking the same quantities call it too, so that a bad ``z_b`` reads the same everywhere.
+    >= 0; any other argument finite. A ValueError names the first argument that breaks its rule.
+    Other modules checking the same quantities call it too, so that a bad ``z_b`` reads the same
+    everywhere.
     ``rules`` overrides the rule of some arguments for one call (e.g. ``{"x_c": "nonzero"}``).
     """
     out = []

@@ -121,7 +121,6 @@ class ReactionForceObserver:
         if not dt > 0 or dt == math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
-        qvel = data.qvel
         if inertial_force is None:
             elapsed = data.time - self._time_prev
             if not elapsed > 0:
@@ -129,7 +128,7 @@ class ReactionForceObserver:
                     f"no time has passed since the velocities were sampled (at {self._time_prev!r} s, now "
                     f"{float(data.time)!r} s): call reset() first, and update() after the physics has advanced"
                 )
-            np.subtract(qvel, self._qvel_prev, out=self._qdd)
+            np.subtract(data.qvel, self._qvel_prev, out=self._qdd)
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
