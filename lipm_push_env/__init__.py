@@ -5,9 +5,8 @@ Importing the package registers the Gymnasium environment ``LipmPush-v0``
 it first, so it needs no import of its own.
 """
 
-import gymnasium
+from .registration import register
 
 __version__ = "0.1.0"
 
-if "LipmPush-v0" not in gymnasium.registry:
-    gymnasium.register(id="LipmPush-v0", entry_point="lipm_push_env.env:LipmPushEnv", max_episode_steps=80)
+register()

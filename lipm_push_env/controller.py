@@ -39,6 +39,7 @@ shifts every foothold computed after contact; the default leaves the paper's con
 
 from __future__ import annotations
 
+import copy
 import enum
 import math
 from typing import NamedTuple
@@ -200,6 +201,22 @@ class BipedController:
         push: the arm-force stop (contact threshold, f_max, l_r, ...).
     """
 
+    EPISODE_STATE = (
+        "mode", "stop_plan", "analytic_plan", "contact_time_s", "contact_step_index", "step_change", "residual",
+        "_anchor_x", "_obstacle_x", "_k_arm", "_z_tip", "_f_v", "_step_seen", "_force_cmd", "_stopping", "_yielding",
+        "_push_average_n", "_legs_now", "_t_reset", "_updates", "_t",
+    )
+    """The attributes that change while the controller runs: what :meth:`snapshot` saves, beside
+    the plan and the posture solver's warm start. Every other attribute is set once in ``__init__``
+    (:data:`CONFIGURATION`) or is the per-update arm cache; a test checks that each attribute is one
+    of these, so a new one cannot become (or escape being) snapshot state unnoticed."""
+    CONFIGURATION = (
+        "biped", "plan", "period_s", "cog_z_m", "arm_reference", "solver", "gait", "push", "_lead_s", "_arm_kp",
+        "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms",
+    )
+    """Attributes fixed at construction (the plan object is replaced on restore, not mutated), and
+    the per-update cache of the arms' kinematics (``_arms_of``, ``_arms``), cleared on restore."""
+
     def __init__(
         self,
         model: mujoco.MjModel,
@@ -266,6 +283,20 @@ class BipedController:
         self._stopping = False
         self._yielding = False
         self._push_average_n = 0.0
+
+    def snapshot(self) -> dict:
+        """A copy of everything that changes while the controller runs (:data:`EPISODE_STATE`, the
+        plan, the posture solver's warm start): :meth:`restore` continues exactly from it."""
+        state = {name: copy.deepcopy(getattr(self, name)) for name in self.EPISODE_STATE}
+        return {"state": state, "plan": self.plan.copy(), "solver_warm_start": self.solver.warm_start}
+
+    def restore(self, snapshot: dict) -> None:
+        """Continue from a :meth:`snapshot` of this controller (the snapshot stays reusable)."""
+        for name, value in snapshot["state"].items():
+            setattr(self, name, copy.deepcopy(value))
+        self.plan = snapshot["plan"].copy()
+        self.solver.warm_start = snapshot["solver_warm_start"]
+        self._arms_of, self._arms = None, []
 
     @property
     def status(self) -> ControllerStatus:

@@ -41,24 +41,23 @@ from .params import (
     SimParams,
     TrackingParams,
     bounded,
+    params_from,
 )
+from . import outcomes
+from .gait import DOUBLE
 from .model import asset_path
+from .names import CAMERA
+from .outcomes import COLLIDED, FELL, STOPPED, OutcomeParams
 from .rendering import OffscreenRenderer, WindowRenderer
-from .scenarios import SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
+from .scenarios import SCENARIO_KEYS, Scenario, obstacle_params, pin_scenario, sample_scenario
+from .registration import ENV_ID, MAX_EPISODE_STEPS  # noqa: F401  (re-exported: the env's id and time limit)
 from .simulation import Simulation
-
-ENV_ID = "LipmPush-v0"
-MAX_EPISODE_STEPS = 80
-"""Registered time limit in env steps: 8 s of simulated time at the default 10 Hz."""
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
 RESET_OPTIONS = (*SCENARIO_KEYS, START_OPTION)
 
-SUCCESSES = ("stopped", "pushed_through")
 RENDER_MODES = ("human", "rgb_array", "depth_array")
-CAMERA = "side"
-"""The model's camera that tracks the robot's centre of mass from the side."""
 
 
 # ---------------------------------------------------------------- the environment's own parameters
@@ -81,13 +80,10 @@ class EpisodeParams(Params):
     lead_in_s: float = bounded(0.5, gt=0, doc="the episode starts this long before the contact step starts (the earliest contact) [s]")
     walk_steps: int = bounded(20, ge=2, doc="walking steps of the plan; the obstacle stops the robot long before they run out")
     reset_noise_scale: float = bounded(1e-3, ge=0, doc="half-width of the uniform noise added to the robot's joint positions [rad, m] and velocities at reset")
-    rest_speed_m_s: float = bounded(0.01, gt=0, doc="COG speed below which a robot on both feet counts as at rest [m/s]")
-    rest_hold_s: float = bounded(0.2, ge=0, doc="how long it must stay at rest, after contact, to count as stopped [s]")
-    push_through_steps: int = bounded(3, ge=1, doc="steps after contact, pushing a box that gives way, that count as pushed through")
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("control_periods_per_step", "contact_step", "walk_steps", "push_through_steps"):
+        for name in ("control_periods_per_step", "contact_step", "walk_steps"):
             value = getattr(self, name)
             if value != int(value):
                 raise ValueError(f"EpisodeParams.{name} must be a whole number, got {value!r}")
@@ -171,7 +167,7 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
         measurement.com_vx_m_s,
         measurement.com_z_m - cog_z_m,
         status.phase,
-        float(status.support == "double"),
+        float(status.support == DOUBLE),
         float(contact),
         since,
         float(status.steps_since_contact),
@@ -215,82 +211,20 @@ def action_to_residual(action: Any, params: ActionParams) -> Residual:
     return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
 
 
-def at_rest(status, com_vx_m_s: float, params: EpisodeParams) -> bool:
-    """Whether the robot stands still after the contact: both feet down, COG slower than
-    ``rest_speed_m_s``, and not walking on behind a box that gives way."""
-    return (
-        bool(status.contact)
-        and status.support == "double"
-        and status.mode is not Mode.PUSH_THROUGH
-        and abs(com_vx_m_s) < params.rest_speed_m_s
-    )
-
-
-def episode_outcome(collided: bool, fell: bool, status, rest_time_s: float, params: EpisodeParams) -> str | None:
-    """How the episode ends at this step, or None while it goes on.
-
-    A collision or fall ends it whatever else holds. "stopped": :func:`at_rest` for the last
-    ``rest_time_s`` >= ``rest_hold_s`` (whatever the controller's mode: without arm force it
-    never reports standing). "pushed_through": ``push_through_steps`` steps begun since the
-    contact step while pushing a box that gives way.
-    """
-    if collided:
-        return "collided"
-    if fell:
-        return "fell"
-    if rest_time_s >= params.rest_hold_s:
-        return "stopped"
-    if status.mode is Mode.PUSH_THROUGH and status.steps_since_contact >= params.push_through_steps:
-        return "pushed_through"
-    return None
-
-
-def reward_terms(outcome: str | None, zmp_margin_m: float, action: np.ndarray, gap_m: float, weights: RewardParams) -> dict[str, float]:
+def reward_terms(
+    outcome: str | None, success: bool, zmp_margin_m: float, action: np.ndarray, gap_m: float, weights: RewardParams
+) -> dict[str, float]:
     """Each term of :data:`REWARD_TERMS` for one step (see ``Rewards`` in :class:`LipmPushEnv`)."""
     margin = zmp_margin_m if math.isfinite(zmp_margin_m) else -math.inf
     shaped = min(max(margin / weights.zmp_margin_scale_m, -1.0), 1.0)
     return {
-        "reward_success": weights.success_reward if outcome in SUCCESSES else 0.0,
-        "reward_collision": -weights.collision_penalty if outcome == "collided" else 0.0,
-        "reward_fall": -weights.fall_penalty if outcome == "fell" else 0.0,
+        "reward_success": weights.success_reward if success else 0.0,
+        "reward_collision": -weights.collision_penalty if outcome == COLLIDED else 0.0,
+        "reward_fall": -weights.fall_penalty if outcome == FELL else 0.0,
         "reward_zmp": weights.zmp_margin_weight * shaped,
         "reward_ctrl": -weights.ctrl_cost_weight * float(np.dot(action, action)),
-        "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == "stopped" else 0.0,
+        "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == STOPPED else 0.0,
     }
-
-
-def obstacle_params(scenario: Scenario, face_x_m: float) -> ObstacleParams:
-    """The obstacle of a scenario with its rear face at ``face_x_m``.
-
-    A wall is locked (mass, friction and damping do not act); a sliding box has its mass and
-    Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction.
-    """
-    kind = scenario.obstacle_kind
-    return ObstacleParams(
-        kind=kind,
-        x_m=face_x_m,
-        mass_kg=scenario.obstacle_mass_kg,
-        friction=scenario.friction if kind == "sliding" else 0.0,
-        damping_n_s_per_m=scenario.damping_n_s_m if kind == "viscous" else 0.0,
-    )
-
-
-# ---------------------------------------------------------------- rendering
-
-
-def params_from(cls: type, value: Any, name: str) -> Params:
-    """A parameter set from a kwarg given as the dataclass, a mapping of its fields (from YAML) or None."""
-    if value is None:
-        return cls()
-    if isinstance(value, cls):
-        return value
-    if isinstance(value, Mapping):
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(value) - known)
-        if unknown:
-            raise ValueError(f"{name}: unknown field(s) {unknown} of {cls.__name__}; its fields are {sorted(known)}")
-        return cls(**{key: tuple(v) if isinstance(v, list) else v for key, v in value.items()})
-    raise ValueError(f"{name} must be a {cls.__name__}, a mapping of its fields or None, got {type(value).__name__}")
 
 
 # ---------------------------------------------------------------- the environment
@@ -431,9 +365,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         lead_in_s: float = EpisodeParams.lead_in_s,
         walk_steps: int = EpisodeParams.walk_steps,
         reset_noise_scale: float = EpisodeParams.reset_noise_scale,
-        rest_speed_m_s: float = EpisodeParams.rest_speed_m_s,
-        rest_hold_s: float = EpisodeParams.rest_hold_s,
-        push_through_steps: int = EpisodeParams.push_through_steps,
+        rest_speed_m_s: float = OutcomeParams.rest_speed_m_s,
+        rest_hold_s: float = OutcomeParams.rest_hold_s,
+        push_through_steps: int = OutcomeParams.push_through_steps,
         k_arm_scale_max: float = ActionParams.k_arm_scale_max,
         l_stop_shift_max_m: float = ActionParams.l_stop_shift_max_m,
         success_reward: float = RewardParams.success_reward,
@@ -498,12 +432,17 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         self.episode = EpisodeParams(
-            control_periods_per_step, contact_step, lead_in_s, walk_steps, reset_noise_scale, rest_speed_m_s, rest_hold_s,
-            push_through_steps,
+            control_periods_per_step=control_periods_per_step, contact_step=contact_step, lead_in_s=lead_in_s,
+            walk_steps=walk_steps, reset_noise_scale=reset_noise_scale,
         )
-        self.action_params = ActionParams(k_arm_scale_max, l_stop_shift_max_m)
+        self.outcome_params = OutcomeParams(
+            rest_speed_m_s=rest_speed_m_s, rest_hold_s=rest_hold_s, push_through_steps=push_through_steps,
+        )
+        self.action_params = ActionParams(k_arm_scale_max=k_arm_scale_max, l_stop_shift_max_m=l_stop_shift_max_m)
         self.rewards = RewardParams(
-            success_reward, collision_penalty, fall_penalty, zmp_margin_weight, zmp_margin_scale_m, ctrl_cost_weight, gap_weight, gap_target_m
+            success_reward=success_reward, collision_penalty=collision_penalty, fall_penalty=fall_penalty,
+            zmp_margin_weight=zmp_margin_weight, zmp_margin_scale_m=zmp_margin_scale_m, ctrl_cost_weight=ctrl_cost_weight,
+            gap_weight=gap_weight, gap_target_m=gap_target_m,
         )
         self.scenario_ranges = params_from(ScenarioRanges, scenario_ranges, "scenario_ranges")
         self.gait = params_from(GaitParams, gait, "gait")
@@ -518,8 +457,6 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             tracking=params_from(TrackingParams, tracking, "tracking"),
             push=self.push,
         )
-        self.dt = self.episode.control_periods_per_step / self.sim_params.control_rate_hz
-        """Simulated time of one env step [s]."""
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.dt}
         self.render_mode = render_mode
         self.width, self.height = width, height
@@ -538,11 +475,33 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
         self._renderer = None
 
-    # -- reset --------------------------------------------------------------------------------
+    # -- MuJoCo's conventions -----------------------------------------------------------------
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The live ``MjModel`` of the simulation (as in Gymnasium's MuJoCo envs)."""
+        return self.simulation.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The live ``MjData``: the same object for the env's lifetime (resets copy into it)."""
+        return self.simulation.data
+
+    @property
+    def frame_skip(self) -> int:
+        """Physics timesteps per env step: control periods per step times timesteps per period."""
+        return self.episode.control_periods_per_step * self.sim_params.steps_per_control
+
+    @property
+    def dt(self) -> float:
+        """Simulated time of one env step, ``model.opt.timestep * frame_skip`` [s]."""
+        return self.model.opt.timestep * self.frame_skip
 
     @property
     def controller(self):
         return self.simulation.controller
+
+    # -- reset --------------------------------------------------------------------------------
 
     def _contact_step_start_s(self) -> float:
         return self.simulation.plan.steps[self.episode.contact_step].t_start_s
@@ -656,9 +615,13 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
                 break
         self._measurement = m
         status = self.controller.status
-        self.rest_time_s = self.rest_time_s + self.dt if at_rest(status, m.com_vx_m_s, self.episode) else 0.0
-        outcome = episode_outcome(collided, fell, status, self.rest_time_s, self.episode)
-        terms = reward_terms(outcome, margin, a, self.gap_m, self.rewards)
+        pushing_through = status.mode is Mode.PUSH_THROUGH
+        resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
+        self.rest_time_s = self.rest_time_s + self.dt if resting else 0.0
+        outcome = outcomes.contact_outcome(
+            collided, fell, self.rest_time_s, pushing_through, status.steps_since_contact, self.outcome_params
+        )
+        terms = reward_terms(outcome, outcomes.contact_success(outcome), margin, a, self.gap_m, self.rewards)
         obs = self._observation(m, status, margin)
         if self.render_mode == "human":
             self.render()
@@ -682,7 +645,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     def _info(self, status, outcome: str | None, terms: dict[str, float], margin: float, residual: Residual) -> dict[str, Any]:
         m = self._measurement
         return {
-            "is_success": outcome in SUCCESSES,
+            "is_success": outcomes.contact_success(outcome),
+            "is_safe": outcomes.is_safe(outcome),
             "outcome": outcome or "timeout",
             "scenario": dict(self._scenario_options),
             **terms,
@@ -730,7 +694,7 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
 
 def _arguments_table() -> str:
     rows = [("xml_file", "None", "None or the path of the shipped assets/biped.xml")]
-    for cls in (EpisodeParams, ActionParams, RewardParams):
+    for cls in (EpisodeParams, OutcomeParams, ActionParams, RewardParams):
         rows += [(f.name, repr(f.default), f.metadata["doc"]) for f in dataclasses.fields(cls)]
     rows += [
         ("scenario_ranges", "None", "ScenarioRanges: kind weights and (low, high) ranges drawn at reset"),

@@ -42,9 +42,9 @@ import gymnasium as gym
 import numpy as np
 
 from . import evaluation
-from .env import ENV_ID, LipmPushEnv, params_from
+from .env import ENV_ID, LipmPushEnv
 from .evaluation import EpisodeResult
-from .params import PushParams
+from .params import PushParams, params_from
 from .scenarios import Scenario
 
 POLICIES = ("analytic", "no_arm", "residual")

@@ -57,7 +57,8 @@ import numpy as np
 from tqdm import tqdm
 
 from lipm_push_env.params import Params, ScenarioRanges, bounded
-from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES, SCENARIO_KEYS, Scenario
+from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, Scenario
 
 EVAL_SEED_BASE = 1_000_000
 """First evaluation seed; training seeds stay below it."""
@@ -147,7 +148,7 @@ class EpisodeResult(Params):
     damping_n_s_m: float
     contact_phase: float
     outcome: str
-    """One of :data:`~lipm_push_env.scenarios.OUTCOMES` (``info["outcome"]`` at the episode's end)."""
+    """One of :data:`~lipm_push_env.outcomes.OUTCOMES` (``info["outcome"]`` at the episode's end)."""
     is_success: bool
     """``info["is_success"]`` at the episode's end: what the stop-success rate counts."""
     episode_return: float = _measured("sum of the rewards")

@@ -12,6 +12,7 @@ import dataclasses
 import functools
 import math
 import operator
+from collections.abc import Mapping
 from typing import Any
 
 
@@ -62,6 +63,21 @@ class Params:
     def replace(self, **changes: Any):
         """A copy with some fields changed (validated again); unknown names raise TypeError."""
         return dataclasses.replace(self, **changes)
+
+
+def params_from(cls: type, value: Any, name: str) -> Params:
+    """A parameter set from a kwarg given as the dataclass, a mapping of its fields (from YAML) or None."""
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(value) - known)
+        if unknown:
+            raise ValueError(f"{name}: unknown field(s) {unknown} of {cls.__name__}; its fields are {sorted(known)}")
+        return cls(**{key: tuple(v) if isinstance(v, list) else v for key, v in value.items()})
+    raise ValueError(f"{name} must be a {cls.__name__}, a mapping of its fields or None, got {type(value).__name__}")
 
 
 @dataclasses.dataclass(frozen=True)

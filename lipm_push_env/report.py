@@ -38,11 +38,12 @@ from lipm_push_env.evaluation import (
     success_rates,
     verdict,
 )
-from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES
+from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.scenarios import OBSTACLE_KINDS
 
 FIGURE_DIR = "figures"
 _DPI = 110
-_OUTCOME_COLOURS = {"stopped": "tab:green", "pushed_through": "tab:blue", "collided": "tab:red", "fell": "tab:purple", "timeout": "tab:gray"}
+_OUTCOME_COLOURS = {"stopped": "tab:green", "pushed_through": "tab:blue", "stalled": "tab:orange", "collided": "tab:red", "fell": "tab:purple", "timeout": "tab:gray"}
 _NO_EPISODE = "-"
 
 

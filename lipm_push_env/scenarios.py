@@ -29,16 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from lipm_push_env.params import SCENARIO_KINDS, Params, ScenarioRanges, bounded
+from lipm_push_env.params import SCENARIO_KINDS, ObstacleParams, Params, ScenarioRanges, bounded
 
 OBSTACLE_KINDS = SCENARIO_KINDS
 """The obstacle kinds a scenario can have."""
 
-OUTCOMES = ("stopped", "pushed_through", "collided", "fell", "timeout")
-"""How an episode ends (``info["outcome"]``): stopped short of the obstacle; kept walking while
-pushing a box that gives way; the body hit the obstacle; the robot fell; the time limit came first."""
-
-__all__ = ["OBSTACLE_KINDS", "OUTCOMES", "Scenario", "ScenarioRanges", "pin_scenario", "sample_scenario"]
+__all__ = ["OBSTACLE_KINDS", "Scenario", "ScenarioRanges", "obstacle_params", "pin_scenario", "sample_scenario"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -107,3 +103,19 @@ def pin_scenario(scenario: Scenario, options: Mapping[str, Any] | None) -> Scena
             value = float(value)
         pinned[key] = value
     return dataclasses.replace(scenario, **pinned)
+
+
+def obstacle_params(scenario: Scenario, face_x_m: float) -> ObstacleParams:
+    """The obstacle of a scenario with its rear face at ``face_x_m``.
+
+    A wall is locked (mass, friction and damping do not act); a sliding box has its mass and
+    Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction.
+    """
+    kind = scenario.obstacle_kind
+    return ObstacleParams(
+        kind=kind,
+        x_m=face_x_m,
+        mass_kg=scenario.obstacle_mass_kg,
+        friction=scenario.friction if kind == "sliding" else 0.0,
+        damping_n_s_per_m=scenario.damping_n_s_m if kind == "viscous" else 0.0,
+    )

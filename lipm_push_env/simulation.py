@@ -146,7 +146,7 @@ class Simulation:
         """Everything :meth:`restore` needs to continue from now: physics, plan, controller, observers."""
         return {
             "data": copy.deepcopy(self.data),
-            "controller": _controller_state(self.controller),
+            "controller": self.controller.snapshot(),
             "observers": copy.deepcopy([o.__dict__ for o in self.observers], memo={id(self.model): self.model}),
             "push_est": self._push_est,
         }
@@ -154,10 +154,11 @@ class Simulation:
     def restore(self, snapshot: dict) -> None:
         """Continue from a :meth:`snapshot` of this simulation exactly as it would have gone on.
 
-        ``self.data`` is replaced by a copy of the saved one: re-read it after a restore.
+        The saved state is copied into ``self.data`` (``mj_copyData``): the MjData object stays
+        the same, so references to it (``env.unwrapped.data``, a viewer) remain live.
         """
-        self.data = copy.deepcopy(snapshot["data"])
-        _set_controller_state(self.controller, snapshot["controller"])
+        mujoco.mj_copyData(self.data, self.model, snapshot["data"])
+        self.controller.restore(snapshot["controller"])
         self.plan = self.controller.plan
         for observer, saved in zip(self.observers, snapshot["observers"]):
             observer.__dict__.update(copy.deepcopy(saved, memo={id(self.model): self.model}))
@@ -312,20 +313,3 @@ class Simulation:
                 collided = True
         return collided, push
 
-
-def _controller_state(controller: BipedController) -> dict:
-    """The controller's mutable state, copied: its plan and the posture solver's warm start
-    included; the model, solver and parameters are shared."""
-    shared = {"biped", "solver", "arm_reference", "gait", "push", "plan"}
-    state = copy.deepcopy({k: v for k, v in controller.__dict__.items() if k not in shared})
-    state["plan"] = controller.plan.copy()
-    state["solver_warm_start"] = controller.solver.warm_start
-    return state
-
-
-def _set_controller_state(controller: BipedController, state: dict) -> None:
-    state = dict(state)
-    controller.solver.warm_start = state.pop("solver_warm_start")
-    plan = state.pop("plan").copy()
-    controller.__dict__.update(copy.deepcopy(state))
-    controller.plan = plan

@@ -7,18 +7,32 @@ difference, even in the last bit of one float, changes the hash, and the shipped
 trained on the environment as it was. A changed hash is not a bug in itself (the closed loop
 amplifies rounding differences), but then the policy should be retrained and re-evaluated.
 
-    python scripts/env_fingerprint.py [--episodes 12]
+    python scripts/env_fingerprint.py [--episodes 12] [--check]
+
+The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits):
+:data:`KNOWN` holds the 12-episode hash of the frozen v0 for each release it was checked on, and
+``--check`` exits 1 when the installed release's hash differs (or 2 when none is recorded).
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import sys
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 import lipm_push_env  # noqa: F401  (registers LipmPush-v0)
+
+
+KNOWN = {
+    "4.0.0": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
+    "4.0.1": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
+    "4.1.0": "50127b0c1b4324832e0d5368ff1c93ba867c6ccc2b1ce0ad507aad26e4482da5",
+}
+"""MuJoCo release -> the frozen LipmPush-v0's 12-episode hash (the default run of this script)."""
 
 
 def fingerprint(episodes: int = 12) -> str:
@@ -42,11 +56,24 @@ def fingerprint(episodes: int = 12) -> str:
     return digest.hexdigest()
 
 
-def main() -> None:
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=12, help="seeded episodes (default 12)")
-    print(fingerprint(parser.parse_args().episodes))
+    parser.add_argument("--check", action="store_true", help="compare with the hash recorded for this MuJoCo release")
+    args = parser.parse_args()
+    digest = fingerprint(args.episodes)
+    print(digest)
+    if not args.check:
+        return 0
+    expected = KNOWN.get(mujoco.__version__)
+    if expected is None:
+        print(f"no hash recorded for MuJoCo {mujoco.__version__} (known: {sorted(KNOWN)})", file=sys.stderr)
+        return 2
+    if args.episodes != 12 or digest != expected:
+        print(f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} recorded {expected}", file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

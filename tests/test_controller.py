@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lipm_push_env import lipm
-from lipm_push_env.controller import Mode, orbital_energies
+from lipm_push_env.controller import BipedController, Mode, orbital_energies
 from lipm_push_env.params import ObstacleParams, PushParams, Residual
 from lipm_push_env.reproduce import Experiment, wall_position
 from lipm_push_env.simulation import Simulation
@@ -165,3 +165,28 @@ def test_orbital_energies_follow_eqs_13_24_26_and_predict_the_stop(wall_x):
     assert len(landed) > 50
     assert all(energy < equilibrium for _, (energy, equilibrium) in landed)
     assert abs(landed[-1][0].com_vx_m_s) < 1e-3
+
+
+def test_every_controller_attribute_is_either_snapshot_state_or_configuration(wall_x):
+    """A new attribute must be declared in one of the two lists, so it is snapshotted (or not) on purpose."""
+    box = ObstacleParams(kind="sliding", x_m=wall_x, mass_kg=1.0, friction=0.1)
+    sim, log = _run(wall_x, duration_s=7.0, obstacle=box)
+    controller = sim.controller
+    assert Mode.PUSH_THROUGH in [mode for _, mode in log]  # every branch has run
+    declared = set(BipedController.EPISODE_STATE) | set(BipedController.CONFIGURATION)
+    assert set(vars(controller)) == declared
+    assert not set(BipedController.EPISODE_STATE) & set(BipedController.CONFIGURATION)
+
+
+def test_controller_snapshot_is_a_copy_that_restores_repeatedly(wall_x):
+    sim = Simulation(8)
+    sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
+    sim.reset_standing()
+    sim.run_until(4.6)
+    saved = sim.controller.snapshot()
+    mode, k = sim.controller.mode, sim.controller.status.k_arm_used_n_m
+    sim.run_until(6.0)
+    for _ in range(2):
+        sim.controller.restore(saved)
+        assert sim.controller.mode is mode and sim.controller.status.k_arm_used_n_m == k
+        assert sim.controller.plan is not saved["plan"]

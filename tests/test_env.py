@@ -12,6 +12,7 @@ import sys
 import warnings
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -19,7 +20,6 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from lipm_push_env import env as env_module
 from lipm_push_env import episodes
-from lipm_push_env.controller import Mode
 from lipm_push_env.env import (
     ENV_ID,
     OBSERVATIONS,
@@ -29,14 +29,13 @@ from lipm_push_env.env import (
     LipmPushEnv,
     RewardParams,
     action_to_residual,
-    at_rest,
-    episode_outcome,
     reward_terms,
 )
 from lipm_push_env.evaluation import EpisodeResult
 from lipm_push_env.model import asset_path
 from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
-from lipm_push_env.scenarios import OUTCOMES, SCENARIO_KEYS, Scenario
+from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.scenarios import SCENARIO_KEYS, Scenario
 from lipm_push_env.simulation import Simulation
 
 ZERO = np.zeros(2, dtype=np.float32)
@@ -382,55 +381,19 @@ def test_a_foothold_far_too_short_ends_in_a_collision(quiet_env):
     assert info["reward_collision"] == -RewardParams().collision_penalty and reward < -RewardParams().collision_penalty / 2
 
 
-class FakeStatus:
-    def __init__(self, mode, contact=True, steps_since_contact=0, support="double"):
-        self.mode, self.contact, self.steps_since_contact, self.support = mode, contact, steps_since_contact, support
-
-
-@pytest.mark.parametrize(
-    "status, speed, expected",
-    [
-        (FakeStatus(Mode.STAND), 0.005, True),
-        (FakeStatus(Mode.PUSH), -0.005, True),  # without arm force the controller never reports STAND
-        (FakeStatus(Mode.STAND), 0.05, False),
-        (FakeStatus(Mode.STAND, contact=False), 0.0, False),
-        (FakeStatus(Mode.PUSH, support="left"), 0.0, False),
-        (FakeStatus(Mode.PUSH_THROUGH), 0.0, False),
-    ],
-)
-def test_at_rest_rules(status, speed, expected):
-    assert at_rest(status, speed, EpisodeParams()) is expected
-
-
-@pytest.mark.parametrize(
-    "collided, fell, status, rest_s, expected",
-    [
-        (True, True, FakeStatus(Mode.STAND), 1.0, "collided"),
-        (False, True, FakeStatus(Mode.STAND), 1.0, "fell"),
-        (False, False, FakeStatus(Mode.STAND), 0.2, "stopped"),
-        (False, False, FakeStatus(Mode.STAND), 0.15, None),
-        (False, False, FakeStatus(Mode.PUSH_THROUGH, steps_since_contact=3), 0.0, "pushed_through"),
-        (False, False, FakeStatus(Mode.PUSH_THROUGH, steps_since_contact=2), 0.0, None),
-        (False, False, FakeStatus(Mode.WALK, contact=False), 0.0, None),
-    ],
-)
-def test_episode_outcome_rules(collided, fell, status, rest_s, expected):
-    assert episode_outcome(collided, fell, status, rest_s, EpisodeParams()) == expected
-
-
 def test_reward_terms_follow_their_documented_formulas():
     w = RewardParams()
     action = np.array([0.5, -1.0])
-    terms = reward_terms("stopped", 0.02, action, 0.08, w)
+    terms = reward_terms("stopped", True, 0.02, action, 0.08, w)
     assert terms["reward_success"] == w.success_reward and terms["reward_collision"] == terms["reward_fall"] == 0.0
     assert terms["reward_zmp"] == pytest.approx(w.zmp_margin_weight * 0.02 / w.zmp_margin_scale_m)
     assert terms["reward_ctrl"] == pytest.approx(-w.ctrl_cost_weight * 1.25)
     assert terms["reward_gap"] == pytest.approx(-w.gap_weight * 0.03)
-    crash = reward_terms("collided", -math.inf, np.zeros(2), -0.01, w)
+    crash = reward_terms("collided", False, -math.inf, np.zeros(2), -0.01, w)
     assert crash["reward_collision"] == -w.collision_penalty and crash["reward_zmp"] == -w.zmp_margin_weight
     assert crash["reward_success"] == crash["reward_gap"] == 0.0
-    assert reward_terms("fell", 1.0, np.zeros(2), 0.0, w)["reward_fall"] == -w.fall_penalty
-    assert reward_terms(None, 1.0, np.zeros(2), 0.0, w)["reward_zmp"] == w.zmp_margin_weight
+    assert reward_terms("fell", False, 1.0, np.zeros(2), 0.0, w)["reward_fall"] == -w.fall_penalty
+    assert reward_terms(None, False, 1.0, np.zeros(2), 0.0, w)["reward_zmp"] == w.zmp_margin_weight
 
 
 # --- construction, pickling and vector envs -------------------------------------------------------------
@@ -523,3 +486,26 @@ def test_untrained_residual_policy_with_a_zeroed_head_is_the_analytic_controller
     monkeypatch.delenv(episodes.MODEL_DIR_ENV)
     with pytest.raises(ValueError, match="model directory"):
         episodes.run_episode("residual", SCENARIO, 1_000_004, False)
+
+
+# --- Gymnasium MuJoCo conventions -------------------------------------------------------------------
+
+
+def test_model_data_and_frame_skip_follow_gymnasiums_mujoco_envs():
+    environment = gym.make(ENV_ID)
+    env = environment.unwrapped
+    environment.reset(seed=0)
+    model, data = env.model, env.data
+    assert isinstance(model, mujoco.MjModel) and isinstance(data, mujoco.MjData)
+    assert env.frame_skip == env.episode.control_periods_per_step * env.sim_params.steps_per_control == 50
+    assert env.dt == model.opt.timestep * env.frame_skip
+    # The live data: one step advances its clock by dt, and a reset keeps the same object.
+    t0 = data.time
+    environment.step(ZERO)
+    assert data.time == pytest.approx(t0 + env.dt, abs=1e-9)
+    environment.reset(seed=1)
+    assert env.data is data and env.model is model
+    # Users look bodies up by name on the live model and read the state from the live data.
+    pelvis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "lower_body")
+    assert data.xpos[pelvis, 2] > 0.5 and data.qpos.shape == (model.nq,)
+    environment.close()

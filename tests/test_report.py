@@ -18,7 +18,8 @@ from lipm_push_env import lipm
 from lipm_push_env.evaluation import EVAL_SEED_BASE, Binning, EpisodeResult, Rate, make_scenario_set
 from lipm_push_env.params import ScenarioRanges
 from lipm_push_env.report import write_report
-from lipm_push_env.scenarios import OUTCOMES, Scenario
+from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.scenarios import Scenario
 
 Z_B_M, MASS_KG, STEP_S, STRIDE_M, F_MAX_N, REACH_M = 0.55, 35.6, 1.0, 0.1, 15.0, 0.1
 SOLE_HALF_M = 0.135

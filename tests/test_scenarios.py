@@ -9,15 +9,14 @@ import pytest
 from scipy import stats
 
 from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES, SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
+from lipm_push_env.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
 
 G = 9.81
 F_MAX_N = 15.0
 
 
-def test_kinds_outcomes_and_keys_are_the_issues_names():
+def test_kinds_and_keys_are_the_issues_names():
     assert OBSTACLE_KINDS == ("wall", "sliding", "viscous")
-    assert OUTCOMES == ("stopped", "pushed_through", "collided", "fell", "timeout")
     assert SCENARIO_KEYS == ("obstacle_kind", "obstacle_mass_kg", "friction", "damping_n_s_m", "contact_phase")
 
 
