@@ -41,10 +41,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from . import evaluation
+from . import evaluation_cli
 from .env import ENV_ID, LipmPushEnv, params_from
-from .evaluation import EpisodeResult
 from .params import PushParams
+from .results import EpisodeResult
 from .scenarios import Scenario
 
 POLICIES = ("analytic", "no_arm", "residual")
@@ -194,8 +194,8 @@ def shipped_policy_dir() -> str:
 
 
 def add_arguments(parser) -> None:
-    """The evaluation options (:func:`lipm_push_env.evaluation.add_arguments`) and the model."""
-    evaluation.add_arguments(parser)
+    """The evaluation options (:func:`lipm_push_env.evaluation_cli.add_arguments`) and the model."""
+    evaluation_cli.add_arguments(parser)
     parser.set_defaults(episodes=DEFAULT_EPISODES)
     parser.add_argument(
         "--model-dir", default=None,
@@ -212,4 +212,4 @@ def run(args) -> int:
             _residual_policy(Path(model_dir), _env(False, {}), {})
         except ValueError as error:
             raise SystemExit(f"lipm-push eval: {error} (train one with 'lipm-push train')") from error
-    return evaluation.run(args, functools.partial(run_episode, model_dir=model_dir))
+    return evaluation_cli.run(args, functools.partial(run_episode, model_dir=model_dir))

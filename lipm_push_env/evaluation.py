@@ -1,4 +1,7 @@
-"""Evaluation: a fixed, stratified scenario set, episodes run with resume and parallelism, and their statistics.
+"""The evaluation runner: a fixed, stratified scenario set, episodes run with resume and parallelism, the results file.
+
+What the results say is :mod:`lipm_push_env.stats`'s business, the command line
+:mod:`lipm_push_env.evaluation_cli`'s.
 
 The episode-function contract
 -----------------------------
@@ -9,9 +12,10 @@ The runner knows nothing of the environment. It calls an *episode function*::
 which runs one episode of the policy named ``policy_name`` ("analytic", "residual", "no_arm", ...:
 which callable runs a name is the episode function's business) on ``scenario``, with the
 environment reset as ``env.reset(seed=seed, options=scenario.as_options())``, and returns what it
-measured, most easily with :meth:`EpisodeResult.for_episode`. With ``record_trajectory`` it also
-returns the time series of :data:`TRAJECTORY_SERIES` (and the constants of
-:data:`TRAJECTORY_CONSTANTS`) that it has: the report skips a figure panel whose keys are missing.
+measured, most easily with :meth:`~lipm_push_env.results.EpisodeResult.for_episode`. With
+``record_trajectory`` it also returns the time series of
+:data:`~lipm_push_env.results.TRAJECTORY_SERIES` (and the constants of
+:data:`~lipm_push_env.results.TRAJECTORY_CONSTANTS`) that it has: the report skips a figure panel whose keys are missing.
 Without it, the trajectory is dropped. The function must be deterministic in its arguments
 (results then do not depend on the number of workers) and, for ``workers > 1``, picklable: a
 module-level function, or a ``functools.partial`` of one, since workers are started with 'spawn'
@@ -35,29 +39,24 @@ only the episodes not in it.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
-import math
 import multiprocessing
 import numbers
 import os
 import pickle
-import re
 import shutil
-import statistics
 import time
-from collections import Counter
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from lipm_push_env.params import Params, ScenarioRanges, bounded
-from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES, SCENARIO_KEYS, Scenario
+from lipm_push_env.params import ScenarioRanges
+from lipm_push_env.results import POLICY_NAME, EpisodeResult
+from lipm_push_env.scenarios import Scenario
 
 EVAL_SEED_BASE = 1_000_000
 """First evaluation seed; training seeds stay below it."""
@@ -67,143 +66,6 @@ DEFAULT_POLICIES = ("analytic", "residual", "no_arm")
 
 RESULTS_FILE = "episodes.jsonl"
 TRAJECTORY_DIR = "trajectories"
-UNASSIGNED_ID = -1
-
-TRAJECTORY_SERIES = {
-    "t_s": "time since the episode's start [s]; every other series is sampled at these times",
-    "cog_x_m": "COG x in the stance ankle's frame (the paper's Sigma_s) [m]",
-    "cog_v_m_s": "COG x velocity [m/s]",
-    "base_x_m": "world x of the base (pelvis) [m]",
-    "obstacle_x_m": "world x of the obstacle's rear face [m]",
-    "push_force_est_n": "arm push force estimated by the reaction-force observer [N]",
-    "push_force_true_n": "arm push force measured by the simulator's contact [N]",
-    "hand_x_base_m": "arm tip x in the base frame (the paper's Sigma_b) [m]",
-    "hand_z_base_m": "arm tip z in the base frame [m]",
-    "zmp_x_m": "world x of the ZMP [m]",
-    "support_min_m": "rear end of the soles in contact, world x [m]",
-    "support_max_m": "front end of the soles in contact, world x [m]",
-    "orbital_energy": "orbital energy per unit mass, E (eq. 13) before contact, E_f (eq. 24) after [J/kg]",
-}
-"""Time series a trajectory may hold, each a 1-D array as long as ``t_s``."""
-
-TRAJECTORY_CONSTANTS = {
-    "contact_time_s": "time of the first contact of the hand with the obstacle [s]",
-    "cog_height_m": "z_b of the LIPM (eq. 10) [m]; with it the phase plane shows level sets of eq. 13",
-    "arm_stiffness_n_m": "k seen at the COG after contact (eq. 21) [N/m]; with the two below, level sets of eq. 24",
-    "robot_mass_kg": "the robot's total mass m [kg]",
-    "contact_cog_x_m": "x_c, the COG in the stance ankle's frame at contact [m]",
-}
-"""Scalars a trajectory may hold (0-d arrays or plain floats)."""
-
-_POLICY_NAME = re.compile(r"[A-Za-z0-9_.-]+")
-
-
-def _validated_trajectory(trajectory: Mapping[str, Any] | None) -> dict[str, np.ndarray] | None:
-    if trajectory is None:
-        return None
-    if not isinstance(trajectory, Mapping):
-        raise ValueError(f"EpisodeResult.trajectory must be a mapping of arrays or None, got {type(trajectory).__name__}")
-    unknown = sorted(set(trajectory) - set(TRAJECTORY_SERIES) - set(TRAJECTORY_CONSTANTS))
-    if unknown:
-        raise ValueError(
-            f"EpisodeResult.trajectory has unknown key(s) {unknown}; the series are {list(TRAJECTORY_SERIES)} "
-            f"and the constants {list(TRAJECTORY_CONSTANTS)}"
-        )
-    arrays = {key: np.asarray(value, dtype=float) for key, value in trajectory.items()}
-    series = [key for key in arrays if key in TRAJECTORY_SERIES]
-    if series and "t_s" not in arrays:
-        raise ValueError(f"EpisodeResult.trajectory has series {series} but no t_s to time them")
-    for key, value in arrays.items():
-        if key in TRAJECTORY_CONSTANTS and value.ndim != 0:
-            raise ValueError(f"EpisodeResult.trajectory[{key!r}] must be a scalar, got shape {value.shape}")
-        if key in TRAJECTORY_SERIES and (value.ndim != 1 or len(value) != len(arrays["t_s"])):
-            raise ValueError(
-                f"EpisodeResult.trajectory[{key!r}] must be 1-D with len(t_s) = {len(arrays['t_s'])} samples, "
-                f"got shape {value.shape}"
-            )
-    return arrays
-
-
-def _measured(doc: str, **bounds: float) -> Any:
-    """A field with no default, its bounds checked like :func:`~lipm_push_env.params.bounded`'s."""
-    return dataclasses.field(metadata={**bounds, "doc": doc})
-
-
-@dataclasses.dataclass(frozen=True)
-class EpisodeResult(Params):
-    """What one episode of one policy on one scenario gave; one row of the report's tables.
-
-    The episode function fills every field without a default (:meth:`for_episode` copies the
-    scenario's); the runner sets ``scenario_id`` and ``wall_time_s``. ``wall_time_s`` and
-    ``trajectory`` take no part in equality: two runs of one episode are equal when everything
-    the physics decided is.
-    """
-
-    policy: str
-    seed: int = _measured("seed of env.reset", ge=0)
-    obstacle_kind: str
-    obstacle_mass_kg: float
-    friction: float
-    damping_n_s_m: float
-    contact_phase: float
-    outcome: str
-    """One of :data:`~lipm_push_env.scenarios.OUTCOMES` (``info["outcome"]`` at the episode's end)."""
-    is_success: bool
-    """``info["is_success"]`` at the episode's end: what the stop-success rate counts."""
-    episode_return: float = _measured("sum of the rewards")
-    episode_steps: int = _measured("environment steps taken", ge=0)
-    sim_time_s: float = _measured("simulated time at the end [s]", ge=0)
-    final_gap_m: float = _measured("distance from the robot's front surface to the obstacle at the end, negative inside [m]")
-    max_push_force_n: float = _measured("largest true arm push force during the episode [N]", ge=0)
-    min_zmp_margin_m: float = _measured("smallest distance of the ZMP inside the support interval, negative outside [m]")
-    scenario_id: int = bounded(UNASSIGNED_ID, ge=UNASSIGNED_ID, doc="index of the scenario in its set (set by the runner)")
-    wall_time_s: float = dataclasses.field(default=0.0, compare=False, metadata={"ge": 0, "doc": "wall-clock time of the episode, set by the runner [s]"})
-    trajectory: dict[str, np.ndarray] | None = dataclasses.field(default=None, compare=False, repr=False)
-    """Time series for the example figures (keys: :data:`TRAJECTORY_SERIES`, :data:`TRAJECTORY_CONSTANTS`)."""
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.policy, str) or not _POLICY_NAME.fullmatch(self.policy):
-            raise ValueError(f"EpisodeResult.policy must be a name of letters, digits, '_', '.', '-', got {self.policy!r}")
-        if self.outcome not in OUTCOMES:
-            raise ValueError(f"EpisodeResult.outcome must be one of {OUTCOMES}, got {self.outcome!r}")
-        if not isinstance(self.is_success, (bool, np.bool_)):
-            raise ValueError(f"EpisodeResult.is_success must be a bool, got {self.is_success!r}")
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            # numpy scalars from the episode function become plain numbers, so results compare and serialise alike
-            if f.type == "int" and isinstance(value, numbers.Integral) and not isinstance(value, bool):
-                object.__setattr__(self, f.name, int(value))
-            elif f.type == "float" and isinstance(value, numbers.Real) and not isinstance(value, bool):
-                object.__setattr__(self, f.name, float(value))
-        object.__setattr__(self, "is_success", bool(self.is_success))
-        object.__setattr__(self, "trajectory", _validated_trajectory(self.trajectory))
-        super().__post_init__()
-        self.scenario  # noqa: B018 -- building it checks the scenario's fields by Scenario's rules
-
-    @classmethod
-    def for_episode(cls, policy: str, scenario: Scenario, seed: int, **measured: Any) -> EpisodeResult:
-        """A result for ``policy`` on ``scenario`` reset with ``seed``; ``measured`` holds the other fields."""
-        if not isinstance(scenario, Scenario):
-            raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
-        return cls(policy=policy, seed=seed, **scenario.as_options(), **measured)
-
-    @property
-    def scenario(self) -> Scenario:
-        """The scenario the episode ran on."""
-        return Scenario(**{key: getattr(self, key) for key in SCENARIO_KEYS})
-
-    def to_record(self) -> dict[str, Any]:
-        """The scalar fields as a JSON-ready dict (the trajectory is stored apart)."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "trajectory"}
-
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], trajectory: Mapping[str, Any] | None = None) -> EpisodeResult:
-        """The inverse of :meth:`to_record`."""
-        return cls(**record, trajectory=trajectory)
-
-
-RECORD_FIELDS = tuple(f.name for f in dataclasses.fields(EpisodeResult) if f.name != "trajectory")
-"""The columns of the per-episode tables, in order."""
 
 
 # ---------------------------------------------------------------- scenario set
@@ -389,7 +251,7 @@ def run_evaluation(
     if not policies or len(set(policies)) != len(policies):
         raise ValueError(f"policies must be a non-empty list of distinct names, got {policies!r}")
     for policy in policies:
-        if not isinstance(policy, str) or not _POLICY_NAME.fullmatch(policy):
+        if not isinstance(policy, str) or not POLICY_NAME.fullmatch(policy):
             raise ValueError(f"policy names are letters, digits, '_', '.', '-', got {policy!r}")
     if not scenarios or not all(isinstance(s, Scenario) for s in scenarios):
         raise ValueError("scenarios must be a non-empty sequence of Scenario")
@@ -433,278 +295,3 @@ def run_evaluation(
         else:
             _run_pool(episode_fn, tasks, min(workers, len(tasks)), on_result)
     return [done[policy, sid] for sid in range(len(scenarios)) for policy in policies]
-
-
-# ---------------------------------------------------------------- statistics
-
-
-def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion ``successes / n``.
-
-    The set of p for which the observed rate lies within z standard errors ``sqrt(p (1-p) / n)``
-    of p, z the two-sided normal quantile of ``confidence``; unlike the normal approximation it
-    stays inside [0, 1] and is not empty at 0/n or n/n.
-    """
-    for name, value in (("successes", successes), ("n", n)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-            raise ValueError(f"{name} must be an integer, got {value!r}")
-    if n < 1 or not 0 <= successes <= n:
-        raise ValueError(f"need n >= 1 and 0 <= successes <= n, got successes={successes!r}, n={n!r}")
-    if not 0 < confidence < 1:
-        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
-    z = statistics.NormalDist().inv_cdf(0.5 + confidence / 2)
-    p = successes / n
-    denominator = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denominator
-    half = z / denominator * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    # The interval always holds p (its bounds are exactly 0 and 1 at 0/n and n/n), which rounding
-    # can break by an ulp: 300/300 gave an upper bound of 1 - 1e-16.
-    return max(0.0, min(centre - half, p)), min(1.0, max(centre + half, p))
-
-
-@dataclasses.dataclass(frozen=True)
-class Rate:
-    """Successes out of n, with the 95 % Wilson interval."""
-
-    successes: int
-    n: int
-
-    @property
-    def rate(self) -> float:
-        return self.successes / self.n
-
-    @property
-    def interval(self) -> tuple[float, float]:
-        return wilson_interval(self.successes, self.n)
-
-    def __str__(self) -> str:
-        low, high = self.interval
-        return f"{self.rate:.1%} [{low:.1%}, {high:.1%}] ({self.successes}/{self.n})"
-
-
-def _rate(results: Iterable[EpisodeResult]) -> Rate | None:
-    flags = [r.is_success for r in results]
-    return Rate(sum(flags), len(flags)) if flags else None
-
-
-def policies_of(results: Iterable[EpisodeResult]) -> list[str]:
-    """The policies in ``results``, in order of first appearance."""
-    return list(dict.fromkeys(r.policy for r in results))
-
-
-def success_rates(results: Sequence[EpisodeResult]) -> dict[str, Rate]:
-    """Each policy's stop-success rate over all its episodes."""
-    return {p: _rate(r for r in results if r.policy == p) for p in policies_of(results)}
-
-
-@dataclasses.dataclass(frozen=True)
-class Binning:
-    """Equal-width bins over mass, friction and contact phase for the breakdowns and heatmaps.
-
-    Values beyond the end edges (a pinned scenario outside the set's ranges) count in the end bins.
-    """
-
-    mass_edges_kg: tuple[float, ...]
-    friction_edges: tuple[float, ...]
-    phase_edges: tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            edges = getattr(self, f.name)
-            if len(edges) < 2 or any(not b > a for a, b in zip(edges, edges[1:])):
-                raise ValueError(f"Binning.{f.name} must be at least two increasing edges, got {edges!r}")
-
-    @classmethod
-    def from_ranges(cls, ranges: ScenarioRanges, bins: int = 3) -> Binning:
-        """``bins`` bins over each range of ``ranges``."""
-        return cls(*(_edges(*r, bins) for r in (ranges.mass_range_kg, ranges.friction_range, ranges.contact_phase_range)))
-
-    @classmethod
-    def from_results(cls, results: Sequence[EpisodeResult], bins: int = 3) -> Binning:
-        """``bins`` bins from the smallest to the largest value in ``results`` (phase always over [0, 1])."""
-        if not results:
-            raise ValueError("results must not be empty")
-        spans = [(min(getattr(r, key) for r in results), max(getattr(r, key) for r in results)) for key in ("obstacle_mass_kg", "friction")]
-        return cls(*(_edges(*span, bins) for span in spans), _edges(0.0, 1.0, bins))
-
-
-def _edges(low: float, high: float, bins: int) -> tuple[float, ...]:
-    if isinstance(bins, bool) or not isinstance(bins, int) or bins < 1:
-        raise ValueError(f"bins must be an integer >= 1, got {bins!r}")
-    if high <= low:
-        high = low + 1e-9 * max(1.0, abs(low))
-    return tuple(float(e) for e in np.linspace(low, high, bins + 1))
-
-
-DIMENSIONS = {
-    "kind": ("obstacle kind", None, None),
-    "mass": ("obstacle mass", "obstacle_mass_kg", "mass_edges_kg"),
-    "friction": ("friction", "friction", "friction_edges"),
-    "phase": ("contact phase", "contact_phase", "phase_edges"),
-}
-"""The breakdowns: dimension -> (title, result field, Binning field); the kind needs no bins."""
-
-_UNITS = {"mass": " kg", "friction": "", "phase": ""}
-
-
-def strata(dimension: str, binning: Binning | None = None) -> list[str]:
-    """The labels of ``dimension``'s strata, in order (the kind needs no ``binning``)."""
-    if dimension == "kind":
-        return list(OBSTACLE_KINDS)
-    if dimension not in DIMENSIONS:
-        raise ValueError(f"dimension must be one of {list(DIMENSIONS)}, got {dimension!r}")
-    if binning is None:
-        raise ValueError(f"the {dimension} breakdown needs a Binning")
-    edges = getattr(binning, DIMENSIONS[dimension][2])
-    return [f"{a:.3g}-{b:.3g}{_UNITS[dimension]}" for a, b in zip(edges, edges[1:])]
-
-
-def stratum_index(result: EpisodeResult, dimension: str, binning: Binning | None = None) -> int:
-    """Which of :func:`strata` the episode falls in."""
-    if dimension == "kind":
-        return OBSTACLE_KINDS.index(result.obstacle_kind)
-    _, key, edges_name = DIMENSIONS[dimension]
-    edges = getattr(binning, edges_name)
-    return int(np.clip(np.searchsorted(edges, getattr(result, key), side="right") - 1, 0, len(edges) - 2))
-
-
-def breakdown(
-    results: Sequence[EpisodeResult], dimension: str, binning: Binning | None = None
-) -> dict[str, dict[str, Rate | None]]:
-    """policy -> stratum label -> success rate there (None where the policy has no episode)."""
-    labels = strata(dimension, binning)
-    table = {}
-    for policy in policies_of(results):
-        mine = [r for r in results if r.policy == policy]
-        table[policy] = {
-            label: _rate(r for r in mine if stratum_index(r, dimension, binning) == i) for i, label in enumerate(labels)
-        }
-    return table
-
-
-def heatmap_counts(
-    results: Sequence[EpisodeResult], policy: str, rows: str, columns: str, binning: Binning
-) -> tuple[np.ndarray, np.ndarray]:
-    """(successes, episodes) of ``policy`` per (row stratum, column stratum), as two integer arrays."""
-    shape = (len(strata(rows, binning)), len(strata(columns, binning)))
-    successes, episodes = np.zeros(shape, dtype=int), np.zeros(shape, dtype=int)
-    for r in results:
-        if r.policy == policy:
-            cell = stratum_index(r, rows, binning), stratum_index(r, columns, binning)
-            episodes[cell] += 1
-            successes[cell] += r.is_success
-    return successes, episodes
-
-
-def outcome_counts(results: Sequence[EpisodeResult]) -> dict[str, dict[str, int]]:
-    """policy -> outcome -> number of episodes, every outcome listed."""
-    return {
-        policy: {outcome: Counter(r.outcome for r in results if r.policy == policy)[outcome] for outcome in OUTCOMES}
-        for policy in policies_of(results)
-    }
-
-
-@dataclasses.dataclass(frozen=True)
-class Verdict:
-    """The project's target for ``candidate`` against ``baseline``: higher success rate with disjoint
-    95 % intervals, and no obstacle kind where the candidate's rate is lower."""
-
-    candidate: str
-    baseline: str
-    candidate_rate: Rate
-    baseline_rate: Rate
-    by_kind: dict[str, tuple[Rate, Rate]]
-    """kind -> (candidate's rate, baseline's rate), for the kinds both policies met."""
-
-    @property
-    def higher(self) -> bool:
-        return self.candidate_rate.rate > self.baseline_rate.rate
-
-    @property
-    def overlap(self) -> bool:
-        """Whether the two 95 % intervals share any value."""
-        (c_low, c_high), (b_low, b_high) = self.candidate_rate.interval, self.baseline_rate.interval
-        return c_low <= b_high and b_low <= c_high
-
-    @property
-    def above(self) -> bool:
-        """Whether the candidate's interval lies wholly above the baseline's."""
-        return self.candidate_rate.interval[0] > self.baseline_rate.interval[1]
-
-    @property
-    def worse_kinds(self) -> list[str]:
-        return [kind for kind, (mine, theirs) in self.by_kind.items() if mine.rate < theirs.rate]
-
-    @property
-    def met(self) -> bool:
-        return self.higher and self.above and not self.worse_kinds
-
-
-def verdict(results: Sequence[EpisodeResult], candidate: str = "residual", baseline: str = "analytic") -> Verdict | None:
-    """The target's verdict, or None when either policy has no episode in ``results``."""
-    rates = success_rates(results)
-    if candidate not in rates or baseline not in rates:
-        return None
-    kinds = breakdown(results, "kind")
-    by_kind = {
-        kind: (kinds[candidate][kind], kinds[baseline][kind])
-        for kind in OBSTACLE_KINDS
-        if kinds[candidate][kind] is not None and kinds[baseline][kind] is not None
-    }
-    return Verdict(candidate, baseline, rates[candidate], rates[baseline], by_kind)
-
-
-# ---------------------------------------------------------------- command line
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The options of an evaluation command (``lipm-push eval`` once the environment exists)."""
-    defaults = ScenarioRanges()
-    parser.add_argument("--out-dir", default="runs/eval", help="folder for episodes.jsonl, trajectories and the report")
-    parser.add_argument("--episodes", type=int, default=120, help="scenarios in the set; each policy runs every one")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the scenario set (episode seeds start at %d)" % EVAL_SEED_BASE)
-    parser.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), help="policy names for the episode function")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episode processes")
-    parser.add_argument("--examples", type=int, default=3, help="scenarios whose trajectories are recorded and plotted")
-    parser.add_argument("--bins", type=int, default=3, help="bins per range in the breakdowns and heatmaps")
-    parser.add_argument("--kinds", nargs="+", choices=OBSTACLE_KINDS, default=list(OBSTACLE_KINDS), help="obstacle kinds in the set")
-    parser.add_argument("--mass-kg", nargs=2, type=float, default=defaults.mass_range_kg, metavar=("LOW", "HIGH"))
-    parser.add_argument("--friction", nargs=2, type=float, default=defaults.friction_range, metavar=("LOW", "HIGH"))
-    parser.add_argument("--damping-n-s-m", nargs=2, type=float, default=defaults.damping_range_n_s_m, metavar=("LOW", "HIGH"))
-    parser.add_argument("--contact-phase", nargs=2, type=float, default=defaults.contact_phase_range, metavar=("LOW", "HIGH"))
-    parser.add_argument("--no-resume", action="store_true", help="delete stored episodes in --out-dir and start again")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def ranges_from_args(args: argparse.Namespace) -> ScenarioRanges:
-    """The :class:`ScenarioRanges` that :func:`add_arguments`' options describe."""
-    return ScenarioRanges(
-        **{f"{kind}_weight": float(kind in args.kinds) for kind in OBSTACLE_KINDS},
-        mass_range_kg=tuple(args.mass_kg),
-        friction_range=tuple(args.friction),
-        damping_range_n_s_m=tuple(args.damping_n_s_m),
-        contact_phase_range=tuple(args.contact_phase),
-    )
-
-
-def run(args: argparse.Namespace, episode_fn: Callable[[str, Scenario, int, bool], EpisodeResult]) -> int:
-    """Run the evaluation :func:`add_arguments` describes with ``episode_fn`` and write its report."""
-    # report builds on this module's statistics, so it is imported here rather than at the top
-    from lipm_push_env.report import write_report
-
-    ranges = ranges_from_args(args)
-    results = run_evaluation(
-        episode_fn,
-        args.policies,
-        make_scenario_set(ranges, args.episodes, args.seed),
-        args.out_dir,
-        workers=args.workers,
-        resume=not args.no_resume,
-        progress=not args.no_progress,
-        n_examples=args.examples,
-    )
-    paths = write_report(results, args.out_dir, binning=Binning.from_ranges(ranges, args.bins))
-    for policy, rate in success_rates(results).items():
-        print(f"{policy:>12}: stop-success {rate}")
-    print(f"report: {paths.html}")
-    return 0

@@ -24,11 +24,11 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from lipm_push_env import lipm
-from lipm_push_env.evaluation import (
+from lipm_push_env.results import RECORD_FIELDS, EpisodeResult
+from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES
+from lipm_push_env.stats import (
     DIMENSIONS,
-    RECORD_FIELDS,
     Binning,
-    EpisodeResult,
     Rate,
     breakdown,
     heatmap_counts,
@@ -38,7 +38,6 @@ from lipm_push_env.evaluation import (
     success_rates,
     verdict,
 )
-from lipm_push_env.scenarios import OBSTACLE_KINDS, OUTCOMES
 
 FIGURE_DIR = "figures"
 _DPI = 110

@@ -33,9 +33,9 @@ from lipm_push_env.env import (
     episode_outcome,
     reward_terms,
 )
-from lipm_push_env.evaluation import EpisodeResult
 from lipm_push_env.model import asset_path
 from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
+from lipm_push_env.results import EpisodeResult
 from lipm_push_env.scenarios import OUTCOMES, SCENARIO_KEYS, Scenario
 from lipm_push_env.simulation import Simulation
 

@@ -14,11 +14,13 @@ import pytest
 from matplotlib import image
 
 from lipm_push_env import evaluation as ev
-from lipm_push_env import lipm
-from lipm_push_env.evaluation import EVAL_SEED_BASE, Binning, EpisodeResult, Rate, make_scenario_set
+from lipm_push_env import evaluation_cli, lipm
+from lipm_push_env.evaluation import EVAL_SEED_BASE, make_scenario_set
 from lipm_push_env.params import ScenarioRanges
 from lipm_push_env.report import write_report
+from lipm_push_env.results import EpisodeResult
 from lipm_push_env.scenarios import OUTCOMES, Scenario
+from lipm_push_env.stats import Binning, Rate
 
 Z_B_M, MASS_KG, STEP_S, STRIDE_M, F_MAX_N, REACH_M = 0.55, 35.6, 1.0, 0.1, 15.0, 0.1
 SOLE_HALF_M = 0.135
@@ -106,9 +108,9 @@ def tiny_run(tmp_path_factory):
     """`run` of the command-line helpers on 9 scenarios and three policies, as `lipm-push eval` will do."""
     out = tmp_path_factory.mktemp("eval")
     parser = argparse.ArgumentParser()
-    ev.add_arguments(parser)
+    evaluation_cli.add_arguments(parser)
     args = parser.parse_args(["--out-dir", str(out), "--episodes", "9", "--workers", "1", "--no-progress", "--examples", "2"])
-    assert ev.run(args, pushing_episode) == 0
+    assert evaluation_cli.run(args, pushing_episode) == 0
     return out, ev.load_results(out)
 
 

@@ -1,0 +1,71 @@
+"""The command line of an evaluation: its options, the scenario ranges they describe, the run and its report.
+
+Generic over the episode function (see :mod:`lipm_push_env.evaluation`); ``lipm-push eval``
+(:mod:`lipm_push_env.episodes`) adds the model directory and runs it with ``LipmPush-v0``'s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable
+
+from lipm_push_env.evaluation import DEFAULT_POLICIES, EVAL_SEED_BASE, make_scenario_set, run_evaluation
+from lipm_push_env.params import ScenarioRanges
+from lipm_push_env.results import EpisodeResult
+from lipm_push_env.scenarios import OBSTACLE_KINDS, Scenario
+from lipm_push_env.stats import Binning, success_rates
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of an evaluation command (``lipm-push eval`` once the environment exists)."""
+    defaults = ScenarioRanges()
+    parser.add_argument("--out-dir", default="runs/eval", help="folder for episodes.jsonl, trajectories and the report")
+    parser.add_argument("--episodes", type=int, default=120, help="scenarios in the set; each policy runs every one")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the scenario set (episode seeds start at %d)" % EVAL_SEED_BASE)
+    parser.add_argument("--policies", nargs="+", default=list(DEFAULT_POLICIES), help="policy names for the episode function")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episode processes")
+    parser.add_argument("--examples", type=int, default=3, help="scenarios whose trajectories are recorded and plotted")
+    parser.add_argument("--bins", type=int, default=3, help="bins per range in the breakdowns and heatmaps")
+    parser.add_argument("--kinds", nargs="+", choices=OBSTACLE_KINDS, default=list(OBSTACLE_KINDS), help="obstacle kinds in the set")
+    parser.add_argument("--mass-kg", nargs=2, type=float, default=defaults.mass_range_kg, metavar=("LOW", "HIGH"))
+    parser.add_argument("--friction", nargs=2, type=float, default=defaults.friction_range, metavar=("LOW", "HIGH"))
+    parser.add_argument("--damping-n-s-m", nargs=2, type=float, default=defaults.damping_range_n_s_m, metavar=("LOW", "HIGH"))
+    parser.add_argument("--contact-phase", nargs=2, type=float, default=defaults.contact_phase_range, metavar=("LOW", "HIGH"))
+    parser.add_argument("--no-resume", action="store_true", help="delete stored episodes in --out-dir and start again")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def ranges_from_args(args: argparse.Namespace) -> ScenarioRanges:
+    """The :class:`ScenarioRanges` that :func:`add_arguments`' options describe."""
+    return ScenarioRanges(
+        **{f"{kind}_weight": float(kind in args.kinds) for kind in OBSTACLE_KINDS},
+        mass_range_kg=tuple(args.mass_kg),
+        friction_range=tuple(args.friction),
+        damping_range_n_s_m=tuple(args.damping_n_s_m),
+        contact_phase_range=tuple(args.contact_phase),
+    )
+
+
+def run(args: argparse.Namespace, episode_fn: Callable[[str, Scenario, int, bool], EpisodeResult]) -> int:
+    """Run the evaluation :func:`add_arguments` describes with ``episode_fn`` and write its report."""
+    # Imported here, not at the top: the spawned episode workers import this module (through
+    # lipm_push_env.episodes) and would each pay for matplotlib, which only the report draws with.
+    from lipm_push_env.report import write_report
+
+    ranges = ranges_from_args(args)
+    results = run_evaluation(
+        episode_fn,
+        args.policies,
+        make_scenario_set(ranges, args.episodes, args.seed),
+        args.out_dir,
+        workers=args.workers,
+        resume=not args.no_resume,
+        progress=not args.no_progress,
+        n_examples=args.examples,
+    )
+    paths = write_report(results, args.out_dir, binning=Binning.from_ranges(ranges, args.bins))
+    for policy, rate in success_rates(results).items():
+        print(f"{policy:>12}: stop-success {rate}")
+    print(f"report: {paths.html}")
+    return 0
