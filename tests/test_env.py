@@ -506,8 +506,9 @@ def test_episode_function_runs_the_analytic_and_no_arm_policies_deterministicall
 
 def test_untrained_residual_policy_with_a_zeroed_head_is_the_analytic_controller(tmp_path, monkeypatch):
     from lipm_push_env import training
+    from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, load_config
 
-    config = training.load_config(training.DEFAULT_CONFIG_PATH, ENV_ID).quick()
+    config = load_config(DEFAULT_CONFIG_PATH, ENV_ID).quick()
     venv = training.build_vec_env(config, seed=0)
     model = training.build_model(config, venv, seed=0, tensorboard_log=None)
     model.save(tmp_path / training.MODEL_FILE)

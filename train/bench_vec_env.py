@@ -1,5 +1,6 @@
 """PPO training throughput (collection and updates, env steps per second) with DummyVecEnv and
-SubprocVecEnv for a few n_envs: the measurement that sets ``vec_env`` and ``n_envs`` in train/ppo.yaml.
+SubprocVecEnv for a few n_envs: the measurement that sets ``vec_env`` and ``n_envs`` in
+lipm_push_env/hyperparams/ppo.yaml.
 
     python train/bench_vec_env.py --env-id LipmPush-v0
     python train/bench_vec_env.py --env-id Walker2d-v5 --n-envs 1 2 4 8
@@ -17,25 +18,25 @@ from pathlib import Path
 
 import yaml
 
-from lipm_push_env import training
+from lipm_push_env import train_config, training
 
 
-def base_config(config_path: Path, env_id: str, n_steps: int | None) -> training.TrainConfig:
+def base_config(config_path: Path, env_id: str, n_steps: int | None) -> train_config.TrainConfig:
     entries = yaml.safe_load(config_path.read_text(encoding="utf-8")) if config_path.is_file() else None
     if isinstance(entries, dict) and env_id in entries:
-        config = training.load_config(config_path, env_id)
+        config = train_config.load_config(config_path, env_id)
     else:
         print(f"{env_id}: no entry in {config_path}; stable-baselines3's PPO defaults")
-        config = training.TrainConfig(env_id=env_id)
+        config = train_config.TrainConfig(env_id=env_id)
     return config if n_steps is None else config.replace(n_steps=n_steps)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env-id", default="LipmPush-v0")
-    parser.add_argument("--config", type=Path, default=training.DEFAULT_CONFIG_PATH)
+    parser.add_argument("--config", type=Path, default=train_config.DEFAULT_CONFIG_PATH)
     parser.add_argument("--n-envs", type=int, nargs="+", default=[1, 2, 4, 8])
-    parser.add_argument("--vec-env", nargs="+", choices=tuple(training.VEC_ENVS), default=list(training.VEC_ENVS))
+    parser.add_argument("--vec-env", nargs="+", choices=tuple(train_config.VEC_ENVS), default=list(train_config.VEC_ENVS))
     parser.add_argument("--n-steps", type=int, help="override the config's n_steps (steps per env per rollout)")
     parser.add_argument("--rollouts", type=int, default=2, help="timed rollouts per figure (default 2)")
     args = parser.parse_args(argv)

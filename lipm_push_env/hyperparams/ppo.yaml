@@ -1,6 +1,6 @@
 # PPO hyperparameters, one entry per Gymnasium env id (rl-baselines3-zoo style), read by
-# lipm_push_env.training.load_config. Every key is optional (missing ones take the defaults of
-# lipm_push_env.training.TrainConfig, which are stable-baselines3's PPO defaults); an unknown key
+# lipm_push_env.train_config.load_config. Every key is optional (missing ones take the defaults of
+# lipm_push_env.train_config.TrainConfig, which are stable-baselines3's PPO defaults); an unknown key
 # is an error. Plain YAML only: numbers need a dot to be floats (3.0e-4, not 3e-4, which YAML 1.1
 # reads as text), and activation functions are named from a short list, never evaluated.
 #
