@@ -24,11 +24,12 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from lipm_push_env import lipm
-from lipm_push_env.evaluation import (
+from lipm_push_env.results import RECORD_FIELDS, EpisodeResult
+from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.scenarios import OBSTACLE_KINDS
+from lipm_push_env.stats import (
     DIMENSIONS,
-    RECORD_FIELDS,
     Binning,
-    EpisodeResult,
     Rate,
     breakdown,
     heatmap_counts,
@@ -38,8 +39,6 @@ from lipm_push_env.evaluation import (
     success_rates,
     verdict,
 )
-from lipm_push_env.outcomes import OUTCOMES
-from lipm_push_env.scenarios import OBSTACLE_KINDS
 
 FIGURE_DIR = "figures"
 _DPI = 110
