@@ -72,6 +72,8 @@ PUSH_AVERAGE_S = 0.2
 """Time constant of the running mean of the estimated push that sets eqs. 31-32's f_v [s]."""
 REST_HORIZON_S = 3.0
 """How far ahead the stopping step looks for the COG coming to rest [s]."""
+RESIDUAL_SCOPES = ("contact", "every_decision")
+"""Where the controller reads :attr:`BipedController.residual` (see :class:`BipedController`)."""
 
 
 class Mode(enum.Enum):
@@ -145,6 +147,15 @@ class ControllerStatus(NamedTuple):
     """The decision at contact, with the residual."""
     spring_anchor_x_m: float
     """World x of the COG at contact, where the arm spring is anchored (eq. 20's x_c); nan before."""
+    plan_l_stop_m: float
+    """Eq. 29's l_stop of the paper's controller in the current plan (the contact's, a landing's or a
+    re-plan's; 0 before contact or while stopping on a foot) [m]."""
+    plan_l_stop_used_m: float
+    """The l_stop of the current plan after the residual [m]."""
+    hand_front_x_m: float
+    """World x of the front of the hand at the last update (nan before the first)."""
+    contact_hand_x_m: float
+    """World x of the front of the hand when it first felt the obstacle (nan before contact)."""
 
 
 def orbital_energies(status: ControllerStatus, com_x_m: float, com_vx_m_s: float, z_b: float, m: float) -> tuple[float, float]:
@@ -199,12 +210,22 @@ class BipedController:
         sim: the timestep the model was built with and the control rate the loop runs at.
         tracking: the tracker's parameters.
         push: the arm-force stop (contact threshold, f_max, l_r, ...).
+        residual_scope: where :attr:`residual` is read (:data:`RESIDUAL_SCOPES`). ``"contact"``:
+            the k_arm scale once, in the stop plan at contact (landings and the arm spring keep
+            the k_arm fixed then); the l_stop shift in every foothold planned after contact.
+            ``"every_decision"``: the arm spring's gain is the analytic k_arm times the current
+            scale at every update, every plan that uses k (each landing's eq. 29) takes it, and a
+            residual that changes while pushing re-plans the step in progress (the COG segment
+            with the new k and, while the swing foot has at least ``MIN_RETARGET_S`` to go, its
+            foothold) or the stop on the stance foot. A zero residual is the paper's controller
+            in both.
     """
 
     EPISODE_STATE = (
         "mode", "stop_plan", "analytic_plan", "contact_time_s", "contact_step_index", "step_change", "residual",
         "_anchor_x", "_obstacle_x", "_k_arm", "_z_tip", "_f_v", "_step_seen", "_force_cmd", "_stopping", "_yielding",
-        "_push_average_n", "_legs_now", "_t_reset", "_updates", "_t",
+        "_push_average_n", "_legs_now", "_t_reset", "_updates", "_t", "_k_arm_analytic", "_planned_residual",
+        "_plan_l_stop", "_state",
     )
     """The attributes that change while the controller runs: what :meth:`snapshot` saves, beside
     the plan and the posture solver's warm start. Every other attribute is set once in ``__init__``
@@ -212,7 +233,7 @@ class BipedController:
     of these, so a new one cannot become (or escape being) snapshot state unnoticed."""
     CONFIGURATION = (
         "biped", "plan", "period_s", "cog_z_m", "arm_reference", "solver", "gait", "push", "_lead_s", "_arm_kp",
-        "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms",
+        "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms", "residual_scope", "_every_decision",
     )
     """Attributes fixed at construction (the plan object is replaced on restore, not mutated), and
     the per-update cache of the arms' kinematics (``_arms_of``, ``_arms``), cleared on restore."""
@@ -226,7 +247,12 @@ class BipedController:
         sim: SimParams = SimParams(),
         tracking: TrackingParams = TrackingParams(),
         push: PushParams = PushParams(),
+        residual_scope: str = "contact",
     ):
+        if residual_scope not in RESIDUAL_SCOPES:
+            raise ValueError(f"residual_scope must be one of {RESIDUAL_SCOPES}, got {residual_scope!r}")
+        self.residual_scope = residual_scope
+        self._every_decision = residual_scope == "every_decision"
         self.biped = Biped.from_model(model)
         if abs(gait.ankle_height_m - self.biped.ankle_height_m) > 1e-9:
             raise ValueError(
@@ -276,6 +302,10 @@ class BipedController:
         self._anchor_x = math.nan
         self._obstacle_x = math.nan
         self._k_arm = 0.0
+        self._k_arm_analytic = 0.0
+        self._planned_residual = Residual()
+        self._plan_l_stop = (0.0, 0.0)
+        self._state: RobotState | None = None
         self._z_tip = 0.0
         self._f_v = 0.0
         self._step_seen = -1
@@ -316,12 +346,21 @@ class BipedController:
             steps_since_contact=max(0, int(sample.step_index) - self.contact_step_index) if contact else 0,
             k_arm_n_m=analytic.k_arm_n_m if analytic else 0.0,
             l_stop_m=analytic.l_stop_m if analytic else 0.0,
-            k_arm_used_n_m=self._k_arm,
+            k_arm_used_n_m=self._arm_gain(),
             l_stop_used_m=self.stop_plan.l_stop_m if contact else 0.0,
             push_force_cmd_n=self._force_cmd,
             stop_plan=self.stop_plan,
             spring_anchor_x_m=self._anchor_x,
+            plan_l_stop_m=self._plan_l_stop[0],
+            plan_l_stop_used_m=self._plan_l_stop[1],
+            hand_front_x_m=self._hand_front_x(self._state) if self._state is not None else math.nan,
+            contact_hand_x_m=self._obstacle_x,
         )
+
+    def _arm_gain(self) -> float:
+        """The arm spring's gain now: k_arm fixed at contact, or (every decision) the analytic
+        k_arm times the residual's current scale."""
+        return self._k_arm_analytic * self.residual.k_arm_scale if self._every_decision else self._k_arm
 
     def posture(self, t_s: float, ankles_x: tuple[float, float] | None = None) -> np.ndarray:
         """Leg angles of the plan at time t_s: the upright posture whose COM is on the planned COG.
@@ -374,6 +413,7 @@ class BipedController:
         if self._legs_now is None or abs(state.time_s - self._clock()) > 1e-9:
             self.reset(state.time_s)
         self._t = self._clock()
+        self._state = state
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
         return ActuatorCommand(setpoint, rate, self._arm_torques(state))
@@ -414,6 +454,8 @@ class BipedController:
             and (self.mode is Mode.PUSH_THROUGH or (self.mode is Mode.PUSH and not self._stopping))
         ):
             self._on_landing(state, sample)
+        elif self._every_decision and self.residual != self._planned_residual:
+            self._on_residual_change(state, sample)
         if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
             self.mode = Mode.STAND
         self._step_seen = step_index if single else self._step_seen
@@ -466,6 +508,9 @@ class BipedController:
         self.contact_step_index = int(sample.step_index)
         self._anchor_x = state.com_x_m
         self._k_arm = plan.k_arm_n_m
+        self._k_arm_analytic = self.analytic_plan.k_arm_n_m
+        self._planned_residual = self.residual
+        self._plan_l_stop = (self.analytic_plan.l_stop_m, plan.l_stop_m)
         self.step_change = {
             "x": plan.x_rest_m, "v": plan.v_rest_m_s, "l_rest": plan.l_rest_m, "k": plan.k_n_m,
             "z_b": self.gait.cog_height_m, "m": b.robot_mass_kg, "l_stop": plan.l_stop_m,
@@ -482,13 +527,11 @@ class BipedController:
 
     def _on_landing(self, state: RobotState, sample) -> None:
         """A new step while pushing: stop on it, take another eq. 29 step, or keep pushing through."""
-        b = self.biped
-        z_b, m = self.gait.cog_height_m, b.robot_mass_kg
+        z_b, m = self.gait.cog_height_m, self.biped.robot_mass_kg
         # The plan's COG state, not the measured one: a new segment that starts where the plan
         # is keeps the COG reference continuous through the landing.
         stance_x = float(sample.stance_x)
         x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
-        shift = self.residual.l_stop_shift_m
         # The landing is seen at the first update after it: the step has that much less to run.
         remaining = self.plan.steps[sample.step_index].t_end_s - self._t
         if self.mode is Mode.PUSH_THROUGH:
@@ -500,9 +543,24 @@ class BipedController:
                 self.mode = Mode.PUSH
                 self._stop_here(state, sample, segment)
             return
-        k = float(lipm.cog_force(self._k_arm, self._z_tip, z_b))
+        self._push_step(state, sample, x, v, remaining, retarget=True)
+
+    def _push_step(self, state: RobotState, sample, x: float, v: float, remaining: float, retarget: bool) -> None:
+        """Plan the rest of a single-support step while pushing, from the plan's COG state (x, v) in
+        the stance frame with ``remaining`` seconds to touch-down: stop on the stance foot where
+        eq. 26's criterion says the COG stops, else send the swing foot eq. 29's l_stop (plus the
+        residual's shift) ahead of the COG's end state. Without ``retarget`` only the COG segment
+        is re-planned (the new spring); the foothold stays and the landing decides."""
+        z_b, m = self.gait.cog_height_m, self.biped.robot_mass_kg
+        stance_x = float(sample.stance_x)
+        k = float(lipm.cog_force(self._arm_gain(), self._z_tip, z_b))
         anchor = self._anchor_x - stance_x
         segment = PushSegment(x, v, z_b, k, m, x_spring=anchor)
+        self._planned_residual = self.residual
+        if not retarget:
+            # Too late to move the swing foot: the COG takes the new spring, the landing decides.
+            self.plan.replan(self._t, segment, self.plan.steps[sample.step_index].landing_x)
+            return
         if bool(lipm.can_stop_without_step(x, v, anchor, z_b, k, m)):
             self._stop_here(state, sample, segment)
             return
@@ -513,7 +571,39 @@ class BipedController:
             # capture-point step without arm force): a further step would not move; stop here.
             self._stop_here(state, sample, segment)
             return
+        shift = self.residual.l_stop_shift_m
+        self._plan_l_stop = (self._analytic_l_stop(x, v, anchor, remaining, l_stop), l_stop + shift)
         self.plan.replan(self._t, segment, stance_x + float(x_end) + l_stop + shift)
+
+    def _analytic_l_stop(self, x: float, v: float, anchor: float, remaining: float, l_stop: float) -> float:
+        """Eq. 29's l_stop the paper's controller (no residual) would plan from the same state;
+        ``l_stop`` where the residual leaves k as it is."""
+        if self._arm_gain() == self._k_arm_analytic:
+            return l_stop
+        z_b, m = self.gait.cog_height_m, self.biped.robot_mass_kg
+        k = float(lipm.cog_force(self._k_arm_analytic, self._z_tip, z_b))
+        x_end, v_end, _ = PushSegment(x, v, z_b, k, m, x_spring=anchor).state(remaining)
+        return float(lipm.next_step_length(max(float(x_end) - anchor, 0.0), float(v_end), z_b, k, m))
+
+    def _on_residual_change(self, state: RobotState, sample) -> None:
+        """Every decision: a new residual while pushing re-plans what is in progress with it."""
+        self._planned_residual = self.residual
+        if sample.support == DOUBLE or self.mode is Mode.STAND:
+            return  # the arm spring takes the new gain at once; the next landing plans with it
+        stance_x = float(sample.stance_x)
+        x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
+        step = self.plan.steps[sample.step_index]
+        remaining = step.t_end_s - self._t
+        if self.mode is Mode.PUSH_THROUGH:
+            if remaining >= MIN_RETARGET_S:
+                self._walk_on(state, sample, ConstantForceSegment(x, v, self.gait.cog_height_m, self._f_v, self.biped.robot_mass_kg), x, v, MIN_RETARGET_S)
+            return
+        if self._stopping:
+            k = float(lipm.cog_force(self._arm_gain(), self._z_tip, self.gait.cog_height_m))
+            segment = PushSegment(x, v, self.gait.cog_height_m, k, self.biped.robot_mass_kg, x_spring=self._anchor_x - stance_x)
+            self._stop_here(state, sample, segment)
+            return
+        self._push_step(state, sample, x, v, remaining, retarget=remaining >= MIN_RETARGET_S)
 
     def _stop_here(self, state: RobotState, sample, segment) -> None:
         """The COG comes to rest on the stance foot; the swing foot lands beside it (feet together,
@@ -613,4 +703,4 @@ class BipedController:
             compression = self._arm_nominal_tip[0] - tip_x
         else:
             compression = state.com_x_m - self._anchor_x
-        return min(max(self._k_arm * compression, 0.0), self.push.f_max_n)
+        return min(max(self._arm_gain() * compression, 0.0), self.push.f_max_n)

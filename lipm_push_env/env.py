@@ -1,4 +1,4 @@
-"""``LipmPush-v0``: the Gymnasium environment of residual learning on top of the analytic controller.
+"""``LipmPush-v0`` and ``LipmPush-v1``: the Gymnasium environment of residual learning on top of the analytic controller.
 
 One episode, in one direction: :meth:`LipmPushEnv.reset` draws a
 :class:`~lipm_push_env.scenarios.Scenario` (or pins it from ``options``), restores a cached
@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces, utils
 
-from .controller import Mode, orbital_energies
+from .controller import RESIDUAL_SCOPES, Mode, orbital_energies
 from .params import (
     ArmParams,
     GaitParams,
@@ -47,15 +47,17 @@ from . import outcomes
 from .gait import DOUBLE
 from .model import asset_path
 from .names import CAMERA
-from .outcomes import COLLIDED, FELL, STOPPED, OutcomeParams
+from .outcomes import COLLIDED, FELL, STOPPED, TIMEOUT, OutcomeParams
+from .randomize import NOMINAL, PERTURBATION_KEYS, RandomizationRanges, draw, pin
 from .rendering import OffscreenRenderer, WindowRenderer
 from .scenarios import SCENARIO_KEYS, Scenario, obstacle_params, pin_scenario, sample_scenario
-from .registration import ENV_ID, MAX_EPISODE_STEPS  # noqa: F401  (re-exported: the env's id and time limit)
+from .registration import ENV_ID, ENV_ID_V1, MAX_EPISODE_STEPS, V1_KWARGS  # noqa: F401  (re-exported: the ids and the time limit)
 from .simulation import Simulation
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
-RESET_OPTIONS = (*SCENARIO_KEYS, START_OPTION)
+RESET_OPTIONS = (*SCENARIO_KEYS, *PERTURBATION_KEYS, START_OPTION)
+OBSERVATION_SETS = ("v0", "v1")
 
 RENDER_MODES = ("human", "rgb_array", "depth_array")
 
@@ -80,10 +82,11 @@ class EpisodeParams(Params):
     lead_in_s: float = bounded(0.5, gt=0, doc="the episode starts this long before the contact step starts (the earliest contact) [s]")
     walk_steps: int = bounded(20, ge=2, doc="walking steps of the plan; the obstacle stops the robot long before they run out")
     reset_noise_scale: float = bounded(1e-3, ge=0, doc="half-width of the uniform noise added to the robot's joint positions [rad, m] and velocities at reset")
+    time_limit_steps: int = bounded(MAX_EPISODE_STEPS, ge=1, doc="env steps after which the episode is truncated (and, under the task rules, judged); the registrations' max_episode_steps")
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("control_periods_per_step", "contact_step", "walk_steps"):
+        for name in ("control_periods_per_step", "contact_step", "walk_steps", "time_limit_steps"):
             value = getattr(self, name)
             if value != int(value):
                 raise ValueError(f"EpisodeParams.{name} must be a whole number, got {value!r}")
@@ -146,11 +149,24 @@ OBSERVATIONS = (
     ObservationEntry("zmp_margin_m", -0.3, 0.3, "smallest ZMP distance inside the support interval over the last step, -0.3 with no foot loaded [m]"),
     *(ObservationEntry(f"mode_{m.value}", 0.0, 1.0, f"1 in the controller's {m.name} mode, else 0 (one-hot)") for m in _MODES),
 )
-"""The entries of the observation vector, in order; every value is clipped into its bounds."""
+"""The entries of the observation vector (``observation_set="v0"``), in order; every value is clipped into its bounds."""
 
+RESPONSE_OBSERVATIONS = (
+    ObservationEntry("push_force_rate_n_s", -500.0, 500.0, "change of the estimated push over the last env step, per second [N/s]"),
+    ObservationEntry("hand_travel_m", -0.5, 2.0, "world x travel of the front of the hand since contact, 0 before it [m]"),
+    ObservationEntry("hand_speed_m_s", -1.0, 1.0, "world x speed of the front of the hand over the last env step [m/s]"),
+    ObservationEntry("plan_l_stop_m", -1.0, 1.0, "the analytic l_stop of eq. 29 in the current plan (the contact's, a landing's or a re-plan's), 0 without one [m]"),
+    ObservationEntry("plan_l_stop_used_m", -1.0, 1.0, "that l_stop after the residual [m]"),
+)
+"""The entries ``observation_set="v1"`` appends: how the obstacle responds to the push, and the
+analytic controller's current decision."""
+
+OBSERVATION_ENTRIES = {"v0": OBSERVATIONS, "v1": OBSERVATIONS + RESPONSE_OBSERVATIONS}
+"""The entries of each observation set."""
 OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
 OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
 _OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
+_RESPONSE_BOUNDS = [(e.low, e.high) for e in RESPONSE_OBSERVATIONS]
 
 
 def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
@@ -186,6 +202,14 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
     return np.array(
         [0.0 if v != v else min(max(v, low), high) for v, low, high in zip(values, _OBS_LOW_64, _OBS_HIGH_64)],
         dtype=np.float32,
+    )
+
+
+def response_observation(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> np.ndarray:
+    """The entries of :data:`RESPONSE_OBSERVATIONS`, clipped into their bounds (float32)."""
+    values = (force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m)
+    return np.array(
+        [0.0 if v != v else min(max(v, low), high) for v, (low, high) in zip(values, _RESPONSE_BOUNDS)], dtype=np.float32
     )
 
 
@@ -249,31 +273,56 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     The planar MuJoCo biped of *Collision Avoidance Method of Humanoid Robot with Arm Force*
     (35.6 kg, Table 1) walks forward on the linear inverted pendulum (LIPM) plan with its arms
     held forward. Its hand touches an obstacle it knows nothing about: a fixed wall, a box that
-    slides with Coulomb friction, or a box with viscous resistance. The analytic controller of the
-    paper then pushes with an arm spring ``k_arm`` (eq. 20) and places its next foot ``l_stop``
-    ahead of the centre of gravity (eq. 29) so that it stops short of the obstacle; when the box
-    gives way it walks on while pushing (eqs. 31-32). The agent learns a *residual*: a correction
-    to ``k_arm`` and ``l_stop``. A zero action is exactly the paper's controller, so a policy
-    starts from the analytic baseline and only has to learn where it can do better.
+    slides with Coulomb friction, a box with viscous resistance or (v1) the paper's bending board,
+    a plate on a spring. The analytic controller of the paper then pushes with an arm spring
+    ``k_arm`` (eq. 20) and places its next foot ``l_stop`` ahead of the centre of gravity (eq. 29)
+    so that it stops short of the obstacle; when the obstacle gives way it walks on while pushing
+    (eqs. 31-32). The agent learns a *residual*: a correction to ``k_arm`` and ``l_stop``. A zero
+    action is exactly the paper's controller, so a policy starts from the analytic baseline and
+    only has to learn where it can do better.
+
+    Two versions are registered (``lipm_push_env.registration``), the same class with other
+    defaults (the Arguments table has both columns):
+
+    - ``LipmPush-v0`` (frozen): the residual is read where the controller decides at contact; a
+      stop or a walk-on 3 steps after contact is a success; perfect sensing and model; walls,
+      sliding and viscous boxes.
+    - ``LipmPush-v1``: the residual acts at every decision, the observation shows how the obstacle
+      responds, success is what the paper means (walk on where the obstacle gives way, stop where
+      it cannot), the board joins the obstacles, and the robot's physics and sensing are
+      randomised (:mod:`lipm_push_env.randomize`).
 
     ## Action Space
 
-    ``Box(-1, 1, (2,), float32)``, applied where the controller uses each quantity (``k_arm`` at
-    contact and at each landing after it, ``l_stop`` at each foothold computed after contact; before
-    contact the action has no effect):
+    ``Box(-1, 1, (2,), float32)``:
 
     | index | action | maps to |
     |-------|--------|---------|
     | 0 | k_arm scale | ``k_arm_scale = k_arm_scale_max ** a0`` (default in [1/2, 2], never negative) |
     | 1 | l_stop shift | ``l_stop_shift_m = a1 * l_stop_shift_max_m`` (default +-0.05 m) |
 
+    Where the controller reads them (``residual_scope``; before contact the action has no effect):
+
+    - ``"contact"`` (v0): the k_arm scale once, in the stop plan made at the contact update (from
+      the action chosen before the contact was observed); the arm spring and each landing's
+      eq. 29 keep that k_arm. The l_stop shift in every foothold planned after contact (the
+      contact plan's, each landing's eq. 29 step, each push-through step).
+    - ``"every_decision"`` (v1): the arm spring's gain is the analytic k_arm times the current
+      scale at every control update; each landing's eq. 29 uses it; the shift moves every
+      foothold planned after contact; and a new action while pushing re-plans the step in
+      progress (the COG with the new spring and, while the swing foot has 0.4 s or more to go,
+      its foothold), the stop on the stance foot, or the push-through step.
+
     An action of the wrong shape, with NaN or infinity, or outside [-1, 1] raises ValueError
     (stable-baselines3 clips its actions to the space before stepping).
 
     ## Observation Space
 
-    ``Box(low, high, (22,), float32)`` with finite bounds; each value is clipped into them. Only
-    what the robot itself could know enters: no obstacle kind, mass, friction, damping or position.
+    ``Box(low, high, (n,), float32)`` with finite bounds, n = 22 (v0) or 27 (v1); each value is
+    clipped into its bounds. Only what the robot itself could know enters: no obstacle kind, mass,
+    friction, damping, stiffness or position, no perturbation. In v1 (``observation_set="v1"``)
+    the COG, its velocity and the force are the estimates the controller last acted on (delayed
+    and noisy under randomisation), and five entries follow the 22 of v0:
 
     __OBSERVATIONS__
 
@@ -281,8 +330,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     The reward of a step is the sum of these terms, each reported in ``info`` under its name:
 
-    - ``reward_success``: ``success_reward`` on the step that decides a success ("stopped" or
-      "pushed_through"), else 0;
+    - ``reward_success``: ``success_reward`` on the step that decides a success
+      (``info["is_success"]``, see Episode End), else 0;
     - ``reward_collision``: ``-collision_penalty`` when a robot geom other than the hands touches
       the obstacle (terminal);
     - ``reward_fall``: ``-fall_penalty`` on a fall (terminal);
@@ -301,44 +350,67 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     ``contact_step``; that snapshot is cached together with the path of its hand over the
     contact step. Each reset restores the snapshot and places the obstacle's face where the front
     of the hand will be at ``t_step_start + contact_phase * T``, so the hand touches at the
-    scenario's contact phase. Uniform noise of half-width ``reset_noise_scale`` is added to the robot's joint
-    positions and velocities (not the obstacle's), seeded by ``reset(seed=...)``.
+    scenario's contact phase. Uniform noise of half-width ``reset_noise_scale`` is added to the
+    robot's joint positions and velocities (not the obstacle's), seeded by ``reset(seed=...)``.
 
     The scenario is drawn at every reset from ``scenario_ranges``: the obstacle kind by its
-    weights, then mass, friction, damping and contact phase uniformly. ``reset(options=...)`` pins
-    any of them: ``obstacle_kind`` ("wall", "sliding", "viscous"), ``obstacle_mass_kg``,
-    ``friction``, ``damping_n_s_m``, ``contact_phase`` (0-1); ``start_from_standing=True`` starts
-    the episode standing instead, one control period after t = 0 (with no noise). Unknown keys or
-    out-of-range values raise ValueError. A wall ignores mass, friction and damping; a sliding box has Coulomb friction
-    and no damping; a viscous box damping and no Coulomb friction.
+    weights, then mass, friction, damping, contact phase (and, where boards can be drawn, a
+    board's stiffness) uniformly. With ``randomization`` (v1) a
+    :class:`~lipm_push_env.randomize.Perturbation` is drawn next, from the same ``np_random``:
+    robot mass scale, floor friction, servo strength, estimate delay, force noise and bias, COM
+    noise; it acts from the episode's start on (the cached walk is the nominal robot's).
+    ``reset(options=...)`` pins any of them: ``obstacle_kind`` ("wall", "sliding", "viscous",
+    "board"), ``obstacle_mass_kg``, ``friction``, ``damping_n_s_m``, ``contact_phase`` (0-1),
+    ``stiffness_n_m``, and every field of ``Perturbation`` (also without ``randomization``, for
+    robustness sweeps); ``start_from_standing=True`` starts the episode standing instead, one
+    control period after t = 0 (with no noise). Unknown keys or out-of-range values raise
+    ValueError. A wall ignores mass, friction, damping and stiffness; a sliding box has Coulomb
+    friction and no damping; a viscous box damping and no Coulomb friction; a board is a 2 kg
+    plate on the scenario's spring, damped at 20% of critical.
 
     ## Episode End
 
-    ``terminated`` when the outcome is decided:
+    ``info["outcome"]`` is one of :data:`lipm_push_env.outcomes.OUTCOMES`, decided by
+    ``success_rule`` (:mod:`lipm_push_env.outcomes` holds the rules):
 
-    - "stopped" (success): after the contact, on both feet, COG speed below ``rest_speed_m_s`` for
-      ``rest_hold_s``;
-    - "pushed_through" (success): ``push_through_steps`` steps after the contact while pushing a box
-      that gives way;
-    - "collided": a robot geom other than the hands touches the obstacle;
-    - "fell": the upper body pitches or the COG drops beyond ``TrackingParams``' limits.
+    - ``"contact"`` (v0): "stopped" (success): after the contact, on both feet, COG speed below
+      ``rest_speed_m_s`` for ``rest_hold_s``; "pushed_through" (success): ``push_through_steps``
+      steps after the contact while pushing a box that gives way; both terminate the episode.
+    - ``"task"`` (v1): what the obstacle demands (``info["demand"]``) comes from its physics: a
+      viscous box, or a sliding box with ``mu m g <= give_way_fraction * f_max``, must be walked
+      on; a wall, a board, or a box with ``mu m g >= f_max`` must be stopped at; in between,
+      either counts. A rest as above ends the episode as "stopped" where a stop is allowed and the
+      front surface is at most ``stop_gap_max_m`` from the obstacle (the hand still touches it),
+      else as "stalled" (safe, no success). A walk-on is judged at the time limit:
+      "pushed_through" (``truncated``) when, since contact, the robot began ``walk_on_steps``
+      steps and its COG travelled ``walk_on_travel_m``, else "timeout".
+    - both: "collided" when a robot geom other than the hands touches the obstacle; "fell" when
+      the upper body pitches or the COG drops beyond ``TrackingParams``' limits (terminal).
 
-    ``truncated`` by the registration's ``max_episode_steps`` (80 steps, 8 s at the default
-    10 Hz). ``info["outcome"]`` is the outcome decided at this step, or "timeout" while none is (what
-    it is when the time limit cuts the episode); ``info["is_success"]`` is True exactly on a success.
-    ``info`` also holds the scenario (``info["scenario"]``, a dict of the reset options), every
-    reward term, ``zmp_margin_m``, the residual used, the contact state, the gap, the obstacle's
-    position and the true push force from the simulator's contacts (for evaluation only: it is not
-    in the observation).
+    ``truncated`` after ``time_limit_steps`` (the registrations' ``max_episode_steps``: 80 steps,
+    8 s at the default 10 Hz), with the outcome "timeout" where none is decided (v1: or the
+    walk-on's verdict). ``info["is_success"]`` is True exactly on a success and
+    ``info["is_safe"]`` while there is no collision and no fall. ``info`` also holds the scenario
+    (``info["scenario"]``, a dict of the reset options), the perturbation, the demand, every reward
+    term, ``zmp_margin_m``, the residual used, the contact state, the gap, the COG's travel since
+    contact, the obstacle's position and the true push force from the simulator's contacts (for
+    evaluation only: none of it is in the observation).
 
     ## Arguments
 
-    ``gymnasium.make("lipm_push_env:LipmPush-v0", **kwargs)`` (or ``"LipmPush-v0"`` once
-    ``lipm_push_env`` is imported) or ``LipmPushEnv(**kwargs)``. The parameter sets (``gait``,
-    ``servo``, ``arm``, ``sim``, ``tracking``, ``push``, ``scenario_ranges``) take the dataclass
-    of :mod:`lipm_push_env.params`, a mapping of its fields (YAML ``env_kwargs``) or None for the
-    defaults. ``xml_file`` can only name the shipped biped (``assets/biped.xml``): the simulation
-    builds that model with the parameter sets applied and reads the robot by its names.
+    ``gymnasium.make("lipm_push_env:LipmPush-v1", **kwargs)`` (or ``"LipmPush-v1"`` once
+    ``lipm_push_env`` is imported; ``-v0`` likewise) or ``LipmPushEnv(**kwargs)``, whose defaults
+    are v0's. The parameter sets (``gait``, ``servo``, ``arm``, ``sim``, ``tracking``, ``push``,
+    ``scenario_ranges``, ``randomization``) take the dataclass of :mod:`lipm_push_env.params` (or
+    :mod:`lipm_push_env.randomize`), a mapping of its fields (YAML ``env_kwargs``) or None for
+    the defaults (``randomization=None``: no randomisation). ``xml_file`` can only name the
+    shipped biped (``assets/biped.xml``): the simulation builds that model with the parameter
+    sets applied and reads the robot by its names.
+
+    Like Gymnasium's MuJoCo environments, ``env.unwrapped.model`` and ``env.unwrapped.data`` are
+    the live ``MjModel`` and ``MjData`` (a reset copies into the same ``MjData``), and
+    ``env.unwrapped.frame_skip`` is the physics steps per env step: ``dt == model.opt.timestep *
+    frame_skip``.
 
     Rendering: ``"rgb_array"`` (uint8, height x width x 3) and ``"depth_array"`` (float32 OpenGL
     depth buffer) come from the model's ``side`` camera, which tracks the robot's centre of mass.
@@ -351,8 +423,13 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     ## Version History
 
+    - v1: the residual at every decision, the response observation (27 entries), the task's
+      success rules with the "stalled" outcome and ``is_safe``, the board, domain randomisation
+      of the robot's physics and sensing.
     - v0: first release: residual on k_arm and l_stop over the paper's controller; wall, sliding
-      and viscous obstacles; 10 Hz env steps over 50 Hz control and 2 ms physics.
+      and viscous obstacles; 10 Hz env steps over 50 Hz control and 2 ms physics. Frozen (its
+      trajectories are fingerprinted by ``scripts/env_fingerprint.py``); Gymnasium reports it as
+      superseded by v1 when made.
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
@@ -365,9 +442,14 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         lead_in_s: float = EpisodeParams.lead_in_s,
         walk_steps: int = EpisodeParams.walk_steps,
         reset_noise_scale: float = EpisodeParams.reset_noise_scale,
+        time_limit_steps: int = EpisodeParams.time_limit_steps,
         rest_speed_m_s: float = OutcomeParams.rest_speed_m_s,
         rest_hold_s: float = OutcomeParams.rest_hold_s,
         push_through_steps: int = OutcomeParams.push_through_steps,
+        walk_on_steps: int = OutcomeParams.walk_on_steps,
+        walk_on_travel_m: float = OutcomeParams.walk_on_travel_m,
+        stop_gap_max_m: float = OutcomeParams.stop_gap_max_m,
+        give_way_fraction: float = OutcomeParams.give_way_fraction,
         k_arm_scale_max: float = ActionParams.k_arm_scale_max,
         l_stop_shift_max_m: float = ActionParams.l_stop_shift_max_m,
         success_reward: float = RewardParams.success_reward,
@@ -385,42 +467,16 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         sim: SimParams | Mapping[str, Any] | None = None,
         tracking: TrackingParams | Mapping[str, Any] | None = None,
         push: PushParams | Mapping[str, Any] | None = None,
+        residual_scope: str = "contact",
+        success_rule: str = "contact",
+        observation_set: str = "v0",
+        randomization: RandomizationRanges | Mapping[str, Any] | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
     ):
-        utils.EzPickle.__init__(
-            self,
-            xml_file=xml_file,
-            control_periods_per_step=control_periods_per_step,
-            contact_step=contact_step,
-            lead_in_s=lead_in_s,
-            walk_steps=walk_steps,
-            reset_noise_scale=reset_noise_scale,
-            rest_speed_m_s=rest_speed_m_s,
-            rest_hold_s=rest_hold_s,
-            push_through_steps=push_through_steps,
-            k_arm_scale_max=k_arm_scale_max,
-            l_stop_shift_max_m=l_stop_shift_max_m,
-            success_reward=success_reward,
-            collision_penalty=collision_penalty,
-            fall_penalty=fall_penalty,
-            zmp_margin_weight=zmp_margin_weight,
-            zmp_margin_scale_m=zmp_margin_scale_m,
-            ctrl_cost_weight=ctrl_cost_weight,
-            gap_weight=gap_weight,
-            gap_target_m=gap_target_m,
-            scenario_ranges=scenario_ranges,
-            gait=gait,
-            servo=servo,
-            arm=arm,
-            sim=sim,
-            tracking=tracking,
-            push=push,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-        )
+        arguments = {name: value for name, value in locals().items() if name not in ("self", "__class__")}
+        utils.EzPickle.__init__(self, **arguments)
         if xml_file is not None and os.path.realpath(xml_file) != os.path.realpath(asset_path()):
             raise ValueError(
                 f"xml_file must be None or {asset_path()} (the shipped biped), got {xml_file!r}: "
@@ -431,12 +487,23 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         for name, value in (("width", width), ("height", height)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        for name, value, allowed in (
+            ("residual_scope", residual_scope, RESIDUAL_SCOPES), ("success_rule", success_rule, outcomes.RULES),
+            ("observation_set", observation_set, OBSERVATION_SETS),
+        ):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+        self.residual_scope, self.success_rule, self.observation_set = residual_scope, success_rule, observation_set
+        self.randomization = None if randomization is None else params_from(RandomizationRanges, randomization, "randomization")
+        """Where each episode's perturbation is drawn from (:mod:`lipm_push_env.randomize`); None: nominal."""
         self.episode = EpisodeParams(
             control_periods_per_step=control_periods_per_step, contact_step=contact_step, lead_in_s=lead_in_s,
-            walk_steps=walk_steps, reset_noise_scale=reset_noise_scale,
+            walk_steps=walk_steps, reset_noise_scale=reset_noise_scale, time_limit_steps=time_limit_steps,
         )
         self.outcome_params = OutcomeParams(
             rest_speed_m_s=rest_speed_m_s, rest_hold_s=rest_hold_s, push_through_steps=push_through_steps,
+            walk_on_steps=walk_on_steps, walk_on_travel_m=walk_on_travel_m, stop_gap_max_m=stop_gap_max_m,
+            give_way_fraction=give_way_fraction,
         )
         self.action_params = ActionParams(k_arm_scale_max=k_arm_scale_max, l_stop_shift_max_m=l_stop_shift_max_m)
         self.rewards = RewardParams(
@@ -456,12 +523,16 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             sim=self.sim_params,
             tracking=params_from(TrackingParams, tracking, "tracking"),
             push=self.push,
+            residual_scope=residual_scope,
         )
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.dt}
         self.render_mode = render_mode
         self.width, self.height = width, height
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        self.observation_space = spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
+        entries = OBSERVATION_ENTRIES[observation_set]
+        self.observation_space = spaces.Box(
+            np.array([e.low for e in entries], np.float32), np.array([e.high for e in entries], np.float32), dtype=np.float32
+        )
         self.scenario: Scenario | None = None
         self.obstacle: ObstacleParams | None = None
         self.record_periods = False
@@ -473,6 +544,14 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         """Simulated time at the last reset [s]; ``info["time_s"]`` counts from it."""
         self.rest_time_s = 0.0
         """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
+        self.perturbation = NOMINAL
+        """The robot's physics and sensing perturbation of the current episode."""
+        self.demand: str | None = None
+        """What the current obstacle demands (:func:`~lipm_push_env.outcomes.requirement`)."""
+        self.steps = 0
+        """Env steps taken since the last reset."""
+        self._contact_com_x = math.nan
+        self._previous_force = self._previous_hand = math.nan
         self._renderer = None
 
     # -- MuJoCo's conventions -----------------------------------------------------------------
@@ -533,7 +612,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self._start = _Start(snapshot, np.array(times), np.array(front))
         return self._start
 
-    def _scenario_from(self, options: Mapping[str, Any] | None) -> tuple[Scenario, bool]:
+    def _episode_from(self, options: Mapping[str, Any] | None):
+        """(scenario, perturbation, start standing) of the next episode: drawn, then pinned by ``options``."""
         if options is not None and not isinstance(options, Mapping):
             raise ValueError(f"options must be a mapping with keys from {RESET_OPTIONS}, got {type(options).__name__}")
         options = dict(options or {})
@@ -543,12 +623,19 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         standing = options.pop(START_OPTION, False)
         if not isinstance(standing, (bool, np.bool_)):
             raise ValueError(f"reset option {START_OPTION} must be True or False, got {standing!r}")
-        # Sample even when every key is pinned, so a seed gives the same noise whatever is pinned.
-        return pin_scenario(sample_scenario(self.np_random, self.scenario_ranges), options), bool(standing)
+        # Draw even when every key is pinned, so a seed gives the same noise whatever is pinned.
+        scenario = pin_scenario(
+            sample_scenario(self.np_random, self.scenario_ranges), {k: v for k, v in options.items() if k in SCENARIO_KEYS}
+        )
+        period = 1.0 / self.sim_params.control_rate_hz
+        drawn = NOMINAL if self.randomization is None else draw(self.np_random, self.randomization, period)
+        perturbation = pin(drawn, options)
+        perturbation.delay_periods(period)  # a pinned delay must be a whole number of control periods
+        return scenario, perturbation, bool(standing)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        scenario, standing = self._scenario_from(options)
+        scenario, perturbation, standing = self._episode_from(options)
         start = self._cached_start()
         t_contact = self._contact_step_start_s() + scenario.contact_phase * self.gait.step_period_s
         obstacle = obstacle_params(scenario, float(np.interp(t_contact, start.times_s, start.hand_front_x_m)))
@@ -557,23 +644,42 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         if standing:
             sim.reset_standing()
             sim.configure_obstacle(obstacle)
+            self._perturb(perturbation)
             # The controller reports its status from its first update on: run that one period.
             self._measurement = sim.advance()
         else:
             sim.restore(start.snapshot)
             sim.configure_obstacle(obstacle)
+            self._perturb(perturbation)
             self._add_reset_noise()
             self._measurement = sim.measure()
-        self.scenario, self.obstacle = scenario, obstacle
+        self.scenario, self.obstacle, self.perturbation = scenario, obstacle, perturbation
+        self.demand = outcomes.requirement(
+            scenario.obstacle_kind, scenario.obstacle_mass_kg, scenario.friction, self.push.f_max_n,
+            self.outcome_params.give_way_fraction,
+        )
         self._scenario_options = scenario.as_options()
         self.start_time_s = self._measurement.time_s
         self.rest_time_s = 0.0
+        self.steps = 0
+        self._contact_com_x = math.nan
         self.periods = []
         status = self.controller.status
+        self._previous_force, self._previous_hand = self._sensed_force(), status.hand_front_x_m
         obs = self._observation(self._measurement, status, self._measurement.zmp_margin_m)
         if self.render_mode == "human":
             self.render()
-        return obs, self._info(status, None, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual())
+        return obs, self._info(status, None, False, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual())
+
+    def _perturb(self, perturbation) -> None:
+        """Apply the episode's perturbation (nothing to do where this and the last are nominal)."""
+        if perturbation != NOMINAL or self.simulation.perturbation != NOMINAL:
+            self.simulation.perturb(perturbation, self.np_random)
+
+    def _sensed_force(self) -> float:
+        """The push estimate the controller received last (0 before its first update)."""
+        sensed = self.simulation.sensed
+        return 0.0 if sensed is None else sensed.push_force_est_n
 
     def _add_reset_noise(self) -> None:
         scale = self.episode.reset_noise_scale
@@ -614,18 +720,52 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
                 m = m if full else sim.measure()
                 break
         self._measurement = m
+        self.steps += 1
         status = self.controller.status
-        pushing_through = status.mode is Mode.PUSH_THROUGH
-        resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
-        self.rest_time_s = self.rest_time_s + self.dt if resting else 0.0
-        outcome = outcomes.contact_outcome(
-            collided, fell, self.rest_time_s, pushing_through, status.steps_since_contact, self.outcome_params
-        )
-        terms = reward_terms(outcome, outcomes.contact_success(outcome), margin, a, self.gap_m, self.rewards)
+        if status.contact and self._contact_com_x != self._contact_com_x:
+            self._contact_com_x = m.com_x_m
+        outcome = self._outcome(status, m, collided, fell)
+        success = self._success(outcome)
+        # The task rules judge a walk-on at the time limit: it truncates the episode as a timeout does.
+        judged_at_limit = (TIMEOUT, outcomes.PUSHED_THROUGH) if self.success_rule == "task" else (TIMEOUT,)
+        truncated = outcome in judged_at_limit and self.steps >= self.episode.time_limit_steps
+        if self.success_rule == "contact" and outcome == TIMEOUT:
+            outcome = None  # the contact rules know no timeout of their own: the episode is cut, not ended
+        terms = reward_terms(outcome, success, margin, a, self.gap_m, self.rewards)
         obs = self._observation(m, status, margin)
         if self.render_mode == "human":
             self.render()
-        return obs, sum(terms.values()), outcome is not None, False, self._info(status, outcome, terms, margin, residual)
+        terminated = outcome is not None and not truncated
+        return obs, sum(terms.values()), terminated, truncated, self._info(status, outcome, success, terms, margin, residual)
+
+    @property
+    def travel_since_contact_m(self) -> float:
+        """Forward travel of the COG since the end of the env step in which the hand first felt the
+        obstacle (0 before contact) [m]."""
+        if self._contact_com_x != self._contact_com_x:
+            return 0.0
+        return self._measurement.com_x_m - self._contact_com_x
+
+    def _outcome(self, status, m, collided: bool, fell: bool) -> str | None:
+        """The outcome of the episode at this step under :attr:`success_rule`, or None while it goes on."""
+        pushing_through = status.mode is Mode.PUSH_THROUGH
+        resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
+        self.rest_time_s = self.rest_time_s + self.dt if resting else 0.0
+        last = self.steps >= self.episode.time_limit_steps
+        if self.success_rule == "contact":
+            decided = outcomes.contact_outcome(
+                collided, fell, self.rest_time_s, pushing_through, status.steps_since_contact, self.outcome_params
+            )
+            return TIMEOUT if decided is None and last else decided
+        return outcomes.task_outcome(
+            collided, fell, self.rest_time_s, self.gap_m, self.demand, last, bool(status.contact),
+            status.steps_since_contact, self.travel_since_contact_m, self.outcome_params,
+        )
+
+    def _success(self, outcome: str | None) -> bool:
+        if self.success_rule == "contact":
+            return outcomes.contact_success(outcome)
+        return outcomes.task_success(outcome, self.demand)
 
     def energies(self, measurement, status) -> tuple[float, float]:
         """:func:`~lipm_push_env.controller.orbital_energies` of a measurement under a status, for this robot."""
@@ -634,7 +774,22 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         )
 
     def _observation(self, measurement, status, margin: float) -> np.ndarray:
-        return observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
+        if self.observation_set == "v0":
+            return observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
+        # v1: the estimates as the robot has them (delayed, noisy: what its controller acted on last).
+        sensed = self.simulation.sensed
+        if sensed is not None:
+            measurement = measurement._replace(
+                com_x_m=sensed.com_x_m, com_z_m=sensed.com_z_m, com_vx_m_s=sensed.com_vx_m_s,
+                push_force_est_n=sensed.push_force_est_n,
+            )
+        base = observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
+        force, hand = measurement.push_force_est_n, status.hand_front_x_m
+        travel = hand - status.contact_hand_x_m if status.contact else 0.0
+        rate = (force - self._previous_force) / self.dt if self.steps else 0.0
+        speed = (hand - self._previous_hand) / self.dt if self.steps else 0.0
+        self._previous_force, self._previous_hand = force, hand
+        return np.concatenate([base, response_observation(rate, travel, speed, status)])
 
     @property
     def gap_m(self) -> float:
@@ -642,13 +797,18 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         sim = self.simulation
         return self._measurement.obstacle_x_m - float(sim.data.site_xpos[sim.biped.front_surface_site, 0])
 
-    def _info(self, status, outcome: str | None, terms: dict[str, float], margin: float, residual: Residual) -> dict[str, Any]:
+    def _info(
+        self, status, outcome: str | None, success: bool, terms: dict[str, float], margin: float, residual: Residual
+    ) -> dict[str, Any]:
         m = self._measurement
         return {
-            "is_success": outcomes.contact_success(outcome),
+            "is_success": success,
             "is_safe": outcomes.is_safe(outcome),
-            "outcome": outcome or "timeout",
+            "outcome": outcome or TIMEOUT,
+            "demand": self.demand,
             "scenario": dict(self._scenario_options),
+            "perturbation": self.perturbation.as_options(),
+            "travel_since_contact_m": self.travel_since_contact_m,
             **terms,
             "zmp_margin_m": margin,
             "time_s": m.time_s - self.start_time_s,
@@ -692,27 +852,46 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     return "\n    ".join(lines)
 
 
+_GROUPS = (
+    ("scenario_ranges", "ScenarioRanges: kind weights and (low, high) ranges drawn at reset"),
+    ("gait", "GaitParams: stride, step period T, COG height z_b, ..."),
+    ("servo", "ServoParams: leg servo gains and torque limits"),
+    ("arm", "ArmParams: arm torque limits, contact posture, hold gains"),
+    ("sim", "SimParams: physics timestep, control rate, integrator"),
+    ("tracking", "TrackingParams: the walking tracker and the fall limits"),
+    ("push", "PushParams: f_max, l_r, contact and give-way thresholds, use_arm_force"),
+)
+_CHOICES = (
+    ("residual_scope", "where the controller reads the residual: 'contact' or 'every_decision' (see Action Space)"),
+    ("success_rule", "the outcome rules: 'contact' or 'task' (see Episode End)"),
+    ("observation_set", "'v0' (22 entries) or 'v1' (27: the estimates as sensed, and the response)"),
+    ("randomization", "RandomizationRanges of lipm_push_env.randomize, or None for the nominal robot"),
+)
+
+
 def _arguments_table() -> str:
-    rows = [("xml_file", "None", "None or the path of the shipped assets/biped.xml")]
+    """Every kwarg with its default in v0 (the class's) and v1 (the class's updated by V1_KWARGS)."""
+
+    def v1(name: str, v0_default: str) -> str:
+        return repr(V1_KWARGS[name]) if name in V1_KWARGS else v0_default
+
+    rows = [("xml_file", "None", "None", "None or the path of the shipped assets/biped.xml")]
     for cls in (EpisodeParams, OutcomeParams, ActionParams, RewardParams):
-        rows += [(f.name, repr(f.default), f.metadata["doc"]) for f in dataclasses.fields(cls)]
+        rows += [(f.name, repr(f.default), v1(f.name, repr(f.default)), f.metadata["doc"]) for f in dataclasses.fields(cls)]
+    rows += [(name, "None", v1(name, "None"), doc) for name, doc in _GROUPS]
+    defaults = {"residual_scope": "'contact'", "success_rule": "'contact'", "observation_set": "'v0'", "randomization": "None"}
+    rows += [(name, defaults[name], v1(name, defaults[name]), doc) for name, doc in _CHOICES]
     rows += [
-        ("scenario_ranges", "None", "ScenarioRanges: kind weights and (low, high) ranges drawn at reset"),
-        ("gait", "None", "GaitParams: stride, step period T, COG height z_b, ..."),
-        ("servo", "None", "ServoParams: leg servo gains and torque limits"),
-        ("arm", "None", "ArmParams: arm torque limits, contact posture, hold gains"),
-        ("sim", "None", "SimParams: physics timestep, control rate, integrator"),
-        ("tracking", "None", "TrackingParams: the walking tracker and the fall limits"),
-        ("push", "None", "PushParams: f_max, l_r, contact and give-way thresholds, use_arm_force"),
-        ("render_mode", "None", "'human', 'rgb_array', 'depth_array' or None"),
-        ("width, height", "480, 480", "image size of the rendered frames [pixels]"),
+        ("render_mode", "None", "None", "'human', 'rgb_array', 'depth_array' or None"),
+        ("width, height", "480, 480", "480, 480", "image size of the rendered frames [pixels]"),
     ]
-    return _table(("argument", "default", "meaning"), rows)
+    return _table(("argument", "v0 default", "v1 default", "meaning"), rows)
 
 
 def _observations_table() -> str:
-    rows = [(str(i), e.name, f"[{e.low:g}, {e.high:g}]", e.doc) for i, e in enumerate(OBSERVATIONS)]
-    return _table(("index", "name", "bounds", "meaning"), rows)
+    rows = [(str(i), e.name, f"[{e.low:g}, {e.high:g}]", "v0, v1" if i < len(OBSERVATIONS) else "v1", e.doc)
+            for i, e in enumerate(OBSERVATION_ENTRIES["v1"])]
+    return _table(("index", "name", "bounds", "in", "meaning"), rows)
 
 
 LipmPushEnv.__doc__ = LipmPushEnv.__doc__.replace("__OBSERVATIONS__", _observations_table()).replace("__ARGUMENTS__", _arguments_table())

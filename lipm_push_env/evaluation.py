@@ -82,7 +82,8 @@ def make_scenario_set(ranges: ScenarioRanges, n: int, seed: int) -> list[Scenari
 
     Every kind of positive weight in ``ranges`` gets ``n / kinds`` scenarios (the first kinds one
     more when it does not divide; the weights only choose which kinds, the set covers them
-    evenly). Within a kind, mass, friction, damping and contact phase are each a Latin hypercube:
+    evenly). Within a kind, mass, friction, damping, contact phase (and, where boards can be drawn,
+    a board's stiffness) are each a Latin hypercube:
     each range split into as many equal strata as the kind has scenarios, one scenario per
     stratum, so any split of a range into equal bins holds the same number of scenarios per kind
     to within one. The list interleaves the kinds, so any prefix is balanced too.
@@ -96,10 +97,10 @@ def make_scenario_set(ranges: ScenarioRanges, n: int, seed: int) -> list[Scenari
     per_kind = []
     for i, kind in enumerate(kinds):
         count = n // len(kinds) + (i < n % len(kinds))
-        columns = [
-            _latin_hypercube(rng, count, *r)
-            for r in (ranges.mass_range_kg, ranges.friction_range, ranges.damping_range_n_s_m, ranges.contact_phase_range)
-        ]
+        spans = [ranges.mass_range_kg, ranges.friction_range, ranges.damping_range_n_s_m, ranges.contact_phase_range]
+        if ranges.board_weight > 0:
+            spans.append(ranges.stiffness_range_n_m)  # drawn for every kind, so the others' draws do not depend on it
+        columns = [_latin_hypercube(rng, count, *r) for r in spans]
         per_kind.append([Scenario(kind, *map(float, values)) for values in zip(*columns)])
     return [group[j] for j in range(len(per_kind[0])) for group in per_kind if j < len(group)]
 

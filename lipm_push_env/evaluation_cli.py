@@ -27,7 +27,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episode processes")
     parser.add_argument("--examples", type=int, default=3, help="scenarios whose trajectories are recorded and plotted")
     parser.add_argument("--bins", type=int, default=3, help="bins per range in the breakdowns and heatmaps")
-    parser.add_argument("--kinds", nargs="+", choices=OBSTACLE_KINDS, default=list(OBSTACLE_KINDS), help="obstacle kinds in the set")
+    parser.add_argument(
+        "--kinds", nargs="+", choices=OBSTACLE_KINDS, default=None,
+        help="obstacle kinds in the set (default: those the environment draws)",
+    )
     parser.add_argument("--mass-kg", nargs=2, type=float, default=defaults.mass_range_kg, metavar=("LOW", "HIGH"))
     parser.add_argument("--friction", nargs=2, type=float, default=defaults.friction_range, metavar=("LOW", "HIGH"))
     parser.add_argument("--damping-n-s-m", nargs=2, type=float, default=defaults.damping_range_n_s_m, metavar=("LOW", "HIGH"))
@@ -36,10 +39,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
-def ranges_from_args(args: argparse.Namespace) -> ScenarioRanges:
-    """The :class:`ScenarioRanges` that :func:`add_arguments`' options describe."""
+def ranges_from_args(args: argparse.Namespace, env_ranges: ScenarioRanges = ScenarioRanges()) -> ScenarioRanges:
+    """The :class:`ScenarioRanges` that :func:`add_arguments`' options describe; the kinds (unless
+    ``--kinds`` names them) and the board's stiffness range are the environment's ``env_ranges``."""
+    kinds = args.kinds if args.kinds is not None else [k for k, w in env_ranges.kind_weights.items() if w > 0]
     return ScenarioRanges(
-        **{f"{kind}_weight": float(kind in args.kinds) for kind in OBSTACLE_KINDS},
+        **{f"{kind}_weight": float(kind in kinds) for kind in OBSTACLE_KINDS},
+        stiffness_range_n_m=env_ranges.stiffness_range_n_m,
         mass_range_kg=tuple(args.mass_kg),
         friction_range=tuple(args.friction),
         damping_range_n_s_m=tuple(args.damping_n_s_m),

@@ -237,9 +237,9 @@ class Biped:
 
 
 def configure_obstacle(model: mujoco.MjModel, data: mujoco.MjData, obstacle: ObstacleParams) -> None:
-    """Set the obstacle's kind, mass, friction, damping and position for the next run.
+    """Set the obstacle's kind, mass, friction, damping, spring and position for the next run.
 
-    Changes the model (mass, inertia, joint friction and damping, the lock's initial state, the
+    Changes the model (mass, inertia, joint friction, damping and stiffness, the lock's initial state, the
     body's position) and resets the obstacle's joint in ``data`` to rest at ``obstacle.x_m``.
     Call before stepping; it runs ``mj_setConst`` and ``mj_forward``, so it belongs to a reset,
     not to the control loop.
@@ -247,13 +247,15 @@ def configure_obstacle(model: mujoco.MjModel, data: mujoco.MjData, obstacle: Obs
     b = model.body(OBSTACLE_BODY).id
     joint = model.joint(OBSTACLE_JOINT)
     lock = model.equality(OBSTACLE_LOCK).id
-    movable = obstacle.kind in ("sliding", "viscous")
+    movable = obstacle.kind in ("sliding", "viscous", "board")
     mass = obstacle.mass_kg if movable else WALL_MASS_KG
     model.body_inertia[b] *= mass / model.body_mass[b]
     model.body_mass[b] = mass
     gravity = float(-model.opt.gravity[2])
     model.dof_frictionloss[joint.dofadr[0]] = obstacle.friction * mass * gravity if movable else 0.0
     model.dof_damping[joint.dofadr[0]] = obstacle.damping_n_s_per_m if movable else 0.0
+    # A board's spring pulls the joint back to 0, its rest place (qpos_spring, springref = 0).
+    model.jnt_stiffness[joint.id] = obstacle.stiffness_n_per_m
     half_thickness = float(model.geom_size[model.geom(OBSTACLE_GEOM).id, 0])
     x = NO_OBSTACLE_X_M if obstacle.kind == "none" else obstacle.x_m
     model.body_pos[b, 0] = x + half_thickness

@@ -73,6 +73,10 @@ class ReactionForceObserver:
         self._force = (0.0, 0.0)
         self._alpha_dt = (math.nan, math.nan)
         """(dt, filter gain) of the last update: the gain's exponential is computed once per dt."""
+        self.dynamics_scale = 1.0
+        """Factor from the simulated robot's ``M(q) qdd + c`` to the observer's model of it: 1 when
+        the observer's model is the robot; ``1 / s`` when every link of the robot weighs ``s`` times
+        its model (the observer keeps the nominal model)."""
 
     def reset(self, data: mujoco.MjData) -> None:
         """Start a new estimate from the current state, with zero force."""
@@ -134,8 +138,13 @@ class ReactionForceObserver:
             inertial_force = self._m_qdd
             self.sample_velocity(data)
         bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
-        r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
-        r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
+        scale = self.dynamics_scale
+        if scale == 1.0:
+            r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
+            r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
+        else:
+            r0 = (inertial_force.item(i) + bias.item(i)) * scale - actuator.item(i) - passive.item(i)
+            r1 = (inertial_force.item(j) + bias.item(j)) * scale - actuator.item(j) - passive.item(j)
         jac = self._jacp
         mujoco.mj_jacSite(model, data, jac, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.

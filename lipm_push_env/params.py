@@ -194,24 +194,28 @@ class TrackingParams(Params):
             raise ValueError(f"TrackingParams.com_iterations must be a whole number, got {self.com_iterations!r}")
 
 
-OBSTACLE_KINDS = ("none", "wall", "sliding", "viscous")
+OBSTACLE_KINDS = ("none", "wall", "sliding", "viscous", "board")
 
 
 @dataclasses.dataclass(frozen=True)
 class ObstacleParams(Params):
-    """The obstacle body: a fixed wall, a box sliding with Coulomb friction, or a viscous box.
+    """The obstacle body: a fixed wall, a box sliding with Coulomb friction, a viscous box, or a board.
 
     A movable box ("sliding", "viscous") slides along x on its own joint with the given mass,
-    Coulomb friction ``friction * mass * g`` and viscous damping; a "wall" is locked in place
-    (mass, friction and damping do not matter); "none" parks a locked obstacle far away.
+    Coulomb friction ``friction * mass * g`` and viscous damping; a "board" (the paper's bending
+    aluminium board) is a plate of the given mass on a spring of ``stiffness_n_per_m`` about its
+    rest place, with the given damping: it deflects under the push and holds it; a "wall" is
+    locked in place (mass, friction and damping do not matter); "none" parks a locked obstacle far
+    away.
     """
 
     kind: str = "none"
-    """One of "none", "wall", "sliding", "viscous"."""
+    """One of "none", "wall", "sliding", "viscous", "board"."""
     x_m: float = bounded(1.0, doc="world x of the obstacle's rear face, the one the robot walks into [m]")
-    mass_kg: float = bounded(5.0, gt=0, doc="mass of a movable box [kg]")
+    mass_kg: float = bounded(5.0, gt=0, doc="mass of a movable box, or a board's moving (modal) mass [kg]")
     friction: float = bounded(0.3, ge=0, doc="Coulomb friction coefficient of a movable box on the floor (dimensionless)")
-    damping_n_s_per_m: float = bounded(0.0, ge=0, doc="viscous resistance of a movable box [N s/m]")
+    damping_n_s_per_m: float = bounded(0.0, ge=0, doc="viscous resistance of a movable box, or a board's damping [N s/m]")
+    stiffness_n_per_m: float = bounded(0.0, ge=0, doc="spring of a board about its rest place [N/m]")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -221,9 +225,13 @@ class ObstacleParams(Params):
             raise ValueError("ObstacleParams.friction must be > 0 for a sliding box (its Coulomb friction)")
         if self.kind == "viscous" and self.damping_n_s_per_m == 0:
             raise ValueError("ObstacleParams.damping_n_s_per_m must be > 0 for a viscous box")
+        if self.kind == "board" and self.stiffness_n_per_m == 0:
+            raise ValueError("ObstacleParams.stiffness_n_per_m must be > 0 for a board")
+        if self.kind != "board" and self.stiffness_n_per_m != 0:
+            raise ValueError(f"ObstacleParams.stiffness_n_per_m must be 0 for a {self.kind!r} obstacle (only a board has a spring)")
 
 
-SCENARIO_KINDS = ("wall", "sliding", "viscous")
+SCENARIO_KINDS = ("wall", "sliding", "viscous", "board")
 """Obstacle kinds a scenario can draw ("none" is for walking without an obstacle, never drawn)."""
 
 
@@ -240,15 +248,22 @@ class ScenarioRanges(Params):
     stiff viscous boxes, which give way but resist more the faster they are pushed, so that
     walking on against a constant force (eqs. 31-32) runs the robot into them. Every value is
     drawn uniformly; :meth:`replace` narrows or widens a range.
+
+    The board (``board_weight``: 0 by default and in ``LipmPush-v0``, 1 in ``LipmPush-v1``) is the
+    paper's bending aluminium board: a plate on a spring. Its stiffness is drawn from
+    ``stiffness_range_n_m``: the paper's board bent visibly under a push of 5-10 N, i.e. by a few
+    millimetres to a few centimetres, which is 300-3000 N/m.
     """
 
     wall_weight: float = bounded(1.0, ge=0, doc="relative probability of a fixed wall")
     sliding_weight: float = bounded(1.0, ge=0, doc="relative probability of a box sliding with Coulomb friction")
     viscous_weight: float = bounded(1.0, ge=0, doc="relative probability of a box with viscous resistance")
+    board_weight: float = bounded(0.0, ge=0, doc="relative probability of a board on a spring (its stiffness is drawn only where this is > 0)")
     mass_range_kg: tuple[float, float] = bounded((1.0, 40.0), gt=0, doc="(low, high) mass of a movable box [kg]")
     friction_range: tuple[float, float] = bounded((0.05, 0.8), ge=0, doc="(low, high) Coulomb friction coefficient of a box on the floor (dimensionless)")
     damping_range_n_s_m: tuple[float, float] = bounded((5.0, 200.0), ge=0, doc="(low, high) viscous resistance of a box [N s/m]")
     contact_phase_range: tuple[float, float] = bounded((0.0, 1.0), ge=0, le=1, doc="(low, high) fraction of the step period elapsed when the hand touches")
+    stiffness_range_n_m: tuple[float, float] = bounded((300.0, 3000.0), gt=0, doc="(low, high) spring of a board [N/m]")
 
     def __post_init__(self) -> None:
         ranges = [f.name for f in dataclasses.fields(self) if isinstance(f.default, tuple)]
@@ -262,9 +277,9 @@ class ScenarioRanges(Params):
             if low > high:
                 raise ValueError(f"ScenarioRanges.{name} must have low <= high, got {(low, high)!r}")
         if sum(self.kind_weights.values()) == 0:
-            raise ValueError("ScenarioRanges: at least one of wall_weight, sliding_weight, viscous_weight must be > 0")
+            raise ValueError("ScenarioRanges: at least one of wall_weight, sliding_weight, viscous_weight, board_weight must be > 0")
 
     @property
     def kind_weights(self) -> dict[str, float]:
         """Sampling weight of each of :data:`SCENARIO_KINDS`, in that order (not normalised)."""
-        return dict(zip(SCENARIO_KINDS, (self.wall_weight, self.sliding_weight, self.viscous_weight)))
+        return dict(zip(SCENARIO_KINDS, (self.wall_weight, self.sliding_weight, self.viscous_weight, self.board_weight)))

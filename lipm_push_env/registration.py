@@ -1,21 +1,52 @@
-"""The registered versions of the environment: id, entry point, time limit.
+"""The registered versions of the environment: id, entry point, time limit, and what v1 changes.
 
 Kept apart from :mod:`lipm_push_env.env` so that importing the package (which registers them)
 does not import MuJoCo: ``lipm-push --help`` stays fast. :mod:`lipm_push_env.env` re-exports
-:data:`ENV_ID` and :data:`MAX_EPISODE_STEPS`.
+the ids and :data:`MAX_EPISODE_STEPS`.
+
+Both versions are :class:`lipm_push_env.env.LipmPushEnv`; ``LipmPush-v1`` is registered with the
+keyword arguments of :data:`V1_KWARGS` on top of the class defaults (which are v0's).
 """
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium
 
 ENV_ID = "LipmPush-v0"
+ENV_ID_V1 = "LipmPush-v1"
 MAX_EPISODE_STEPS = 80
-"""Registered time limit in env steps: 8 s of simulated time at the default 10 Hz."""
+"""Registered time limit in env steps of both versions: 8 s of simulated time at the default 10 Hz."""
 ENTRY_POINT = "lipm_push_env.env:LipmPushEnv"
+
+V1_KWARGS = {
+    "residual_scope": "every_decision",
+    "success_rule": "task",
+    "observation_set": "v1",
+    "randomization": {},
+    "scenario_ranges": {"board_weight": 1.0},
+}
+"""What ``LipmPush-v1`` sets beside the class defaults: the residual at every decision, the task's
+success rules, the observation of the obstacle's response, domain randomisation over its default
+ranges, and the paper's board among the obstacles. A kwarg given to ``gymnasium.make`` replaces
+the entry of the same name (a mapping for ``scenario_ranges`` or ``randomization`` replaces the
+whole group, whose unnamed fields take the group's defaults)."""
+
+VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS}
+"""Each registered id -> its registration kwargs."""
 
 
 def register() -> None:
-    """Register :data:`ENV_ID` with Gymnasium (done on importing the package; a second call is a no-op)."""
-    if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point=ENTRY_POINT, max_episode_steps=MAX_EPISODE_STEPS)
+    """Register every id of :data:`VERSIONS` with Gymnasium (done on importing the package; again, a no-op)."""
+    for env_id, kwargs in VERSIONS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=MAX_EPISODE_STEPS, kwargs=kwargs)
+
+
+def make(env_id: str, **kwargs):
+    """``gymnasium.make`` for the project's own runs: without Gymnasium's notice that v0 has been
+    superseded (a user's ``gymnasium.make("LipmPush-v0")`` still shows it)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*LipmPush-v0 is out of date", category=DeprecationWarning)
+        return gymnasium.make(env_id, **kwargs)

@@ -99,6 +99,7 @@ class EpisodeResult(Params):
     friction: float
     damping_n_s_m: float
     contact_phase: float
+    stiffness_n_m: float
     outcome: str
     """One of :data:`~lipm_push_env.outcomes.OUTCOMES` (``info["outcome"]`` at the episode's end)."""
     is_success: bool

@@ -7,22 +7,26 @@ through :func:`pin_scenario`. Its five fields are the reset options' keys:
 ================  ==========================================================================
 key               meaning
 ================  ==========================================================================
-obstacle_kind     "wall" (fixed), "sliding" (Coulomb friction) or "viscous" (damped) box
+obstacle_kind     "wall" (fixed), "sliding" (Coulomb friction) or "viscous" (damped) box, or
+                  "board" (a plate on a spring)
 obstacle_mass_kg  mass of a movable box [kg], > 0
 friction          Coulomb friction coefficient of a box on the floor, >= 0
 damping_n_s_m     viscous resistance of a box [N s/m], >= 0
 contact_phase     fraction of the step period elapsed when the hand touches, in [0, 1]
                   (the environment sets it through the obstacle's initial distance)
+stiffness_n_m     spring of a board [N/m], > 0
 ================  ==========================================================================
 
-Every scenario carries all five; which of mass, friction and damping act is the environment's
-to say from the kind (a wall ignores all three). Carrying them all keeps pinning, sampling and
-the evaluation's stratification the same for every kind.
+Every scenario carries all six; which of them act is :func:`obstacle_params`' to say from the
+kind (a wall ignores mass, friction, damping and stiffness; a board ignores all but its
+stiffness). Carrying them all keeps pinning, sampling and the evaluation's stratification the
+same for every kind.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import numbers
 from collections.abc import Mapping
 from typing import Any
@@ -36,6 +40,13 @@ OBSTACLE_KINDS = SCENARIO_KINDS
 
 __all__ = ["OBSTACLE_KINDS", "Scenario", "ScenarioRanges", "obstacle_params", "pin_scenario", "sample_scenario"]
 
+BOARD_MASS_KG = 2.0
+"""Moving (modal) mass of a board: about a quarter of a 1 m x 0.8 m aluminium sheet 3 mm thick,
+the share of a plate's mass that takes part in its first bending mode [kg]."""
+BOARD_DAMPING_RATIO = 0.2
+"""A board's damping as a fraction of critical: a bare plate rings (a few percent), its mounting
+and the hand on it dissipate more [dimensionless]."""
+
 
 @dataclasses.dataclass(frozen=True)
 class Scenario(Params):
@@ -47,6 +58,7 @@ class Scenario(Params):
     friction: float = bounded(0.3, ge=0, doc="Coulomb friction coefficient of a box on the floor (dimensionless)")
     damping_n_s_m: float = bounded(20.0, ge=0, doc="viscous resistance of a box [N s/m]")
     contact_phase: float = bounded(0.5, ge=0, le=1, doc="fraction of the step period elapsed when the hand touches")
+    stiffness_n_m: float = bounded(1000.0, gt=0, doc="spring of a board [N/m]")
 
     def __post_init__(self) -> None:
         if self.obstacle_kind not in OBSTACLE_KINDS:
@@ -65,8 +77,9 @@ SCENARIO_KEYS = tuple(f.name for f in dataclasses.fields(Scenario))
 def sample_scenario(rng: np.random.Generator, ranges: ScenarioRanges) -> Scenario:
     """A scenario drawn from ``ranges``: the kind by its weights, each number uniformly in its range.
 
-    Every call draws the kind and all four numbers in the same order, whatever the kind, so one
-    generator gives the same sequence of numbers for every set of weights.
+    Every call draws the kind and the four numbers in the same order, whatever the kind, so one
+    generator gives the same sequence of numbers for every set of weights; where ``ranges`` can
+    draw a board (``board_weight > 0``) a board's stiffness is drawn last, again whatever the kind.
     """
     if not isinstance(rng, np.random.Generator):
         raise ValueError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
@@ -78,7 +91,10 @@ def sample_scenario(rng: np.random.Generator, ranges: ScenarioRanges) -> Scenari
         float(rng.uniform(*r))
         for r in (ranges.mass_range_kg, ranges.friction_range, ranges.damping_range_n_s_m, ranges.contact_phase_range)
     )
-    return Scenario(kind, mass, friction, damping, phase)
+    scenario = Scenario(kind, mass, friction, damping, phase)
+    if ranges.board_weight > 0:
+        scenario = dataclasses.replace(scenario, stiffness_n_m=float(rng.uniform(*ranges.stiffness_range_n_m)))
+    return scenario
 
 
 def pin_scenario(scenario: Scenario, options: Mapping[str, Any] | None) -> Scenario:
@@ -109,9 +125,17 @@ def obstacle_params(scenario: Scenario, face_x_m: float) -> ObstacleParams:
     """The obstacle of a scenario with its rear face at ``face_x_m``.
 
     A wall is locked (mass, friction and damping do not act); a sliding box has its mass and
-    Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction.
+    Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction;
+    a board is a plate of :data:`BOARD_MASS_KG` on the scenario's spring, damped at
+    :data:`BOARD_DAMPING_RATIO` of critical.
     """
     kind = scenario.obstacle_kind
+    if kind == "board":
+        k = scenario.stiffness_n_m
+        return ObstacleParams(
+            kind=kind, x_m=face_x_m, mass_kg=BOARD_MASS_KG, friction=0.0, stiffness_n_per_m=k,
+            damping_n_s_per_m=2.0 * BOARD_DAMPING_RATIO * math.sqrt(k * BOARD_MASS_KG),
+        )
     return ObstacleParams(
         kind=kind,
         x_m=face_x_m,

@@ -31,6 +31,7 @@ from .model import build_model, configure_obstacle, obstacle_face_x
 from .names import SIDES
 from .observer import ReactionForceObserver
 from .params import ArmParams, GaitParams, ObstacleParams, PushParams, ServoParams, SimParams, TrackingParams
+from .randomize import NOMINAL, NominalModel, Perturbation, Sensing, apply_physics
 
 SETTLE_S = 0.1
 """Time the robot stands on its soles before the run's clock starts, so that it starts loaded."""
@@ -91,6 +92,8 @@ class Simulation:
     Args:
         n_steps: walking steps of the plan (it starts from standing and ends with a stop).
         gait, servo, arm, sim, tracking, push: the parameter sets.
+        residual_scope: where the controller reads its residual
+            (:data:`~lipm_push_env.controller.RESIDUAL_SCOPES`).
     """
 
     def __init__(
@@ -102,12 +105,13 @@ class Simulation:
         sim: SimParams = SimParams(),
         tracking: TrackingParams = TrackingParams(),
         push: PushParams = PushParams(),
+        residual_scope: str = "contact",
     ):
         self.params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking, "push": push}
         self.model = build_model(servo, arm, sim)
         self.data = mujoco.MjData(self.model)
         self.plan = WalkPlan(gait, int(n_steps))
-        self.controller = BipedController(self.model, self.plan, gait, arm, sim, tracking, push)
+        self.controller = BipedController(self.model, self.plan, gait, arm, sim, tracking, push, residual_scope)
         self.biped = b = self.controller.biped
         self.tracking = tracking
         self.nstep = sim.steps_per_control
@@ -124,6 +128,12 @@ class Simulation:
         self._pitch_qpos = int(b.root_qpos[2])
         self._feet = tuple((b.foot_contact_adr[side], b.sole_geoms[side]) for side in SIDES)
         self._hand_site = int(b.hand_sites[SIDES[0]])
+        self._nominal = NominalModel.of(self.model, b)
+        self.perturbation = NOMINAL
+        """The robot's physics and sensing perturbations (:meth:`perturb`); nominal by default."""
+        self._sensing: Sensing | None = None
+        self.sensed: RobotState | None = None
+        """What the controller received at its last update (the estimates as perturbed)."""
         self.physics_wall_s = 0.0
         """Wall time spent in ``mj_step`` by :meth:`advance` [s]."""
         self.control_wall_s = 0.0
@@ -135,12 +145,24 @@ class Simulation:
         """Kind, mass, friction, damping and place of the obstacle for the next run."""
         configure_obstacle(self.model, self.data, obstacle)
 
+    def perturb(self, perturbation: Perturbation, rng: np.random.Generator) -> None:
+        """Apply ``perturbation`` from now on: the physics (:func:`~lipm_push_env.randomize.apply_physics`),
+        the observers' model (they keep the nominal one) and the sensing, its noise drawn from ``rng``.
+        Call it at a reset, after :meth:`restore` and :meth:`configure_obstacle`."""
+        apply_physics(self.model, self._nominal, perturbation)
+        for observer in self.observers:
+            observer.dynamics_scale = 1.0 / perturbation.robot_mass_scale
+        self.perturbation = perturbation
+        self._sensing = None if perturbation.senses_exactly else Sensing(perturbation, self.period_s, rng)
+        mujoco.mj_forward(self.model, self.data)
+
     def reset_standing(self) -> None:
         """The plan's standing posture at t = 0, loaded on the soles, clock at 0, no contact."""
         place_standing(self.model, self.data, self.controller)
         for observer in self.observers:
             observer.reset(self.data)
         self._push_est = 0.0
+        self.sensed = None
 
     def snapshot(self) -> dict:
         """Everything :meth:`restore` needs to continue from now: physics, plan, controller, observers."""
@@ -149,6 +171,7 @@ class Simulation:
             "controller": self.controller.snapshot(),
             "observers": copy.deepcopy([o.__dict__ for o in self.observers], memo={id(self.model): self.model}),
             "push_est": self._push_est,
+            "sensed": self.sensed,
         }
 
     def restore(self, snapshot: dict) -> None:
@@ -163,6 +186,7 @@ class Simulation:
         for observer, saved in zip(self.observers, snapshot["observers"]):
             observer.__dict__.update(copy.deepcopy(saved, memo={id(self.model): self.model}))
         self._push_est = snapshot["push_est"]
+        self.sensed = snapshot["sensed"]
 
     def hand_front_x(self) -> float:
         """World x of the front of the (left) hand now."""
@@ -179,8 +203,13 @@ class Simulation:
     # -- the loop ----------------------------------------------------------------------------
 
     def sense(self) -> RobotState:
-        """What the robot measures now (the observers' estimate from the last period included)."""
-        return RobotState.read(self.biped, self.data, self._push_est)
+        """What the robot measures now (the observers' estimate from the last period included),
+        through the perturbation's sensing; kept in :attr:`sensed`."""
+        state = RobotState.read(self.biped, self.data, self._push_est)
+        if self._sensing is not None:
+            state = self._sensing.sense(state)
+        self.sensed = state
+        return state
 
     def advance(self) -> Measurement:
         """Run one control period and measure its end.

@@ -48,6 +48,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import check_for_correct_spaces, set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize
 
+from lipm_push_env.registration import ENV_ID
 from lipm_push_env.train_config import (
     DEFAULT_CONFIG_PATH,
     PPO_ARGS,
@@ -58,7 +59,7 @@ from lipm_push_env.train_config import (
     load_config,
 )
 
-DEFAULT_ENV_ID = "LipmPush-v0"
+DEFAULT_ENV_ID = ENV_ID
 MODEL_FILE = "model.zip"
 VECNORMALIZE_FILE = "vecnormalize.pkl"
 RUN_FILE = "run.json"

@@ -20,11 +20,10 @@ import argparse
 import hashlib
 import sys
 
-import gymnasium as gym
 import mujoco
 import numpy as np
 
-import lipm_push_env  # noqa: F401  (registers LipmPush-v0)
+from lipm_push_env.registration import make
 
 
 KNOWN = {
@@ -36,7 +35,7 @@ KNOWN = {
 
 
 def fingerprint(episodes: int = 12) -> str:
-    env = gym.make("LipmPush-v0")
+    env = make("LipmPush-v0")
     digest = hashlib.sha256()
     rng = np.random.default_rng(0)
     for episode in range(episodes):

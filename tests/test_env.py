@@ -22,6 +22,7 @@ from lipm_push_env import env as env_module
 from lipm_push_env import episodes
 from lipm_push_env.env import (
     ENV_ID,
+    ENV_ID_V1,
     OBSERVATIONS,
     REWARD_TERMS,
     ActionParams,
@@ -94,13 +95,21 @@ def test_make_with_the_module_prefix_needs_no_prior_import():
     assert done.stdout.strip() == str(env_module.MAX_EPISODE_STEPS)
 
 
-def test_gymnasium_and_sb3_checkers_pass_without_warnings():
-    environment = gym.make(ENV_ID)
+@pytest.mark.parametrize("env_id", [ENV_ID, ENV_ID_V1])
+def test_gymnasium_and_sb3_checkers_pass_without_warnings(env_id):
+    environment, other = gym.make(env_id), gym.make(env_id)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # The render modes are checked in test_env_render.py, where a missing GL is a skip, not a failure.
         check_env(environment.unwrapped, skip_render_check=True)
-        sb3_check_env(gym.make(ENV_ID).unwrapped, warn=True)
+        sb3_check_env(other.unwrapped, warn=True)
+
+
+def test_v1_is_registered_beside_v0_which_gymnasium_reports_as_superseded():
+    assert gym.spec(ENV_ID_V1).entry_point == gym.spec(ENV_ID).entry_point
+    assert gym.spec(ENV_ID_V1).max_episode_steps == gym.spec(ENV_ID).max_episode_steps
+    with pytest.warns(DeprecationWarning, match="LipmPush-v0 is out of date"):
+        gym.make(ENV_ID).close()
 
 
 def test_spaces_are_float32_with_finite_bounds_and_a_documented_entry_each(env):

@@ -52,8 +52,8 @@ def test_scenario_set_is_deterministic_for_its_seed():
 
 @pytest.mark.parametrize("bins", [2, 3, 4, 6])
 def test_scenario_set_covers_every_kind_and_every_bin_of_every_range_evenly(bins):
-    ranges = ScenarioRanges(mass_range_kg=(2.0, 40.0), contact_phase_range=(0.2, 0.9))
-    scenarios = make_scenario_set(ranges, 72, seed=3)
+    ranges = ScenarioRanges(mass_range_kg=(2.0, 40.0), contact_phase_range=(0.2, 0.9), board_weight=1.0)
+    scenarios = make_scenario_set(ranges, 96, seed=3)
     for kind in OBSTACLE_KINDS:
         mine = [s for s in scenarios if s.obstacle_kind == kind]
         assert len(mine) == 24
@@ -62,6 +62,7 @@ def test_scenario_set_covers_every_kind_and_every_bin_of_every_range_evenly(bins
             ("friction", ranges.friction_range),
             ("damping_n_s_m", ranges.damping_range_n_s_m),
             ("contact_phase", ranges.contact_phase_range),
+            ("stiffness_n_m", ranges.stiffness_range_n_m),
         ):
             counts, _ = np.histogram([getattr(s, key) for s in mine], bins=bins, range=(low, high))
             assert counts.tolist() == [24 // bins] * bins, key
@@ -72,6 +73,15 @@ def test_scenario_set_interleaves_kinds_and_skips_kinds_of_zero_weight():
     assert [s.obstacle_kind for s in scenarios] == ["wall", "sliding", "viscous"] * 2 + ["wall", "sliding"]
     only = make_scenario_set(ScenarioRanges(wall_weight=0.0, viscous_weight=0.0), 4, seed=0)
     assert {s.obstacle_kind for s in only} == {"sliding"}
+
+
+def test_a_scenario_set_without_boards_is_the_one_drawn_before_boards_existed():
+    """The v0 evaluation set: three kinds, and the same numbers as without a stiffness column."""
+    plain = make_scenario_set(ScenarioRanges(), 9, seed=0)
+    assert {s.obstacle_kind for s in plain} == {"wall", "sliding", "viscous"}
+    assert all(s.stiffness_n_m == Scenario().stiffness_n_m for s in plain)
+    with_boards = make_scenario_set(ScenarioRanges(board_weight=1.0), 12, seed=0)
+    assert [s.obstacle_kind for s in with_boards[:4]] == ["wall", "sliding", "viscous", "board"]
 
 
 def test_scenario_set_rejects_too_few_scenarios_for_its_kinds():

@@ -16,8 +16,8 @@ F_MAX_N = 15.0
 
 
 def test_kinds_and_keys_are_the_issues_names():
-    assert OBSTACLE_KINDS == ("wall", "sliding", "viscous")
-    assert SCENARIO_KEYS == ("obstacle_kind", "obstacle_mass_kg", "friction", "damping_n_s_m", "contact_phase")
+    assert OBSTACLE_KINDS == ("wall", "sliding", "viscous", "board")
+    assert SCENARIO_KEYS == ("obstacle_kind", "obstacle_mass_kg", "friction", "damping_n_s_m", "contact_phase", "stiffness_n_m")
 
 
 @pytest.mark.parametrize(

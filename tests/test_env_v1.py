@@ -1,0 +1,167 @@
+"""LipmPush-v1: the residual at every decision, the response observation, the task's success, the
+board and the randomisation, on the simulated robot."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from lipm_push_env.env import ENV_ID_V1, OBSERVATION_ENTRIES, LipmPushEnv
+from lipm_push_env.randomize import NOMINAL, PERTURBATION_KEYS
+from lipm_push_env.registration import V1_KWARGS
+
+ZERO = np.zeros(2, dtype=np.float32)
+NOMINAL_OPTIONS = NOMINAL.as_options()
+V1_INDEX = {e.name: i for i, e in enumerate(OBSERVATION_ENTRIES["v1"])}
+
+
+def v1_env(**changes) -> LipmPushEnv:
+    """The v1 env without reset noise (runs comparable across settings)."""
+    return LipmPushEnv(**{**V1_KWARGS, "reset_noise_scale": 0.0, **changes})
+
+
+def episode(env: LipmPushEnv, options: dict, policy=lambda obs: ZERO, seed: int = 0):
+    """Per step (obs before the step, action, obs after, reward, terminated, truncated, info, status, periods)."""
+    env.record_periods = True
+    obs, _ = env.reset(seed=seed, options=options)
+    rows, done = [], False
+    while not done:
+        action = policy(obs)
+        new, reward, terminated, truncated, info = env.step(action)
+        rows.append((obs, action, new, reward, terminated, truncated, info, env.controller.status, list(env.periods)))
+        obs, done = new, terminated or truncated
+    return rows
+
+
+def after_contact(action):
+    """A policy that plays zero until its observation shows the contact, then ``action``."""
+    return lambda obs: np.asarray(action, np.float32) if obs[V1_INDEX["contact"]] > 0.5 else ZERO
+
+
+WALL = {**NOMINAL_OPTIONS, "obstacle_kind": "wall", "contact_phase": 0.3}
+
+
+def test_v1_observation_holds_the_v0_entries_and_the_response_and_checks_clean():
+    env = gym.make(ENV_ID_V1)
+    assert env.observation_space.shape == (len(OBSERVATION_ENTRIES["v1"]),) == (27,)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert {"is_success", "is_safe", "demand", "perturbation"} <= set(info)
+    assert set(info["perturbation"]) == set(PERTURBATION_KEYS)
+    env.close()
+
+
+def test_a_zero_action_is_the_analytic_controller_whatever_the_residual_scope():
+    runs = [episode(v1_env(residual_scope=scope), WALL) for scope in ("contact", "every_decision")]
+    assert [m for row in runs[0] for m, _, _ in row[8]] == [m for row in runs[1] for m, _, _ in row[8]]
+
+
+@pytest.mark.parametrize("scope", ["contact", "every_decision"])
+def test_a_policy_that_acts_only_after_contact_changes_the_push_and_the_plan_only_in_v1(scope):
+    base = episode(v1_env(residual_scope=scope), WALL)
+    acted = episode(v1_env(residual_scope=scope), WALL, after_contact([0.8, -0.6]))
+    first = next(i for i, row in enumerate(acted) if row[0][V1_INDEX["contact"]] > 0.5)
+    status = acted[first][7]
+    push = [np.mean([m.push_force_true_n for row in run[first: first + 3] for m, _, _ in row[8]]) for run in (base, acted)]
+    if scope == "contact":
+        # v0's rule: the k_arm scale is fixed at contact, before the policy saw the contact.
+        assert status.k_arm_used_n_m == base[first][7].k_arm_used_n_m
+        assert push[1] == pytest.approx(push[0], rel=1e-6)
+    else:
+        assert status.k_arm_used_n_m == pytest.approx(2.0 ** float(np.float32(0.8)) * status.k_arm_n_m, rel=1e-12)
+        assert push[1] > 1.3 * push[0] > 0
+        # The contact step's swing foot was sent elsewhere: its plan changed after the contact update.
+        assert status.plan_l_stop_used_m != base[first][7].plan_l_stop_used_m
+
+
+def test_the_contact_steps_foothold_follows_a_shift_chosen_after_contact():
+    """A wall touched early in a step: the foothold of the step in progress moves by the shift."""
+    envs = v1_env(), v1_env()
+    base, shifted = (episode(env, WALL, policy) for env, policy in zip(envs, (lambda obs: ZERO, after_contact([0.0, 0.5]))))
+    contact = next(i for i, row in enumerate(base) if row[7].contact)
+    step = base[contact][7].step_index
+    landings = []
+    for run in (base, shifted):
+        assert any(row[7].step_index == step + 1 for row in run), "the robot must take the stopping step"
+        landings.append(run[contact + 2][7].plan_l_stop_used_m - run[contact + 2][7].plan_l_stop_m)
+    assert landings[0] == pytest.approx(0.0, abs=1e-12)
+    shift = float(np.float32(0.5)) * 0.05
+    assert landings[1] == pytest.approx(shift, abs=1e-12)
+    # Where the swing foot landed: the re-plan starts from the plan's COG and the spring's measured
+    # anchor (eq. 20's x_c), 1-2 mm from the plan's, so eq. 29 gives a few mm less than at contact.
+    feet = [env.simulation.plan.steps[step].landing_x for env in envs]
+    assert feet[1] - feet[0] == pytest.approx(shift, abs=0.005)
+
+
+def test_a_light_sliding_box_is_walked_on_to_the_time_limit_and_that_is_the_success():
+    box = {**NOMINAL_OPTIONS, "obstacle_kind": "sliding", "obstacle_mass_kg": 1.0, "friction": 0.1, "contact_phase": 0.5}
+    rows = episode(v1_env(), box)
+    *_, reward, terminated, truncated, info, status, _ = rows[-1]
+    assert len(rows) == 80 and truncated and not terminated
+    assert info["demand"] == "walk_on" and info["outcome"] == "pushed_through" and info["is_success"] and info["is_safe"]
+    assert status.steps_since_contact >= 2 and info["travel_since_contact_m"] >= 0.2
+    assert reward >= 10.0 - 1.0  # the success reward comes on the judging step
+    # The same walk-on is judged by v0's rules 3 steps after contact, and ends there.
+    v0 = episode(LipmPushEnv(reset_noise_scale=0.0), {k: box[k] for k in ("obstacle_kind", "obstacle_mass_kg", "friction", "contact_phase")})
+    assert v0[-1][6]["outcome"] == "pushed_through" and len(v0) < 80
+
+
+def test_stopping_in_front_of_a_box_that_had_to_be_pushed_is_a_safe_stall():
+    # The arm spring at four times eq. 20's k stops the robot before the light box is seen to move.
+    box = {**NOMINAL_OPTIONS, "obstacle_kind": "sliding", "obstacle_mass_kg": 3.0, "friction": 0.3, "contact_phase": 0.9}
+    rows = episode(v1_env(k_arm_scale_max=4.0), box, lambda obs: np.array([1.0, 1.0], np.float32))
+    info = rows[-1][6]
+    assert info["demand"] == "walk_on"
+    assert info["outcome"] == "stalled" and not info["is_success"] and info["is_safe"]
+
+
+@pytest.mark.parametrize("stiffness, phase", [(3000.0, 0.2), (3000.0, 0.8)])
+def test_a_board_deflects_and_holds_the_push(stiffness, phase):
+    options = {**NOMINAL_OPTIONS, "obstacle_kind": "board", "stiffness_n_m": stiffness, "contact_phase": phase}
+    env = v1_env()
+    rows = episode(env, options)
+    info = rows[-1][6]
+    assert info["demand"] == "stop" and info["outcome"] == "stopped" and info["is_success"]
+    deflection = info["obstacle_x_m"] - env.obstacle.x_m
+    assert deflection > 0.001
+    # At rest the board's spring balances the hands' push.
+    assert info["push_force_true_n"] == pytest.approx(stiffness * deflection, rel=0.05)
+    assert 3.0 < info["push_force_true_n"] < 15.0
+
+
+def test_each_randomised_value_reaches_what_it_names():
+    env = v1_env()
+    model = env.model
+    env.reset(seed=0, options={**NOMINAL_OPTIONS, "robot_mass_scale": 1.2, "floor_friction": 0.4, "servo_strength": 0.8})
+    heavy_mass, friction, gain = float(model.body_subtreemass[env.simulation.biped.root_body]), model.geom_friction[0, 0], model.actuator_gainprm[0, 0]
+    env.reset(seed=0, options=NOMINAL_OPTIONS)
+    assert heavy_mass == pytest.approx(1.2 * model.body_subtreemass[env.simulation.biped.root_body], rel=1e-9)
+    assert friction == 0.4 and model.geom_friction[0, 0] == 1.0
+    assert gain == pytest.approx(0.8 * model.actuator_gainprm[0, 0])
+    # The sensing: a bias shows in the observation's force (the observer alone reads ~0 while walking).
+    env.reset(seed=0, options={**NOMINAL_OPTIONS, "force_bias_n": 0.3})
+    obs, *_ = env.step(ZERO)
+    assert obs[V1_INDEX["push_force_est_n"]] == pytest.approx(0.3, abs=0.02)
+
+
+def test_randomisation_is_seeded_and_options_pin_it():
+    env = gym.make(ENV_ID_V1)
+    perturbations = [env.reset(seed=s)[1]["perturbation"] for s in (4, 4, 5)]
+    assert perturbations[0] == perturbations[1] != perturbations[2]
+    assert env.reset(seed=4, options={"floor_friction": 0.7})[1]["perturbation"]["floor_friction"] == 0.7
+    with pytest.raises(ValueError, match="control_delay_s must be a whole number of control periods"):
+        env.reset(seed=0, options={"control_delay_s": 0.01})
+    with pytest.raises(ValueError, match="servo_strength must be > 0"):
+        env.reset(seed=0, options={"servo_strength": 0.0})
+    env.close()
+
+
+def test_the_response_observation_tracks_the_hand_after_contact():
+    box = {**NOMINAL_OPTIONS, "obstacle_kind": "sliding", "obstacle_mass_kg": 1.0, "friction": 0.1, "contact_phase": 0.5}
+    rows = episode(v1_env(), box)
+    before = [row[2] for row in rows if row[2][V1_INDEX["contact"]] < 0.5]
+    after = [row[2] for row in rows if row[2][V1_INDEX["contact"]] > 0.5]
+    assert all(o[V1_INDEX["hand_travel_m"]] == 0.0 for o in before)
+    assert after[-1][V1_INDEX["hand_travel_m"]] > 0.2  # the box moved ahead of the hand
+    assert np.mean([o[V1_INDEX["hand_speed_m_s"]] for o in after[-20:]]) > 0.02
