@@ -1,9 +1,12 @@
-"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, and
-Python errors (never a C abort) where there is no display or no OpenGL."""
+"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, a
+window that exits cleanly, and Python errors (never a C abort) where there is no display or no
+OpenGL."""
 
 from __future__ import annotations
 
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import warnings
@@ -68,6 +71,44 @@ def test_the_camera_follows_the_robot():
         env.step(ZERO)
     assert sim.biped.com(sim.data)[0] - com_start > 0.05  # it walked
     assert offset() == pytest.approx(start, abs=1e-9)
+
+
+HUMAN_EPISODE = (
+    "import gymnasium as gym, numpy as np\n"
+    f"env = gym.make('lipm_push_env:{ENV_ID}', render_mode='human')\n"
+    "env.reset(seed=0)\n"
+    "for _ in range(3):\n"
+    "    env.step(np.zeros(2, dtype=np.float32))\n"
+    "print('stepped', flush=True)\n"
+)
+
+
+def display_command() -> list[str]:
+    """The command prefix that gives a child process a display: xvfb-run where Xvfb is installed
+    (no window pops up), else the user's display; skip where neither exists."""
+    if shutil.which("xvfb-run") and shutil.which("xauth"):
+        return ["xvfb-run", "-a"]
+    if has_display():
+        return []
+    pytest.skip("no display for render_mode='human': xvfb-run (packages xvfb, xauth) is not installed and $DISPLAY is unset")
+
+
+@pytest.mark.parametrize("closes, runs", [(True, 5), (False, 3)], ids=["env.close()", "no close()"])
+def test_human_mode_steps_in_a_window_and_the_process_exits_cleanly(closes, runs):
+    """make, reset, three steps, (close,) exit, in fresh processes: exit code 0 every time, where a
+    window drawn in a background thread made the exit segfault or hang in most runs."""
+    command = [*display_command(), sys.executable, "-c", HUMAN_EPISODE + ("env.close()\n" if closes else "")]
+    for run in range(runs):
+        child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            out, err = child.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.communicate()
+            pytest.fail(f"run {run + 1}/{runs} hung (killed after 60 s)")
+        assert child.returncode == 0, f"run {run + 1}/{runs} exited with {child.returncode}: {err}"
+        assert out.strip() == "stepped"
+        assert "GLFWError" not in err and "Exception ignored" not in err, err
 
 
 def test_headless_rgb_array_works_without_mujoco_gl_or_fails_with_a_python_error():
