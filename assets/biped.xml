@@ -38,9 +38,18 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
 <mujoco model="lipm_biped">
   <compiler angle="radian" autolimits="true"/>
 
+  <!-- Visual only, as in Gymnasium's MuJoCo scenes: a gradient sky, a headlight, and a checker
+       floor of 0.25 m squares that the tracking side camera sees pass under a walking robot. -->
   <visual>
     <global offwidth="640" offheight="480"/>
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.4 0.4 0.4" specular="0.1 0.1 0.1"/>
   </visual>
+
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.4 0.5 0.6" rgb2="0 0 0" width="100" height="100"/>
+    <texture name="checker" type="2d" builtin="checker" rgb1="0.1 0.1 0.1" rgb2="0.8 0.8 0.8" width="100" height="100"/>
+    <material name="floor" texture="checker" texrepeat="2 2" texuniform="true" reflectance="0.2"/>
+  </asset>
 
   <default>
     <geom contype="2" conaffinity="1" friction="1.0 0.005 0.0001" rgba="0.7 0.7 0.75 1"/>
@@ -55,7 +64,7 @@ geom (so a body collision can be detected) but not the floor: it moves on its ow
 
   <worldbody>
     <light pos="0 -2 3" dir="0 0.5 -1" directional="true"/>
-    <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="0" rgba="0.85 0.85 0.8 1"/>
+    <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="0" rgba="0.85 0.85 0.8 1" material="floor"/>
 
     <body name="lower_body" pos="0 0 0.655">
       <camera name="side" mode="trackcom" pos="0 -2.6 0.1" xyaxes="1 0 0 0 0 1"/>

@@ -1,6 +1,6 @@
-"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, a
-window that exits cleanly, and Python errors (never a C abort) where there is no display or no
-OpenGL."""
+"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, the
+floor that shows it walking, a window that exits cleanly, and Python errors (never a C abort)
+where there is no display or no OpenGL."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 from lipm_push_env.env import CAMERA, ENV_ID
 from lipm_push_env.rendering import has_display
+from lipm_push_env.walking import simulate_walk
 
 ZERO = np.zeros(2, dtype=np.float32)
 
@@ -71,6 +72,33 @@ def test_the_camera_follows_the_robot():
         env.step(ZERO)
     assert sim.biped.com(sim.data)[0] - com_start > 0.05  # it walked
     assert offset() == pytest.approx(start, abs=1e-9)
+
+
+def test_a_walk_is_seen_moving_over_the_floor():
+    """The camera tracks the robot, so only the floor shows that it walks: the floor beside it
+    stays as it is while the robot stands and changes under 2 s of walking (a uniform floor would not)."""
+    fps = 2.0
+    try:
+        walk = simulate_walk(4, video_fps=fps, video_size=(160, 120))
+    except RuntimeError as error:
+        if "OpenGL" not in str(error):
+            raise
+        pytest.skip(f"no offscreen OpenGL on this machine: {error}")
+    frames = np.array(walk.frames, dtype=float)
+    frame_com_x = np.interp(np.arange(len(frames)) / fps, walk.log.t_s, walk.log.com_x_m)
+    set_off = np.flatnonzero(np.abs(frame_com_x - frame_com_x[0]) < 0.005)[-1]  # the last frame before it walks
+    walked = set_off + round(2 * fps)
+    assert set_off >= fps and frame_com_x[walked] - frame_com_x[set_off] > 0.1
+
+    height, width = frames.shape[1:3]
+    floor = np.concatenate([frames[:, 3 * height // 4 :, : width // 3], frames[:, 3 * height // 4 :, 2 * width // 3 :]], axis=2)
+
+    def change(a: int, b: int) -> float:
+        """Mean absolute change of the floor beside the robot between two frames [0-255 levels]."""
+        return float(np.abs(floor[a] - floor[b]).mean())
+
+    assert change(0, set_off) < 2
+    assert change(set_off, walked) > 20
 
 
 HUMAN_EPISODE = (
