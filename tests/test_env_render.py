@@ -1,9 +1,12 @@
-"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, and
-Python errors (never a C abort) where there is no display or no OpenGL."""
+"""LipmPush-v0's rendering: rgb and depth frames headless, the camera that follows the robot, the
+floor that shows it walking, a window that exits cleanly, and Python errors (never a C abort)
+where there is no display or no OpenGL."""
 
 from __future__ import annotations
 
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import warnings
@@ -15,6 +18,7 @@ from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 from lipm_push_env.env import CAMERA, ENV_ID
 from lipm_push_env.rendering import has_display
+from lipm_push_env.walking import simulate_walk
 
 ZERO = np.zeros(2, dtype=np.float32)
 
@@ -68,6 +72,71 @@ def test_the_camera_follows_the_robot():
         env.step(ZERO)
     assert sim.biped.com(sim.data)[0] - com_start > 0.05  # it walked
     assert offset() == pytest.approx(start, abs=1e-9)
+
+
+def test_a_walk_is_seen_moving_over_the_floor():
+    """The camera tracks the robot, so only the floor shows that it walks: the floor beside it
+    stays as it is while the robot stands and changes under 2 s of walking (a uniform floor would not)."""
+    fps = 2.0
+    try:
+        walk = simulate_walk(4, video_fps=fps, video_size=(160, 120))
+    except RuntimeError as error:
+        if "OpenGL" not in str(error):
+            raise
+        pytest.skip(f"no offscreen OpenGL on this machine: {error}")
+    frames = np.array(walk.frames, dtype=float)
+    frame_com_x = np.interp(np.arange(len(frames)) / fps, walk.log.t_s, walk.log.com_x_m)
+    set_off = np.flatnonzero(np.abs(frame_com_x - frame_com_x[0]) < 0.005)[-1]  # the last frame before it walks
+    walked = set_off + round(2 * fps)
+    assert set_off >= fps and frame_com_x[walked] - frame_com_x[set_off] > 0.1
+
+    height, width = frames.shape[1:3]
+    floor = np.concatenate([frames[:, 3 * height // 4 :, : width // 3], frames[:, 3 * height // 4 :, 2 * width // 3 :]], axis=2)
+
+    def change(a: int, b: int) -> float:
+        """Mean absolute change of the floor beside the robot between two frames [0-255 levels]."""
+        return float(np.abs(floor[a] - floor[b]).mean())
+
+    assert change(0, set_off) < 2
+    assert change(set_off, walked) > 20
+
+
+HUMAN_EPISODE = (
+    "import gymnasium as gym, numpy as np\n"
+    f"env = gym.make('lipm_push_env:{ENV_ID}', render_mode='human')\n"
+    "env.reset(seed=0)\n"
+    "for _ in range(3):\n"
+    "    env.step(np.zeros(2, dtype=np.float32))\n"
+    "print('stepped', flush=True)\n"
+)
+
+
+def display_command() -> list[str]:
+    """The command prefix that gives a child process a display: xvfb-run where Xvfb is installed
+    (no window pops up), else the user's display; skip where neither exists."""
+    if shutil.which("xvfb-run") and shutil.which("xauth"):
+        return ["xvfb-run", "-a"]
+    if has_display():
+        return []
+    pytest.skip("no display for render_mode='human': xvfb-run (packages xvfb, xauth) is not installed and $DISPLAY is unset")
+
+
+@pytest.mark.parametrize("closes, runs", [(True, 5), (False, 3)], ids=["env.close()", "no close()"])
+def test_human_mode_steps_in_a_window_and_the_process_exits_cleanly(closes, runs):
+    """make, reset, three steps, (close,) exit, in fresh processes: exit code 0 every time, where a
+    window drawn in a background thread made the exit segfault or hang in most runs."""
+    command = [*display_command(), sys.executable, "-c", HUMAN_EPISODE + ("env.close()\n" if closes else "")]
+    for run in range(runs):
+        child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            out, err = child.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(child.pid, signal.SIGKILL)
+            child.communicate()
+            pytest.fail(f"run {run + 1}/{runs} hung (killed after 60 s)")
+        assert child.returncode == 0, f"run {run + 1}/{runs} exited with {child.returncode}: {err}"
+        assert out.strip() == "stepped"
+        assert "GLFWError" not in err and "Exception ignored" not in err, err
 
 
 def test_headless_rgb_array_works_without_mujoco_gl_or_fails_with_a_python_error():
