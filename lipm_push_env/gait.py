@@ -45,7 +45,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from .lipm import G, affine_flow, constant_force_state, lipm_state, push_flow_coefficients, push_state
+from .lipm import G, affine_flow, constant_force_state, lipm_state, orbit_velocity, push_flow_coefficients, push_state
 from .params import GaitParams
 
 FEET = ("left", "right")
@@ -407,20 +407,13 @@ class WalkPlan:
         self._last = 0
         self._samples: dict[float, GaitSample] = {}
         self._stop_response: np.ndarray | None = None
-        self.orbit_velocity_m_s = self._orbit_velocity()
+        self.orbit_velocity_m_s = float(orbit_velocity(gait.stride_m, gait.step_period_s, gait.cog_height_m))
         """COG velocity at each step change of the periodic orbit."""
         self.start_zmp_depth_m = 0.0
         """How far behind the ankles the start's ZMP shift reaches."""
         self._build(first_swing)
 
     # -- construction ------------------------------------------------------------------------
-
-    def _orbit_velocity(self) -> float:
-        """v0 with x(T) = +stride/2 from x(0) = -stride/2: eq. 11 is linear in (x0, v0)."""
-        gait = self.gait
-        from_x0, _ = lipm_state(1.0, 0.0, gait.step_period_s, gait.cog_height_m)
-        from_v0, _ = lipm_state(0.0, 1.0, gait.step_period_s, gait.cog_height_m)
-        return float(0.5 * gait.stride_m * (1.0 + from_x0) / from_v0)
 
     def _foot_down(self, x: float) -> FootSample:
         return FootSample(x, self.gait.ankle_height_m, 0.0, 0.0, 0.0, 0.0, True)

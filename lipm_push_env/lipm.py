@@ -42,6 +42,8 @@ _RULE_OF_ARGUMENT = {
     "l_r": "nonnegative",
     "f_max": "nonnegative",
     "tau_max": "nonnegative",
+    "stride": "nonnegative",
+    "period": "positive",
 }
 
 
@@ -49,8 +51,8 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
     """The arguments as float arrays, in order, after checking each against its rule.
 
     The rules are this module's, by argument name: ``z_b``, ``g``, ``m``, ``z_tip`` and the arm
-    lengths ``l1``, ``l2`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``, ``f_max``, ``tau_max``
-    >= 0; any other argument finite. A ValueError names the first argument that breaks its rule.
+    lengths ``l1``, ``l2`` and the step ``period`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``,
+    ``f_max``, ``tau_max`` and ``stride`` >= 0; any other argument finite. A ValueError names the first argument that breaks its rule.
     Other modules checking the same quantities call it too, so that a bad ``z_b`` reads the same
     everywhere.
     ``rules`` overrides the rule of some arguments for one call (e.g. ``{"x_c": "nonzero"}``).
@@ -149,6 +151,20 @@ def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
     """
     x, v, z_b, g = validated(x=x, v=v, z_b=z_b, g=g)
     return _affine_energy(x, v, g / z_b, 0.0)
+
+
+def orbit_velocity(stride, period, z_b, g=G) -> np.ndarray:
+    """COG velocity at the step changes of periodic LIPM walking, ``(stride/2) w / tanh(w T/2)`` (eq. 11).
+
+    Eq. 11 from ``x0 = -stride/2`` reaches ``x_b(T) = +stride/2`` one step ``period`` T later when
+    ``x0_dot = (stride/2) (1 + cosh(w T)) / (sinh(w T) / w)``, ``w = sqrt(g / z_b)``, which is the
+    expression above; eq. 12 gives the same velocity at T, so the orbit's ends mirror each other
+    about the ankle and every step repeats it. Evaluated in that first form, with eq. 11's own
+    cosh and sinh(w T)/w (the walking plan's orbit has always been computed so, to the last bit).
+    """
+    stride, period, z_b, g = validated(stride=stride, period=period, z_b=z_b, g=g)
+    c, s, _ = _flow_basis(g / z_b, period)
+    return 0.5 * stride * (1.0 + c) / s
 
 
 def push_flow_coefficients(x_c, z_b, k, m, g=G) -> tuple[np.ndarray, np.ndarray]:

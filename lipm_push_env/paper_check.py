@@ -25,8 +25,6 @@ import argparse
 import dataclasses
 import sys
 
-import numpy as np
-
 from lipm_push_env import lipm
 from lipm_push_env.params import Params, PushParams, bounded
 from lipm_push_env.stopping import STOP_ON_STANCE, plan_stop
@@ -78,20 +76,11 @@ class PaperCaseResult:
     modified_stride_m: float
 
 
-def steady_step_velocity(stride_m: float, step_period_s: float, cog_height_m: float, g: float = lipm.G) -> float:
-    """COG velocity at the start of a periodic LIPM step from -stride/2 to +stride/2 (eq. 11).
-
-    Solving ``x_b(T) = stride/2`` from ``x_b(0) = -stride/2`` gives ``(stride/2) w coth(w T / 2)``.
-    """
-    w = np.sqrt(g / cog_height_m)
-    return float(0.5 * stride_m * w / np.tanh(0.5 * w * step_period_s))
-
-
 def paper_consistency(case: PaperCase = PaperCase(), /, **changes) -> PaperCaseResult:
     """Run the section-5 case (``case`` with ``changes`` applied, e.g. ``cog_height_m=0.6``)."""
     case = case.replace(**changes) if changes else case
     z_b, m = case.cog_height_m, case.mass_kg
-    v_start = steady_step_velocity(case.stride_m, case.step_period_s, z_b)
+    v_start = float(lipm.orbit_velocity(case.stride_m, case.step_period_s, z_b))
     x_c, v_c = (float(a) for a in lipm.lipm_state(-0.5 * case.stride_m, v_start, case.contact_time_s, z_b))
     push = PushParams(f_max_n=case.f_max_n)
     plan = plan_stop(

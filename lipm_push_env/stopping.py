@@ -163,11 +163,10 @@ def push_through_step(
     """
     x, v, z_b, f_v, m, g = (float(a) for a in lipm.validated(x=x, v=v, z_b=z_b, f_v=f_v, m=m, g=g))
     w2 = g / z_b
-    w = math.sqrt(w2)
     d = f_v / (m * w2)
     y = x - d
     half = 0.5 * stride_m
-    v_nom = half * w / math.tanh(0.5 * w * step_period_s)
+    v_nom = float(lipm.orbit_velocity(stride_m, step_period_s, z_b, g))
     nominal_energy = 0.5 * v_nom**2 - 0.5 * w2 * half**2
     energy = 0.5 * v**2 - 0.5 * w2 * y**2
     if y < 0.0 and (v <= 0.0 or energy <= 0.0):

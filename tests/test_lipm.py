@@ -126,6 +126,26 @@ def test_constant_force_state_matches_integration(rng):
         assert_state_close(lipm.constant_force_state(x_v, v_v, t, z_b, f_v, m), sol)
 
 
+def test_orbit_velocity_makes_the_step_periodic(rng):
+    """Integrated over one period from -stride/2, eq. 11's orbit velocity reaches +stride/2 at the
+    same speed: the next step starts as this one did."""
+    for _ in range(10):
+        stride, period, z_b = rng.uniform(0.02, 0.3), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.0)
+        v0 = lipm.orbit_velocity(stride, period, z_b)
+        x_end, v_end = integrate(lambda x: G / z_b * x, -0.5 * stride, v0, period).y[:, -1]
+        assert x_end == pytest.approx(0.5 * stride, rel=RTOL)
+        assert v_end == pytest.approx(v0, rel=RTOL)
+
+
+def test_orbit_velocity_is_the_coth_form_and_broadcasts():
+    stride, period, z_b = np.array([0.05, 0.1, 0.15]), np.array([[0.6], [1.2]]), 0.6
+    w = math.sqrt(G / z_b)
+    v = lipm.orbit_velocity(stride, period, z_b)
+    assert v.shape == (2, 3)
+    np.testing.assert_allclose(v, 0.5 * stride * w / np.tanh(0.5 * w * period), rtol=1e-14)
+    assert lipm.orbit_velocity(0.0, 1.0, z_b) == 0.0
+
+
 def test_orbital_energy_is_constant_along_lipm_trajectory(rng):
     x0, v0, z_b = -0.07, 0.4, 0.55
     sol = integrate(lambda x: G / z_b * x, x0, v0, 2.0)
@@ -367,6 +387,8 @@ INVALID_CALLS = [
     (lipm.lipm_state, dict(x0=0.0, v0=0.1, t=np.array([0.1, -0.1]), z_b=0.5), "t"),
     (lipm.lipm_state, dict(x0=0.0, v0=0.1, t=0.1, z_b=0.5, g=0.0), "g"),
     (lipm.orbital_energy, dict(x=0.0, v=0.1, z_b=-0.5), "z_b"),
+    (lipm.orbit_velocity, dict(stride=0.1, period=0.0, z_b=0.5), "period"),
+    (lipm.orbit_velocity, dict(stride=-0.1, period=1.0, z_b=0.5), "stride"),
     (lipm.push_state, dict(x_c=0.0, v_c=0.1, t=0.1, z_b=0.5, k=-1.0, m=35.6), "k"),
     (lipm.push_state, dict(x_c=0.0, v_c=0.1, t=0.1, z_b=0.5, k=1.0, m=0.0), "m"),
     (lipm.push_state, dict(x_c=0.0, v_c=np.nan, t=0.1, z_b=0.5, k=1.0, m=1.0), "v_c"),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from lipm_push_env import cli, paper_check
+from lipm_push_env import cli, lipm, paper_check
 from lipm_push_env.paper_check import PaperCase
 
 G = 9.81
@@ -24,21 +24,13 @@ def integrate(acceleration, x0, v0, duration):
 def stride_by_integration(case: PaperCase) -> float:
     """The modified stride from the ODEs (eqs. 10, 19, 21) and eq. 29's quadratic via np.roots."""
     z_b, m, half = case.cog_height_m, case.mass_kg, 0.5 * case.stride_m
-    v_start = paper_check.steady_step_velocity(case.stride_m, case.step_period_s, z_b)
+    v_start = lipm.orbit_velocity(case.stride_m, case.step_period_s, z_b)
     x_c, v_c = integrate(lambda x: G / z_b * x, -half, v_start, case.contact_time_s)
     k = case.tip_height_ratio * case.f_max_n / case.touch_ahead_m
     t_rest = case.step_period_s - case.contact_time_s
     x_rest, v_rest = integrate(lambda x: G / z_b * x - k / m * (x - x_c), x_c, v_c, t_rest)
     roots = np.roots([G / z_b + k / m, 2 * k / m * (x_rest - x_c), -v_rest**2])
     return x_rest + roots[roots > 0].item()
-
-
-def test_steady_step_is_periodic():
-    case = PaperCase()
-    v_start = paper_check.steady_step_velocity(case.stride_m, case.step_period_s, case.cog_height_m)
-    x_end, v_end = integrate(lambda x: G / case.cog_height_m * x, -0.05, v_start, case.step_period_s)
-    assert x_end == pytest.approx(0.05, rel=1e-10)
-    assert v_end == pytest.approx(v_start, rel=1e-10)  # symmetric step: same speed at both ends
 
 
 @pytest.mark.parametrize("cog_height_m", np.linspace(0.5, 0.6, 6))
