@@ -159,11 +159,11 @@ def orbital_energies(status: ControllerStatus, com_x_m: float, com_vx_m_s: float
     """
     x = com_x_m - status.stance_x_m
     if not status.contact or status.stop_plan is None:
-        return float(lipm.orbital_energy(x, com_vx_m_s, z_b)), 0.0
+        return float(lipm.walking_orbital_energy(x, com_vx_m_s, z_b)), 0.0
     anchor = status.spring_anchor_x_m - status.stance_x_m
     k = status.stop_plan.k_n_m
     return (
-        float(lipm.push_orbital_energy(x, com_vx_m_s, anchor, z_b, k, m)),
+        float(lipm.walking_orbital_energy(x, com_vx_m_s, z_b, (anchor, k, m))),
         float(lipm.push_equilibrium_energy(anchor, z_b, k, m)),
     )
 

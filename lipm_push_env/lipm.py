@@ -198,6 +198,21 @@ def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     return _affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
+def walking_orbital_energy(x, v, z_b, spring=None, g=G) -> np.ndarray:
+    """The orbital energy that tells where the COG goes: E (eq. 13) while the robot walks free,
+    E_f (eq. 24) once the arm spring of a contact acts, J/kg.
+
+    ``spring`` is None before contact, else ``(x_c, k, m)``: where eq. 21's spring is anchored
+    (the COG at contact, in the frame of x), its COG stiffness and the robot's mass. The
+    controller's observation, the reproduction's final energy and the report's level sets all
+    choose their energy here.
+    """
+    if spring is None:
+        return orbital_energy(x, v, z_b, g)
+    x_c, k, m = spring
+    return push_orbital_energy(x, v, x_c, z_b, k, m, g)
+
+
 def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
     """E_f at the equilibrium ``x_eq = -a_f / w_f^2`` at rest, ``a_f^2 / (2 w_f^2)`` (eq. 26), J/kg.
 

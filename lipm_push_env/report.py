@@ -286,14 +286,13 @@ def _level_sets(ax, trajectories: dict[str, dict[str, np.ndarray]]) -> None:
         return
     (x_low, x_high), (v_low, v_high) = ax.get_xlim(), ax.get_ylim()
     x, v = np.meshgrid(np.linspace(x_low, x_high, 120), np.linspace(v_low, v_high, 120))
-    spring = [_constant(trajectories, key) for key in ("arm_stiffness_n_m", "robot_mass_kg", "contact_cog_x_m")]
-    if all(spring):
-        (owner, k), (_, m), (_, x_c) = spring
-        energy = lipm.push_orbital_energy(x, v, x_c, z_b[1], k, m)
-        label = f"E_f level sets (eq. 24, k = {k:.3g} N/m of {owner})"
-    else:
-        energy = lipm.orbital_energy(x, v, z_b[1])
+    constants = [_constant(trajectories, key) for key in ("contact_cog_x_m", "arm_stiffness_n_m", "robot_mass_kg")]
+    spring = tuple(value for _, value in constants) if all(constants) else None
+    energy = lipm.walking_orbital_energy(x, v, z_b[1], spring)
+    if spring is None:
         label = "E level sets (eq. 13)"
+    else:
+        label = f"E_f level sets (eq. 24, k = {spring[1]:.3g} N/m of {constants[1][0]})"
     levels = np.unique(np.concatenate([np.linspace(energy.min(), energy.max(), 11)[1:-1], [0.0]]))
     contours = ax.contour(x, v, energy, levels=levels, colors="0.6", linewidths=0.6)
     ax.clabel(contours, fontsize=6, fmt="%.2g")

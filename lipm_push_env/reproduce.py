@@ -28,8 +28,8 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
 - ``final_orbital_energy``: eq. 24 with the final measured COG state relative to the final stance
   ankle (measured; the mean of both ankles in double support), the spring anchored at the COG of
   the contact (``status.spring_anchor_x_m``) and ``k = stop_plan.k_n_m`` (eq. 13 where k = 0, the
-  no-arm case). After a push-through the spring is no longer what the controller models; the
-  value is still computed so.
+  no-arm case, and where no contact happened: :func:`lipm.walking_orbital_energy`). After a
+  push-through the spring is no longer what the controller models; the value is still computed so.
 - ``final_push_force_n`` / ``max_push_force_n``: the hands' true push on the obstacle (contact
   forces) at the end / over the run; ``final_push_force_est_n``: the observer's estimate.
 - ``min_zmp_margin_m``: the smallest distance of the measured ZMP inside the support interval of
@@ -258,12 +258,9 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
     t_end = float(log.t_s[-1])
     stop_t = stop_time(log.t_s, log.com_v_m_s, experiment.rest_speed_m_s)
     fell, collided = bool(log.fell.any()), bool(log.collided.any())
-    k = controller.stop_plan.k_n_m if contact else 0.0
-    anchor = status.spring_anchor_x_m if contact else float(log.com_x_m[-1])
-    energy = lipm.push_orbital_energy(
-        float(log.com_x_m[-1] - stance[-1]), float(log.com_v_m_s[-1]), anchor - float(stance[-1]),
-        gait.cog_height_m, k, sim.biped.robot_mass_kg,
-    )
+    anchor = status.spring_anchor_x_m if contact else math.nan
+    spring = (anchor - float(stance[-1]), controller.stop_plan.k_n_m, sim.biped.robot_mass_kg) if contact else None
+    energy = lipm.walking_orbital_energy(float(log.com_x_m[-1] - stance[-1]), float(log.com_v_m_s[-1]), gait.cog_height_m, spring)
     if contact:
         step = plan.steps[controller.contact_step_index]
         stride = step.landing_x - step.stance_x
@@ -437,8 +434,8 @@ def _phase_panel(ax, run: CaseRun, frame_x: float, rows: np.ndarray, anchor_x_m:
     grid_x, grid_v = np.meshgrid(
         np.linspace(x.min() - pad_x, x.max() + pad_x, 200), np.linspace(min(v.min(), 0.0) - pad_v, v.max() + pad_v, 200)
     )
-    anchor = anchor_x_m - frame_x
-    energy = lipm.push_orbital_energy(grid_x, grid_v, anchor, z_b, k, m)
+    spring = (anchor_x_m - frame_x, k, m)
+    energy = lipm.walking_orbital_energy(grid_x, grid_v, z_b, spring)
     contours = ax.contour(grid_x, grid_v, energy, levels=15, colors="0.7", linewidths=0.6)
     ax.clabel(contours, fontsize=6, fmt="%.3f")
     ax.contour(grid_x, grid_v, energy, levels=[0.0], colors="k", linewidths=1.0, linestyles="--")
@@ -446,7 +443,7 @@ def _phase_panel(ax, run: CaseRun, frame_x: float, rows: np.ndarray, anchor_x_m:
     pushing = modes != Mode.WALK.value
     ax.plot(x[~pushing], v[~pushing], ".", ms=2, color="C0", label="walking")
     ax.plot(x[pushing], v[pushing], ".", ms=2, color="C3", label="after contact")
-    ax.plot(x[-1], v[-1], "s", color="k", ms=5, label=f"{last}, E_f = {float(lipm.push_orbital_energy(x[-1], v[-1], anchor, z_b, k, m)):.4f}")
+    ax.plot(x[-1], v[-1], "s", color="k", ms=5, label=f"{last}, E_f = {float(lipm.walking_orbital_energy(x[-1], v[-1], z_b, spring)):.4f}")
     ax.set_xlabel("COG x relative to the stance ankle [m]")
     ax.set_ylabel("COG velocity [m/s]")
     ax.set_title(f"{title}\nE_f level sets (eq. 24, k = {k:.0f} N/m, dashed E_f = 0)", fontsize=9)

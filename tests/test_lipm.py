@@ -163,6 +163,17 @@ def test_push_orbital_energy_is_constant_along_trajectory(regime, rng):
     assert energy[0] == pytest.approx(0.5 * v_c**2 - 0.5 * G / z_b * x_c**2 - 0.5 * k / m * x_c**2, rel=1e-12)
 
 
+def test_walking_orbital_energy_is_eq_13_before_contact_and_eq_24_with_the_spring():
+    x, v, z_b, x_c, k, m = np.array([-0.05, 0.01, 0.04]), np.array([0.3, 0.25, 0.1]), 0.6, -0.02, 150.0, 35.6
+    free = 0.5 * v**2 - 0.5 * G / z_b * x**2
+    # eq. 24 written out: v^2/2 - (g/z_b - k/m) x^2/2 - (k x_c / m) x
+    pushed = 0.5 * v**2 - 0.5 * (G / z_b - k / m) * x**2 - k * x_c / m * x
+    np.testing.assert_allclose(lipm.walking_orbital_energy(x, v, z_b), free, rtol=1e-13)
+    np.testing.assert_allclose(lipm.walking_orbital_energy(x, v, z_b, (x_c, k, m)), pushed, rtol=1e-13)
+    with pytest.raises(ValueError, match="^m must be > 0"):
+        lipm.walking_orbital_energy(x, v, z_b, (x_c, k, 0.0))
+
+
 def test_push_equilibrium_energy_is_the_energy_at_the_saddle(rng):
     for _ in range(10):
         x_c, _, z_b, m = random_contact(rng)
