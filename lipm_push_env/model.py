@@ -221,10 +221,6 @@ class Biped:
         indices are consecutive (numpy reads and assigns through a slice several times faster)."""
         return IndexSlices(*(index_slice(getattr(self, name)) for name in IndexSlices._fields))
 
-    def foot_geom_ids(self) -> dict[str, list[int]]:
-        """Foot name -> its sole geom ids, as :func:`lipm_push_env.zmp.read_zmp` takes them."""
-        return {side: [geom] for side, geom in self.sole_geoms.items()}
-
     def pelvis_pose(self, data: mujoco.MjData) -> tuple[float, float, float]:
         """World (x, z) of the hip axis and the upper body's pitch (positive leaning back)."""
         x, z, pitch = data.qpos[self.root_qpos]

@@ -18,7 +18,7 @@ from lipm_push_env.gait import (
     swing_lift_coefficients,
 )
 from lipm_push_env.params import GaitParams
-from lipm_push_env.zmp import support_interval, zmp_margin
+from zmp_oracle import support_interval, zmp_margin
 
 G = 9.81
 SOLE = 0.270

@@ -8,11 +8,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm, model as biped_model, names, zmp
+from lipm_push_env import lipm, model as biped_model, names
 from lipm_push_env.kinematics import PostureSolver, contact_arm_angles
 from lipm_push_env.model import Biped, build_model, configure_obstacle, index_slice
 from lipm_push_env.names import SIDES
 from lipm_push_env.params import ArmParams, ObstacleParams, ServoParams, SimParams
+
+import zmp_oracle
 
 G = 9.81
 COG_HEIGHT_M = 0.60  # the nominal z_b used throughout the project's walking
@@ -288,7 +290,7 @@ def test_standing_has_two_contacts_per_sole_and_sensors_agree_with_zmp_reader(mo
         total += fz
         cop_moment += fz * px
     assert total == pytest.approx(weight, rel=1e-3)
-    reading = zmp.read_zmp(model, data, biped.foot_geom_ids(), biped.sole_length_m)
+    reading = zmp_oracle.read_zmp(model, data, zmp_oracle.foot_geom_ids(biped), biped.sole_length_m)
     assert reading.zmp_x == pytest.approx(cop_moment / total, abs=1e-6)
     assert reading.margin_m > 0.1  # standing still: the ZMP sits near the sole's centre
 

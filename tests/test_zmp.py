@@ -1,4 +1,6 @@
-"""ZMP, support interval and margin: hand computations and boxes resting on a MuJoCo floor."""
+"""The ZMP oracle (tests/zmp_oracle.py) against hand computations and boxes resting on a MuJoCo
+floor, and the product's ZMP (the simulation's, from the feet's contact sensors) against the
+oracle over a walk and a stop at a wall, control period by control period."""
 
 from __future__ import annotations
 
@@ -8,7 +10,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env.zmp import read_zmp, support_interval, zmp_margin, zmp_x_from_contacts
+from lipm_push_env import reproduce
+from lipm_push_env.params import ObstacleParams
+from lipm_push_env.simulation import Simulation
+from zmp_oracle import foot_geom_ids, read_zmp, support_interval, zmp_margin, zmp_x_from_contacts
 
 G = 9.81
 SOLE = 0.27
@@ -198,3 +203,61 @@ def test_the_force_on_the_foot_is_upward_whichever_geom_mujoco_lists_first():
     reading = read_zmp(model, data, {"left": [model.geom("sole").id]}, SOLE)
     assert reading.normal_force["left"] == pytest.approx(2.0 * G, rel=1e-3)
     assert reading.zmp_x == pytest.approx(float(data.subtree_com[1, 0]), abs=1e-4)
+
+
+# -- the product's ZMP against the oracle --------------------------------------------------------
+
+SENSOR_ZMP_TOLERANCE_M = 3e-3
+"""How far the simulation's ZMP may lie from the oracle's in any control period.
+
+The two differ only where there is friction. MuJoCo's net-force reduction of a sole's contact
+sensor puts the sole's force at its contacts' centroid weighted by each contact force's magnitude,
+where the ZMP weights them by their vertical force, and the simulation leaves out the moment of
+the tangential forces about the floor (their points lie inside the contacts' ~0.3 mm of
+penetration). In LIPM walking the tangential force is a fraction ~|x - p| / z_b <~ 0.2 of the
+normal one, which moves the weights by ~2 % and the ZMP by about a millimetre (1.7 mm at most
+over these runs). 3 mm is 2 % of the sole's half-length and well inside the smallest margins the
+project reports (45 mm and more), so a margin read from the sensors is right to that accuracy;
+a sensor read from the wrong foot, frame or instant is off by centimetres.
+"""
+
+
+def _sensor_and_oracle(sim: Simulation, until_s: float) -> list[tuple]:
+    """(measurement, oracle reading) at the end of every control period until ``until_s``."""
+    feet = foot_geom_ids(sim.biped)
+    rows = []
+    while sim.data.time < until_s - 1e-9:
+        measurement = sim.advance()
+        rows.append((measurement, read_zmp(sim.model, sim.data, feet, sim.biped.sole_length_m)))
+    return rows
+
+
+def _assert_sensor_zmp_is_the_oracles(rows: list[tuple]) -> None:
+    double = 0
+    for m, oracle in rows:
+        # The same soles are loaded: the support intervals are the same numbers.
+        assert m.support_m == oracle.support or (math.isnan(m.support_m[0]) and math.isnan(oracle.support[0])), m.time_s
+        assert m.zmp_x_m == pytest.approx(oracle.zmp_x, abs=SENSOR_ZMP_TOLERANCE_M), m.time_s
+        assert m.zmp_margin_m == pytest.approx(oracle.margin_m, abs=SENSOR_ZMP_TOLERANCE_M), m.time_s
+        double += all(oracle.in_contact.values())
+    assert 0 < double < len(rows)  # both single and double support were compared
+
+
+def test_the_simulations_zmp_is_the_oracles_over_a_walk():
+    sim = Simulation(4)
+    sim.configure_obstacle(ObstacleParams(kind="none"))
+    sim.reset_standing()
+    rows = _sensor_and_oracle(sim, sim.plan.end_time_s + 0.5)
+    assert not any(m.fell for m, _ in rows)
+    _assert_sensor_zmp_is_the_oracles(rows)
+
+
+def test_the_simulations_zmp_is_the_oracles_in_a_stop_at_a_wall():
+    experiment = reproduce.Experiment()
+    sim = Simulation(experiment.n_steps)
+    sim.configure_obstacle(ObstacleParams(kind="wall", x_m=reproduce.wall_position(experiment)))
+    sim.reset_standing()
+    rows = _sensor_and_oracle(sim, 7.0)
+    assert math.isfinite(sim.controller.contact_time_s) and rows[-1][0].push_force_true_n > 1.0  # it pushes the wall
+    assert abs(rows[-1][0].com_vx_m_s) < 0.01 and not any(m.fell or m.collided for m, _ in rows)  # and has stopped
+    _assert_sensor_zmp_is_the_oracles(rows)

@@ -1,4 +1,9 @@
-"""Zero moment point from the foot contact forces, the support interval and the margin between them.
+"""An independent ZMP for the tests: from every foot contact's force, by ``mujoco.mj_contactForce``.
+
+The product measures the ZMP once, in :meth:`lipm_push_env.simulation.Simulation.measure`, from
+the feet's contact sensors (MuJoCo's net force of each sole and the point it reduces the sole's
+contacts to). This module computes it another way, from the contacts in ``data.contact`` one by
+one, so that tests can check the product's ZMP, support interval and margin against it.
 
 Sagittal plane only: x forward, z up, floor at z = 0. The ZMP is the point on the floor about
 which the contact forces have no moment about the y axis; the support interval is the x extent
@@ -7,7 +12,8 @@ interval's nearest edge, negative outside it. The paper's walking is stable whil
 inside the sole (its section 5, Fig. 12).
 
 The three pure functions take plain numbers; :func:`read_zmp` gathers their input from a MuJoCo
-``data.contact`` list with ``mujoco.mj_contactForce`` and is meant to run every control step.
+``data.contact`` list with ``mujoco.mj_contactForce``; :func:`foot_geom_ids` names the robot's
+sole geoms as it takes them.
 """
 
 from __future__ import annotations
@@ -18,6 +24,8 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
+from lipm_push_env.model import Biped
 
 
 def zmp_x_from_contacts(points_x, points_z, forces) -> float:
@@ -169,3 +177,8 @@ def read_zmp(
     interval = _interval(centres, sole_length_m)
     zmp = _zmp_x(xs, zs, fxs, fzs)
     return ZmpReading(zmp, interval, zmp_margin(zmp, interval), in_contact, normal)
+
+
+def foot_geom_ids(biped: Biped) -> dict[str, list[int]]:
+    """Foot name -> its sole geom ids, as :func:`read_zmp` takes them."""
+    return {side: [geom] for side, geom in biped.sole_geoms.items()}
