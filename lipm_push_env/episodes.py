@@ -46,6 +46,7 @@ from .env import ENV_ID, LipmPushEnv, params_from
 from .evaluation import EpisodeResult
 from .params import PushParams
 from .scenarios import Scenario
+from .simulation import PeriodLog
 
 POLICIES = ("analytic", "no_arm", "residual")
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
@@ -147,34 +148,32 @@ def run_episode(
 
 
 def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
-    """The evaluation's trajectory series (one sample per control period) and constants."""
-    t0 = env.start_time_s
-    measurements = [m for m, _, _ in periods]
-    statuses = [s for _, s, _ in periods]
+    """The evaluation's trajectory series (one sample per control period) and constants.
 
-    def series(values) -> np.ndarray:
-        return np.array(list(values), dtype=float)
-
+    The periods are recorded in a :class:`~lipm_push_env.simulation.PeriodLog` under the
+    measurement's names; the stored series (:data:`~lipm_push_env.evaluation.TRAJECTORY_SERIES`)
+    take them as they are where the quantity is the same, and derive the others: the time since
+    the episode's start, the COG in the stance ankle's frame and the support's two ends.
+    """
+    log = PeriodLog(status_fields=("stance_x_m",))
+    for measurement, status, base_x in periods:
+        log.append(measurement, status, base_x_m=base_x, orbital_energy=env.energies(measurement, status)[0])
+    series = log.arrays()
+    kept = ("base_x_m", "obstacle_x_m", "push_force_est_n", "push_force_true_n", "hand_x_base_m", "hand_z_base_m", "zmp_x_m")
     trajectory = {
-        "t_s": series(m.time_s - t0 for m in measurements),
-        "cog_x_m": series(m.com_x_m - s.stance_x_m for m, s in zip(measurements, statuses)),
-        "cog_v_m_s": series(m.com_vx_m_s for m in measurements),
-        "base_x_m": series(base_x for _, _, base_x in periods),
-        "obstacle_x_m": series(m.obstacle_x_m for m in measurements),
-        "push_force_est_n": series(m.push_force_est_n for m in measurements),
-        "push_force_true_n": series(m.push_force_true_n for m in measurements),
-        "hand_x_base_m": series(m.hand_x_base_m for m in measurements),
-        "hand_z_base_m": series(m.hand_z_base_m for m in measurements),
-        "zmp_x_m": series(m.zmp_x_m for m in measurements),
-        "support_min_m": series(m.support_m[0] for m in measurements),
-        "support_max_m": series(m.support_m[1] for m in measurements),
-        "orbital_energy": series(env.energies(m, s)[0] for m, s in zip(measurements, statuses)),
+        "t_s": series["time_s"] - env.start_time_s,
+        "cog_x_m": series["com_x_m"] - series["stance_x_m"],
+        "cog_v_m_s": series["com_vx_m_s"],
+        **{key: series[key] for key in kept},
+        "support_min_m": series["support_m"][:, 0],
+        "support_max_m": series["support_m"][:, 1],
+        "orbital_energy": series["orbital_energy"],
         "cog_height_m": np.array(env.gait.cog_height_m),
         "robot_mass_kg": np.array(env.simulation.biped.robot_mass_kg),
     }
-    final = statuses[-1]
+    final = periods[-1][1]
     if final.contact and final.stop_plan is not None:
-        trajectory["contact_time_s"] = np.array(final.contact_time_s - t0)
+        trajectory["contact_time_s"] = np.array(final.contact_time_s - env.start_time_s)
         trajectory["arm_stiffness_n_m"] = np.array(final.stop_plan.k_n_m)
         trajectory["contact_cog_x_m"] = np.array(final.stop_plan.x_c_m)
     return trajectory

@@ -20,10 +20,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from lipm_push_env import lipm
+from lipm_push_env import lipm, plotting
 from lipm_push_env.evaluation import (
     DIMENSIONS,
     RECORD_FIELDS,
@@ -197,22 +196,12 @@ def _colours(policies: Sequence[str]) -> dict[str, str]:
     return {policy: f"C{i % 10}" for i, policy in enumerate(policies)}
 
 
-def _figure(width_in: float, height_in: float) -> Figure:
-    # constrained layout keeps tick labels of side-by-side panels and outside legends from overlapping
-    return Figure(figsize=(width_in, height_in), layout="constrained")
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=_DPI)
-    return path
-
-
 def _success_by_kind_figure(results: Sequence[EpisodeResult], path: Path) -> Path:
     policies = policies_of(results)
     table = breakdown(results, "kind")
     overall = success_rates(results)
     groups = [*OBSTACLE_KINDS, "all"]
-    fig = _figure(9, 4)
+    fig = plotting.figure(9, 4)
     ax = fig.add_subplot()
     width = 0.8 / len(policies)
     for i, policy in enumerate(policies):
@@ -229,12 +218,12 @@ def _success_by_kind_figure(results: Sequence[EpisodeResult], path: Path) -> Pat
     ax.set_ylabel("stop-success rate")
     ax.set_title("Stop-success by obstacle kind (bars: 95% Wilson intervals)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _heatmap_figure(results: Sequence[EpisodeResult], rows: str, columns: str, binning: Binning, path: Path) -> Path:
     policies = policies_of(results)
-    fig = _figure(4.2 * len(policies) + 1.0, 3.8)
+    fig = plotting.figure(4.2 * len(policies) + 1.0, 3.8)
     axes = fig.subplots(1, len(policies), squeeze=False)[0]
     image = None
     for ax, policy in zip(axes, policies):
@@ -251,13 +240,13 @@ def _heatmap_figure(results: Sequence[EpisodeResult], rows: str, columns: str, b
     axes[0].set_ylabel(DIMENSIONS[rows][0])
     fig.colorbar(image, ax=list(axes), label="stop-success rate", fraction=0.05)
     fig.suptitle(f"Stop-success over {DIMENSIONS[rows][0]} x {DIMENSIONS[columns][0]}")
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _outcome_figure(results: Sequence[EpisodeResult], path: Path) -> Path:
     counts = outcome_counts(results)
     policies = list(counts)
-    fig = _figure(9, 1.4 + 0.5 * len(policies))
+    fig = plotting.figure(9, 1.4 + 0.5 * len(policies))
     ax = fig.add_subplot()
     left = np.zeros(len(policies))
     for outcome in OUTCOMES:
@@ -268,7 +257,7 @@ def _outcome_figure(results: Sequence[EpisodeResult], path: Path) -> Path:
     ax.set_xlabel("episodes")
     ax.set_title("Outcomes")
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _constant(trajectories: dict[str, dict[str, np.ndarray]], key: str) -> tuple[str, float] | None:
@@ -370,12 +359,12 @@ def _example_figure(trajectories: dict[str, dict[str, np.ndarray]], title: str, 
     if not panels:
         return None
     rows = (len(panels) + 1) // 2
-    fig = _figure(11, 3.4 * rows)
+    fig = plotting.figure(11, 3.4 * rows)
     colours = _colours(list(trajectories))
     for i, draw in enumerate(panels):
         draw(fig.add_subplot(rows, 2, i + 1), trajectories, colours)
     fig.suptitle(title, fontsize=10)
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _describe(result: EpisodeResult) -> str:

@@ -61,14 +61,13 @@ import time
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from . import lipm
+from . import lipm, plotting
 from .controller import Mode
 from .gait import DOUBLE, StepRecord
 from .names import SIDES
 from .params import ObstacleParams, Params, PushParams, bounded
-from .simulation import Simulation
+from .simulation import PeriodLog, Simulation
 
 CASES = ("wall", "sliding_box", "wall_no_arm")
 
@@ -88,6 +87,7 @@ CONTACT_TOLERANCE_S = 0.1
 """How close to the paper's 4.55 s the wall case's contact must be."""
 MIN_STEPS_PUSHING = 3
 """Steps after contact the sliding box case must walk on for."""
+_DPI = 100
 
 
 @dataclasses.dataclass(frozen=True)
@@ -113,42 +113,18 @@ class Experiment(Params):
 
 
 @dataclasses.dataclass(frozen=True)
-class CaseLog:
-    """One row per control update of a case (world frame unless named otherwise)."""
-
-    t_s: np.ndarray
-    com_x_m: np.ndarray
-    com_v_m_s: np.ndarray
-    base_x_m: np.ndarray
-    """Pelvis (root body) x."""
-    front_x_m: np.ndarray
-    """The robot's front surface x (site ``front_surface``)."""
-    obstacle_x_m: np.ndarray
-    zmp_x_m: np.ndarray
-    support_rear_m: np.ndarray
-    support_front_m: np.ndarray
-    zmp_margin_m: np.ndarray
-    force_est_n: np.ndarray
-    force_true_n: np.ndarray
-    force_cmd_n: np.ndarray
-    hand_x_base_m: np.ndarray
-    hand_z_base_m: np.ndarray
-    ankle_x_m: np.ndarray
-    """(n, 2) measured ankle x of the (left, right) legs."""
-    mode: np.ndarray
-    """The controller's mode after the update (its value string)."""
-    fell: np.ndarray
-    collided: np.ndarray
-
-
-@dataclasses.dataclass(frozen=True)
 class CaseRun:
     """A finished case: its settings, log and the simulation as it ended."""
 
     name: str
     obstacle: ObstacleParams
     push: PushParams
-    log: CaseLog
+    log: dict[str, np.ndarray]
+    """One row per control update (world frame unless named otherwise; see
+    :class:`~lipm_push_env.simulation.PeriodLog`): every :class:`~lipm_push_env.simulation.Measurement`
+    field, the controller's ``mode`` and ``push_force_cmd_n`` after the update, ``base_x_m`` (the
+    pelvis, root body, x), ``front_x_m`` (the front surface's x, site ``front_surface``) and
+    ``ankle_x_m`` (n, 2), the measured ankle x of the (left, right) legs."""
     sim: Simulation
 
 
@@ -179,28 +155,19 @@ def run_case(name: str, wall_x_m: float, experiment: Experiment = Experiment()) 
     sim = Simulation(experiment.n_steps, push=push)
     sim.configure_obstacle(obstacle)
     sim.reset_standing()
-    rows: dict[str, list] = {f.name: [] for f in dataclasses.fields(CaseLog)}
+    log = PeriodLog(status_fields=("mode", "push_force_cmd_n"))
     b = sim.biped
     while sim.data.time < experiment.duration_s - 1e-9:
         m = sim.advance()
         data, controller = sim.data, sim.controller
-        values = {
-            "t_s": m.time_s, "com_x_m": m.com_x_m, "com_v_m_s": m.com_vx_m_s,
-            "base_x_m": float(data.xpos[b.root_body, 0]), "front_x_m": float(data.site_xpos[b.front_surface_site, 0]),
-            "obstacle_x_m": m.obstacle_x_m, "zmp_x_m": m.zmp_x_m,
-            "support_rear_m": m.support_m[0], "support_front_m": m.support_m[1], "zmp_margin_m": m.zmp_margin_m,
-            "force_est_n": m.push_force_est_n, "force_true_n": m.push_force_true_n,
-            "force_cmd_n": controller.status.push_force_cmd_n,
-            "hand_x_base_m": m.hand_x_base_m, "hand_z_base_m": m.hand_z_base_m,
-            "ankle_x_m": controller.ankles_x(data.qpos), "mode": controller.mode.value,
-            "fell": m.fell, "collided": m.collided,
-        }
-        for key, value in values.items():
-            rows[key].append(value)
+        log.append(
+            m, controller.status,
+            base_x_m=float(data.xpos[b.root_body, 0]), front_x_m=float(data.site_xpos[b.front_surface_site, 0]),
+            ankle_x_m=controller.ankles_x(data.qpos),
+        )
         if m.fell:
             break
-    log = CaseLog(**{key: np.array(values) for key, values in rows.items()})
-    return CaseRun(name, obstacle, push, log, sim)
+    return CaseRun(name, obstacle, push, log.arrays(), sim)
 
 
 def reproduce(experiment: Experiment = Experiment()) -> tuple[float, dict[str, CaseRun]]:
@@ -235,10 +202,10 @@ def steps_after(steps: tuple[StepRecord, ...], contact_step_index: int, t_end_s:
     return len(done), sum(1 for s in done if s.landing_x - s.stance_x > 1e-3)
 
 
-def stance_ankle_x(log: CaseLog, support: np.ndarray) -> np.ndarray:
-    """Measured x of the stance ankle at each row: the plan's stance leg, both ankles' mean in
-    double support."""
-    left, right = log.ankle_x_m[:, 0], log.ankle_x_m[:, 1]
+def stance_ankle_x(log: dict[str, np.ndarray], support: np.ndarray) -> np.ndarray:
+    """Measured x of the stance ankle at each row of a case's log: the plan's stance leg, both
+    ankles' mean in double support."""
+    left, right = log["ankle_x_m"][:, 0], log["ankle_x_m"][:, 1]
     return np.where(support == SIDES[0], left, np.where(support == SIDES[1], right, 0.5 * (left + right)))
 
 
@@ -252,45 +219,46 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
     controller, plan = sim.controller, sim.plan
     status = controller.status
     gait = sim.params["gait"]
-    support = plan.sample(log.t_s).support
+    t, com_x, com_v, ankles = log["time_s"], log["com_x_m"], log["com_vx_m_s"], log["ankle_x_m"]
+    support = plan.sample(t).support
     stance = stance_ankle_x(log, support)
     contact = controller.stop_plan is not None
-    t_end = float(log.t_s[-1])
-    stop_t = stop_time(log.t_s, log.com_v_m_s, experiment.rest_speed_m_s)
-    fell, collided = bool(log.fell.any()), bool(log.collided.any())
+    t_end = float(t[-1])
+    stop_t = stop_time(t, com_v, experiment.rest_speed_m_s)
+    fell, collided = bool(log["fell"].any()), bool(log["collided"].any())
     anchor = status.spring_anchor_x_m if contact else math.nan
     spring = (anchor - float(stance[-1]), controller.stop_plan.k_n_m, sim.biped.robot_mass_kg) if contact else None
-    energy = lipm.walking_orbital_energy(float(log.com_x_m[-1] - stance[-1]), float(log.com_v_m_s[-1]), gait.cog_height_m, spring)
+    energy = lipm.walking_orbital_energy(float(com_x[-1] - stance[-1]), float(com_v[-1]), gait.cog_height_m, spring)
     if contact:
         step = plan.steps[controller.contact_step_index]
         stride = step.landing_x - step.stance_x
         n_after, n_forward = steps_after(plan.steps, controller.contact_step_index, t_end)
     else:
         stride, n_after, n_forward = math.nan, 0, 0
-    margin = float(np.min(log.zmp_margin_m))
+    margin = float(np.min(log["zmp_margin_m"]))
     results = {
         "contact_time_s": _finite_or_none(controller.contact_time_s),
         "modified_stride_m": _finite_or_none(stride),
         "stop_time_s": _finite_or_none(stop_t),
-        "final_gap_m": float(log.obstacle_x_m[-1] - log.front_x_m[-1]),
-        "cog_travel_after_contact_m": float(log.com_x_m[-1]) - anchor if contact else None,
+        "final_gap_m": float(log["obstacle_x_m"][-1] - log["front_x_m"][-1]),
+        "cog_travel_after_contact_m": float(com_x[-1]) - anchor if contact else None,
         "final_orbital_energy": _finite_or_none(float(energy)),
-        "final_push_force_n": float(log.force_true_n[-1]),
-        "final_push_force_est_n": float(log.force_est_n[-1]),
-        "max_push_force_n": float(np.max(log.force_true_n)),
+        "final_push_force_n": float(log["push_force_true_n"][-1]),
+        "final_push_force_est_n": float(log["push_force_est_n"][-1]),
+        "max_push_force_n": float(np.max(log["push_force_true_n"])),
         "min_zmp_margin_m": _finite_or_none(margin),
         "collided": collided,
         "fell": fell,
         "stopped": bool(math.isfinite(stop_t) and not fell and not collided),
         "steps_after_contact": n_after,
         "forward_steps_after_contact": n_forward,
-        "feet_together_at_end": bool(support[-1] == DOUBLE and abs(log.ankle_x_m[-1, 0] - log.ankle_x_m[-1, 1]) < 0.01),
-        "final_speed_m_s": float(log.com_v_m_s[-1]),
+        "feet_together_at_end": bool(support[-1] == DOUBLE and abs(ankles[-1, 0] - ankles[-1, 1]) < 0.01),
+        "final_speed_m_s": float(com_v[-1]),
         "final_time_s": t_end,
-        "obstacle_travel_m": float(log.obstacle_x_m[-1] - log.obstacle_x_m[0]),
+        "obstacle_travel_m": float(log["obstacle_x_m"][-1] - log["obstacle_x_m"][0]),
         "k_arm_n_m": controller.stop_plan.k_arm_n_m if contact else None,
         "stop_mode": controller.stop_plan.mode if contact else None,
-        "final_mode": str(log.mode[-1]),
+        "final_mode": log["mode"][-1].value,
         "mode_changes": _mode_changes(log),
         "step_change": controller.step_change,
         "obstacle": dataclasses.asdict(run.obstacle),
@@ -300,9 +268,10 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
     return results
 
 
-def _mode_changes(log: CaseLog) -> list[dict]:
-    changes = [0, *np.flatnonzero(log.mode[1:] != log.mode[:-1]) + 1]
-    return [{"t_s": float(log.t_s[i]), "mode": str(log.mode[i])} for i in changes]
+def _mode_changes(log: dict[str, np.ndarray]) -> list[dict]:
+    modes = log["mode"]
+    changes = [0, *np.flatnonzero(modes[1:] != modes[:-1]) + 1]
+    return [{"t_s": float(log["time_s"][i]), "mode": modes[i].value} for i in changes]
 
 
 def acceptance(name: str, results: dict, f_max_n: float) -> dict[str, bool]:
@@ -427,7 +396,7 @@ def _phase_panel(ax, run: CaseRun, frame_x: float, rows: np.ndarray, anchor_x_m:
     ``last`` names the rows' last point."""
     log, sim = run.log, run.sim
     controller = sim.controller
-    x, v = log.com_x_m[rows] - frame_x, log.com_v_m_s[rows]
+    x, v = log["com_x_m"][rows] - frame_x, log["com_vx_m_s"][rows]
     k = controller.stop_plan.k_n_m
     z_b, m = sim.params["gait"].cog_height_m, sim.biped.robot_mass_kg
     pad_x, pad_v = 0.02, 0.05
@@ -439,8 +408,7 @@ def _phase_panel(ax, run: CaseRun, frame_x: float, rows: np.ndarray, anchor_x_m:
     contours = ax.contour(grid_x, grid_v, energy, levels=15, colors="0.7", linewidths=0.6)
     ax.clabel(contours, fontsize=6, fmt="%.3f")
     ax.contour(grid_x, grid_v, energy, levels=[0.0], colors="k", linewidths=1.0, linestyles="--")
-    modes = log.mode[rows]
-    pushing = modes != Mode.WALK.value
+    pushing = log["mode"][rows] != Mode.WALK
     ax.plot(x[~pushing], v[~pushing], ".", ms=2, color="C0", label="walking")
     ax.plot(x[pushing], v[pushing], ".", ms=2, color="C3", label="after contact")
     ax.plot(x[-1], v[-1], "s", color="k", ms=5, label=f"{last}, E_f = {float(lipm.walking_orbital_energy(x[-1], v[-1], z_b, spring)):.4f}")
@@ -455,28 +423,24 @@ def figure_phase_plane(run: CaseRun, path: Path) -> Path:
     log, sim = run.log, run.sim
     controller = sim.controller
     step = sim.plan.steps[controller.contact_step_index]
-    support = sim.plan.sample(log.t_s).support
+    t = log["time_s"]
+    support = sim.plan.sample(t).support
     stance = stance_ankle_x(log, support)
     anchor = controller.status.spring_anchor_x_m
-    fig = Figure(figsize=(11, 4.6), layout="constrained")
-    in_step = (log.t_s >= step.t_start_s) & (log.t_s < step.t_end_s)
+    fig = plotting.figure(11, 4.6)
+    in_step = (t >= step.t_start_s) & (t < step.t_end_s)
     frame = float(np.mean(stance[in_step]))
     _phase_panel(fig.add_subplot(1, 2, 1), run, frame, in_step, anchor, f"contact step {step.index} (stance x = {frame:.3f} m)", "step change")
-    after = log.t_s >= step.t_end_s
+    after = t >= step.t_end_s
     final = float(stance[-1])
     _phase_panel(fig.add_subplot(1, 2, 2), run, final, after, anchor, f"after the step change (final stance x = {final:.3f} m)", "end")
     fig.suptitle(f"Fig. 7: phase plane of the COG, case '{run.name}'", fontsize=10)
-    return _save(fig, path)
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    fig.savefig(path, dpi=100)
-    return path
+    return plotting.save(fig, path, _DPI)
 
 
 def _per_case_figure(runs: dict[str, CaseRun], draw, title: str, path: Path) -> Path:
     """One panel per case, one above the other; ``draw(ax, run)`` fills one and returns its title."""
-    fig = Figure(figsize=(11, 2.6 * len(runs)), layout="constrained")
+    fig = plotting.figure(11, 2.6 * len(runs))
     axes = [fig.add_subplot(len(runs), 1, i + 1) for i in range(len(runs))]
     for ax, run in zip(axes, runs.values()):
         ax.set_title(draw(ax, run), fontsize=9)
@@ -484,7 +448,7 @@ def _per_case_figure(runs: dict[str, CaseRun], draw, title: str, path: Path) -> 
         ax.legend(fontsize=7, loc="upper left")
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(title, fontsize=10)
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _contact_line(ax, run: CaseRun) -> None:
@@ -495,28 +459,28 @@ def _contact_line(ax, run: CaseRun) -> None:
 
 def figure_base_position(runs: dict[str, CaseRun], path: Path) -> Path:
     """Fig. 9: pelvis x over time for every case, the obstacle's rear face dashed."""
-    fig = Figure(figsize=(10, 4.5), layout="constrained")
+    fig = plotting.figure(10, 4.5)
     ax = fig.add_subplot()
     for i, (name, run) in enumerate(runs.items()):
         log = run.log
-        ax.plot(log.t_s, log.base_x_m, color=f"C{i}", label=f"{name}: base")
-        ax.plot(log.t_s, log.front_x_m, color=f"C{i}", lw=0.8, alpha=0.6, label=f"{name}: front surface")
-        ax.plot(log.t_s, log.obstacle_x_m, "--", color=f"C{i}", label=f"{name}: obstacle face")
+        ax.plot(log["time_s"], log["base_x_m"], color=f"C{i}", label=f"{name}: base")
+        ax.plot(log["time_s"], log["front_x_m"], color=f"C{i}", lw=0.8, alpha=0.6, label=f"{name}: front surface")
+        ax.plot(log["time_s"], log["obstacle_x_m"], "--", color=f"C{i}", label=f"{name}: obstacle face")
         _contact_line(ax, run)
-    ax.set_ylim(min(float(np.min(r.log.base_x_m)) for r in runs.values()) - 0.05,
-                max(float(np.max(r.log.front_x_m)) for r in runs.values()) + 0.15)
+    ax.set_ylim(min(float(np.min(r.log["base_x_m"])) for r in runs.values()) - 0.05,
+                max(float(np.max(r.log["front_x_m"])) for r in runs.values()) + 0.15)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("x [m]")
     ax.set_title("Fig. 9: base (pelvis) position (dotted: contact)", fontsize=10)
     ax.legend(fontsize=7, ncol=3)
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _force_panel(ax, run: CaseRun) -> str:
     log = run.log
-    ax.plot(log.t_s, log.force_est_n, label="estimated (observer)")
-    ax.plot(log.t_s, log.force_true_n, "--", label="true (contact)")
-    ax.plot(log.t_s, log.force_cmd_n, ":", color="k", label="commanded")
+    ax.plot(log["time_s"], log["push_force_est_n"], label="estimated (observer)")
+    ax.plot(log["time_s"], log["push_force_true_n"], "--", label="true (contact)")
+    ax.plot(log["time_s"], log["push_force_cmd_n"], ":", color="k", label="commanded")
     ax.axhline(run.push.f_max_n, color="C3", lw=0.6, label="f_max")
     ax.set_ylabel("push [N]")
     return run.name
@@ -529,26 +493,26 @@ def figure_arm_force(runs: dict[str, CaseRun], path: Path) -> Path:
 
 def figure_hand_position(runs: dict[str, CaseRun], path: Path) -> Path:
     """Fig. 11: the (left) arm tip in the base frame, x and z, every case."""
-    fig = Figure(figsize=(10, 6), layout="constrained")
+    fig = plotting.figure(10, 6)
     ax_x, ax_z = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
     for i, (name, run) in enumerate(runs.items()):
-        ax_x.plot(run.log.t_s, run.log.hand_x_base_m, color=f"C{i}", label=name)
-        ax_z.plot(run.log.t_s, run.log.hand_z_base_m, color=f"C{i}", label=name)
+        ax_x.plot(run.log["time_s"], run.log["hand_x_base_m"], color=f"C{i}", label=name)
+        ax_z.plot(run.log["time_s"], run.log["hand_z_base_m"], color=f"C{i}", label=name)
         _contact_line(ax_x, run)
     ax_x.set_ylabel("x (forward of the hip axis) [m]")
     ax_z.set_ylabel("z (above the hip axis) [m]")
     ax_z.set_xlabel("t [s]")
     ax_x.legend(fontsize=7)
     fig.suptitle("Fig. 11: arm tip in the base frame", fontsize=10)
-    return _save(fig, path)
+    return plotting.save(fig, path, _DPI)
 
 
 def _zmp_panel(ax, run: CaseRun) -> str:
     log = run.log
-    ax.fill_between(log.t_s, log.support_rear_m, log.support_front_m, color="0.85", label="soles in contact")
-    ax.plot(log.t_s, log.zmp_x_m, lw=0.8, label="ZMP")
+    ax.fill_between(log["time_s"], log["support_m"][:, 0], log["support_m"][:, 1], color="0.85", label="soles in contact")
+    ax.plot(log["time_s"], log["zmp_x_m"], lw=0.8, label="ZMP")
     ax.set_ylabel("x [m]")
-    margin = float(np.min(log.zmp_margin_m))
+    margin = float(np.min(log["zmp_margin_m"]))
     return f"{run.name}: " + (f"smallest margin {1000 * margin:.1f} mm" if math.isfinite(margin) else "at times no foot loaded")
 
 

@@ -20,12 +20,13 @@ from __future__ import annotations
 import copy
 import math
 import time
-from typing import NamedTuple
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
-from .controller import ActuatorCommand, BipedController, RobotState
+from .controller import ActuatorCommand, BipedController, ControllerStatus, RobotState
 from .gait import WalkPlan
 from .model import build_model, configure_obstacle, obstacle_face_x
 from .names import SIDES
@@ -62,6 +63,53 @@ class Measurement(NamedTuple):
     obstacle_x_m: float
     """World x of the obstacle's rear face."""
     pitch_rad: float
+
+
+class PeriodLog:
+    """One row per control period of a run, read back as numpy arrays under the names recorded.
+
+    A row is a :class:`Measurement` (every field, under its own name), the fields of the
+    controller's :class:`~lipm_push_env.controller.ControllerStatus` named in ``status_fields``
+    (under theirs), and any further values the caller names in :meth:`append` (the same names
+    in every row). :meth:`arrays` stacks each column: tuple fields such as ``support_m`` become
+    (n, 2) arrays, enums object arrays. Values are kept as given until then, so an array that the
+    simulation overwrites must be passed as a copy (``data.qpos[index_array]`` is one).
+    """
+
+    def __init__(self, status_fields: Sequence[str] = ()):
+        status_fields = tuple(status_fields)
+        unknown = [name for name in status_fields if name not in ControllerStatus._fields]
+        if unknown:
+            raise ValueError(f"status_fields {unknown} are not ControllerStatus fields {ControllerStatus._fields}")
+        taken = [name for name in status_fields if name in Measurement._fields]
+        if taken:
+            raise ValueError(f"status_fields {taken} are Measurement fields too: the log would hold two columns of one name")
+        self.status_fields = status_fields
+        self._extras: tuple[str, ...] | None = None
+        self._rows: list[tuple] = []
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def append(self, measurement: Measurement, status: ControllerStatus | None = None, **extras: Any) -> None:
+        """Record one period: its measurement, the controller's status after it (needed when
+        ``status_fields`` names any) and the caller's named values."""
+        if self._extras is None:
+            taken = [name for name in extras if name in Measurement._fields or name in self.status_fields]
+            if taken:
+                raise ValueError(f"extra values {taken} would shadow Measurement or status fields of the same name")
+            self._extras = tuple(extras)
+        elif tuple(extras) != self._extras:
+            raise ValueError(f"every row needs the extra values {list(self._extras)}, got {list(extras)}")
+        if self.status_fields and status is None:
+            raise ValueError(f"the log records status fields {list(self.status_fields)}: pass the controller's status")
+        self._rows.append((*measurement, *(getattr(status, name) for name in self.status_fields), *extras.values()))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Column name -> its values over the periods recorded, in order."""
+        names = (*Measurement._fields, *self.status_fields, *(self._extras or ()))
+        columns = list(zip(*self._rows)) or [()] * len(names)
+        return {name: np.array(column) for name, column in zip(names, columns)}
 
 
 def place_standing(model: mujoco.MjModel, data: mujoco.MjData, controller: BipedController) -> None:

@@ -8,7 +8,7 @@ sensors; this module logs and scores it. ``eval/walk.py`` and the ``walk`` subco
 
 MuJoCo computes positions, contacts and the COM at the start of each physics step, so after
 ``mj_step`` they describe the state one timestep before ``data.time``; the log stamps them so
-(``WalkLog.t_s``) and compares them with the plan at that time.
+(``Measurement.time_s``) and compares them with the plan at that time.
 """
 
 from __future__ import annotations
@@ -22,34 +22,16 @@ from pathlib import Path
 
 import numpy as np
 
+from . import plotting
 from .gait import WalkPlan
 from .names import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
 from .params import ArmParams, GaitParams, ObstacleParams, Params, ServoParams, SimParams, TrackingParams
 from .rendering import OffscreenRenderer
-from .simulation import Simulation
+from .simulation import PeriodLog, Simulation
 
 STAND_AFTER_S = 1.0
 """Time simulated after the plan's stop, to see that the robot stays standing."""
-
-
-@dataclasses.dataclass
-class WalkLog:
-    """Per-control-update records of one walk; every array has one row per update."""
-
-    t_s: np.ndarray
-    """Time of MuJoCo's last forward pass, to which COM and ZMP refer [s]."""
-    com_x_m: np.ndarray
-    com_z_m: np.ndarray
-    zmp_x_m: np.ndarray
-    support_m: np.ndarray
-    """(n, 2): rear and front edge of the support interval (the soles in contact)."""
-    zmp_margin_m: np.ndarray
-    legs_rad: np.ndarray
-    """(n, 6) measured leg angles at ``t_s`` + one timestep, in the order of ``LEG_ACTUATORS``."""
-    legs_setpoint_rad: np.ndarray
-    """(n, 6) leg servo set-points at the same instants (the posture the controller commanded)."""
-    arms_rad: np.ndarray
-    pitch_rad: np.ndarray
+_DPI = 90
 
 
 @dataclasses.dataclass(frozen=True)
@@ -94,7 +76,12 @@ class WalkMetrics:
 @dataclasses.dataclass(frozen=True)
 class WalkResult:
     metrics: WalkMetrics
-    log: WalkLog
+    log: dict[str, np.ndarray]
+    """One row per control update (:class:`~lipm_push_env.simulation.PeriodLog`): every
+    :class:`~lipm_push_env.simulation.Measurement` field, and ``legs_rad`` (n, 6), the measured
+    leg angles one timestep after ``time_s`` in the order of ``LEG_ACTUATORS``,
+    ``legs_setpoint_rad`` (n, 6), the leg servos' set-points then (the posture commanded), and
+    ``arms_rad`` (n, 4)."""
     plan: WalkPlan
     params: dict[str, Params]
     """The parameter sets of the run: gait, servo, arm, sim, tracking."""
@@ -127,7 +114,7 @@ def simulate_walk(
     simulation.reset_standing()
     model, plan, controller, b = simulation.model, simulation.plan, simulation.controller, simulation.biped
     n_updates = math.ceil((plan.end_time_s + STAND_AFTER_S) / controller.period_s)
-    rows = {name: [] for name in ("t", "com", "zmp", "support", "margin", "legs", "setpoint", "arms", "pitch")}
+    log = PeriodLog()
     renderer = OffscreenRenderer(model, video_size[0], video_size[1], CAMERA, depth=False) if video_fps > 0 else None
     frames: list[np.ndarray] = []
     render_wall = 0.0
@@ -136,15 +123,7 @@ def simulate_walk(
     for _ in range(n_updates):
         m = simulation.advance()
         data = simulation.data
-        rows["t"].append(m.time_s)
-        rows["com"].append((m.com_x_m, m.com_z_m))
-        rows["zmp"].append(m.zmp_x_m)
-        rows["support"].append(m.support_m)
-        rows["margin"].append(m.zmp_margin_m)
-        rows["legs"].append(data.qpos[b.leg_qpos].copy())
-        rows["setpoint"].append(data.act[b.leg_act].copy())
-        rows["arms"].append(data.qpos[b.arm_qpos].copy())
-        rows["pitch"].append(m.pitch_rad)
+        log.append(m, legs_rad=data.qpos[b.leg_qpos], legs_setpoint_rad=data.act[b.leg_act], arms_rad=data.qpos[b.arm_qpos])
         if renderer is not None and len(frames) < data.time * video_fps:
             tick = time.perf_counter()
             frames.append(renderer.render(data))
@@ -156,54 +135,44 @@ def simulate_walk(
     if renderer is not None:
         renderer.close()
 
-    log = WalkLog(
-        t_s=np.array(rows["t"]),
-        com_x_m=np.array(rows["com"])[:, 0],
-        com_z_m=np.array(rows["com"])[:, 1],
-        zmp_x_m=np.array(rows["zmp"]),
-        support_m=np.array(rows["support"]),
-        zmp_margin_m=np.array(rows["margin"]),
-        legs_rad=np.array(rows["legs"]),
-        legs_setpoint_rad=np.array(rows["setpoint"]),
-        arms_rad=np.array(rows["arms"]),
-        pitch_rad=np.array(rows["pitch"]),
-    )
     timing = {
         "sim_time_s": float(simulation.data.time),
         "wall_time_s": wall,
         "physics_wall_time_s": simulation.physics_wall_s,
         "control_wall_time_s": simulation.control_wall_s,
     }
-    metrics = walk_metrics(log, plan, controller.cog_z_m, fell, timing, sim)
+    series = log.arrays()
+    metrics = walk_metrics(series, plan, controller.cog_z_m, fell, timing, sim)
     params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking}
-    return WalkResult(metrics, log, plan, params, frames)
+    return WalkResult(metrics, series, plan, params, frames)
 
 
 def walk_metrics(
-    log: WalkLog,
+    log: dict[str, np.ndarray],
     plan: WalkPlan,
     cog_z_m: float,
     fell: bool,
     timing: dict[str, float],
     sim: SimParams,
 ) -> WalkMetrics:
-    """The figures of a walk from its log and plan (see :class:`WalkMetrics`); ``timing`` holds
-    the time fields (``sim_time_s`` and the wall times)."""
-    planned = plan.sample(log.t_s)
+    """The figures of a walk from its log (:attr:`WalkResult.log`) and plan (see
+    :class:`WalkMetrics`); ``timing`` holds the time fields (``sim_time_s`` and the wall times)."""
+    t, com_x = log["time_s"], log["com_x_m"]
+    planned = plan.sample(t)
     walking = [s for s in plan.steps if s.kind == "walk"]
-    t_end = log.t_s[-1]
+    t_end = t[-1]
     if walking:
         t0, t1 = walking[0].t_start_s, min(walking[-1].t_end_s, t_end)
-        x0, x1 = np.interp([t0, t1], log.t_s, log.com_x_m)
+        x0, x1 = np.interp([t0, t1], t, com_x)
         speed = float((x1 - x0) / (t1 - t0)) if t1 > t0 else 0.0
     else:
         speed = 0.0
     return WalkMetrics(
         steps_completed=sum(1 for s in walking if s.t_end_s <= t_end + 1e-9),
         fell=bool(fell),
-        cog_tracking_rms_m=_rms(log.com_x_m - planned.cog_x),
-        cog_height_rms_m=_rms(log.com_z_m - cog_z_m),
-        min_zmp_margin_m=float(np.min(log.zmp_margin_m)),
+        cog_tracking_rms_m=_rms(com_x - planned.cog_x),
+        cog_height_rms_m=_rms(log["com_z_m"] - cog_z_m),
+        min_zmp_margin_m=float(np.min(log["zmp_margin_m"])),
         mean_speed_m_s=speed,
         **timing,
         control_rate_hz=sim.control_rate_hz,
@@ -217,67 +186,57 @@ def _rms(values: np.ndarray) -> float:
 
 def write_plots(result: WalkResult, out_dir: Path) -> list[Path]:
     """PNG plots of a walk: COG plan vs measured, ZMP in the support interval, joint angles."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     log = result.log
-    planned = result.plan.sample(log.t_s)
+    t, com_x, support = log["time_s"], log["com_x_m"], log["support_m"]
+    planned = result.plan.sample(t)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
 
-    fig, (ax_x, ax_err, ax_z) = plt.subplots(3, 1, figsize=(10, 8), sharex=True)
-    ax_x.plot(log.t_s, planned.cog_x, label="plan")
-    ax_x.plot(log.t_s, log.com_x_m, "--", label="measured COM")
+    fig = plotting.figure(10, 8, layout="tight")
+    ax_x, ax_err, ax_z = fig.subplots(3, 1, sharex=True)
+    ax_x.plot(t, planned.cog_x, label="plan")
+    ax_x.plot(t, com_x, "--", label="measured COM")
     ax_x.set_ylabel("COG x [m]")
     ax_x.legend()
-    ax_err.plot(log.t_s, 1000 * (log.com_x_m - planned.cog_x))
+    ax_err.plot(t, 1000 * (com_x - planned.cog_x))
     ax_err.set_ylabel("x error [mm]")
     gait = result.params["gait"]
-    ax_z.plot(log.t_s, 1000 * (log.com_z_m - (gait.ankle_height_m + gait.cog_height_m)))
+    ax_z.plot(t, 1000 * (log["com_z_m"] - (gait.ankle_height_m + gait.cog_height_m)))
     ax_z.set_ylabel("height error [mm]")
     ax_z.set_xlabel("time [s]")
     fig.suptitle(f"COG: RMS {1000 * result.metrics.cog_tracking_rms_m:.2f} mm (x), {1000 * result.metrics.cog_height_rms_m:.2f} mm (z)")
-    paths.append(_save(fig, out_dir / "cog.png"))
+    paths.append(plotting.save(fig, out_dir / "cog.png", _DPI))
 
-    fig, (ax, ax_m) = plt.subplots(2, 1, figsize=(10, 7), sharex=True, height_ratios=(3, 1))
-    ax.fill_between(log.t_s, log.support_m[:, 0], log.support_m[:, 1], color="0.85", label="support (soles in contact)")
-    ax.plot(log.t_s, planned.zmp_x, label="planned ZMP")
-    ax.plot(log.t_s, log.zmp_x_m, lw=0.8, label="measured ZMP")
+    fig = plotting.figure(10, 7, layout="tight")
+    ax, ax_m = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    ax.fill_between(t, support[:, 0], support[:, 1], color="0.85", label="support (soles in contact)")
+    ax.plot(t, planned.zmp_x, label="planned ZMP")
+    ax.plot(t, log["zmp_x_m"], lw=0.8, label="measured ZMP")
     ax.set_ylabel("x [m]")
     ax.legend()
-    ax_m.plot(log.t_s, 1000 * log.zmp_margin_m)
+    ax_m.plot(t, 1000 * log["zmp_margin_m"])
     ax_m.set_ylabel("margin [mm]")
     ax_m.set_xlabel("time [s]")
     fig.suptitle(f"ZMP: smallest margin {1000 * result.metrics.min_zmp_margin_m:.1f} mm")
-    paths.append(_save(fig, out_dir / "zmp.png"))
+    paths.append(plotting.save(fig, out_dir / "zmp.png", _DPI))
 
-    fig, axes = plt.subplots(4, 2, figsize=(10, 9), sharex=True)
-    joint_t = log.t_s + result.metrics.physics_timestep_s
+    fig = plotting.figure(10, 9, layout="tight")
+    axes = fig.subplots(4, 2, sharex=True)
+    joint_t = t + result.metrics.physics_timestep_s
     for i, name in enumerate(LEG_ACTUATORS):
         ax = axes[i % 3, i // 3]
-        ax.plot(joint_t, log.legs_setpoint_rad[:, i], label="set-point")
-        ax.plot(joint_t, log.legs_rad[:, i], "--", label="measured")
+        ax.plot(joint_t, log["legs_setpoint_rad"][:, i], label="set-point")
+        ax.plot(joint_t, log["legs_rad"][:, i], "--", label="measured")
         ax.set_ylabel(f"{name} [rad]")
     axes[0, 0].legend()
     for i, name in enumerate(ARM_ACTUATORS):
-        axes[3, i // 2].plot(joint_t, log.arms_rad[:, i], label=name)
+        axes[3, i // 2].plot(joint_t, log["arms_rad"][:, i], label=name)
     for ax in axes[3]:
         ax.set_ylabel("arms [rad]")
         ax.legend()
         ax.set_xlabel("time [s]")
-    paths.append(_save(fig, out_dir / "joints.png"))
+    paths.append(plotting.save(fig, out_dir / "joints.png", _DPI))
     return paths
-
-
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return path
 
 
 def write_video(frames: list[np.ndarray], path: Path, fps: float) -> Path:

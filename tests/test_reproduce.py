@@ -76,9 +76,9 @@ def test_wall_stride_is_where_the_swing_foot_landed(runs):
     run = cases["wall"]
     c, log = run.sim.controller, run.log
     step = run.sim.plan.steps[c.contact_step_index]
-    after = np.searchsorted(log.t_s, step.t_end_s + 0.1)
+    after = np.searchsorted(log["time_s"], step.t_end_s + 0.1)
     swing = SIDES.index(step.swing)
-    landed = log.ankle_x_m[after, swing] - log.ankle_x_m[after, 1 - swing]
+    landed = log["ankle_x_m"][after, swing] - log["ankle_x_m"][after, 1 - swing]
     assert landed == pytest.approx(step.landing_x - step.stance_x, abs=0.005)
 
 
@@ -88,21 +88,21 @@ def test_wall_figures_by_independent_computation(runs, results):
     log, sim = run.log, run.sim
     c = sim.controller
     # The wall does not move: the gap is its x minus the upright body's front (pelvis + offset).
-    assert log.obstacle_x_m[-1] == pytest.approx(wall_x, abs=1e-4)
-    assert wall["final_gap_m"] == pytest.approx(wall_x - (log.base_x_m[-1] + sim.biped.front_surface_x_m), abs=0.005)
+    assert log["obstacle_x_m"][-1] == pytest.approx(wall_x, abs=1e-4)
+    assert wall["final_gap_m"] == pytest.approx(wall_x - (log["base_x_m"][-1] + sim.biped.front_surface_x_m), abs=0.005)
     # Eq. 24 written out, at the final state, feet together: stance = mean of both ankles.
-    stance = float(np.mean(log.ankle_x_m[-1]))
-    x, v = log.com_x_m[-1] - stance, log.com_v_m_s[-1]
+    stance = float(np.mean(log["ankle_x_m"][-1]))
+    x, v = log["com_x_m"][-1] - stance, log["com_vx_m_s"][-1]
     x_a = c.status.spring_anchor_x_m - stance
     k, m, z_b = c.stop_plan.k_n_m, sim.biped.robot_mass_kg, sim.params["gait"].cog_height_m
     by_hand = 0.5 * v**2 - 0.5 * (9.81 / z_b - k / m) * x**2 - k * x_a * x / m
     assert wall["final_orbital_energy"] == pytest.approx(by_hand, rel=1e-9, abs=1e-12)
     # At rest the arms push as the eq. 20 spring at the COG's travel since contact.
-    travel = log.com_x_m[-1] - c.status.spring_anchor_x_m
+    travel = log["com_x_m"][-1] - c.status.spring_anchor_x_m
     assert wall["cog_travel_after_contact_m"] == pytest.approx(travel)
     assert wall["final_push_force_n"] == pytest.approx(c.stop_plan.k_arm_n_m * travel, rel=0.05)
-    assert wall["stop_time_s"] == pytest.approx(reproduce.stop_time(log.t_s, log.com_v_m_s, 0.01))
-    assert wall["stop_time_s"] < log.t_s[-1] and np.all(np.abs(log.com_v_m_s[log.t_s >= wall["stop_time_s"]]) < 0.01)
+    assert wall["stop_time_s"] == pytest.approx(reproduce.stop_time(log["time_s"], log["com_vx_m_s"], 0.01))
+    assert wall["stop_time_s"] < log["time_s"][-1] and np.all(np.abs(log["com_vx_m_s"][log["time_s"] >= wall["stop_time_s"]]) < 0.01)
 
 
 @pytest.mark.parametrize("name", ["sliding_box", "wall_no_arm"])
@@ -110,20 +110,20 @@ def test_other_cases_report_what_the_log_shows(runs, results, name):
     _, cases = runs
     run, case = cases[name], results[name]
     log = run.log
-    assert case["collided"] == bool(log.collided.any())
-    assert case["fell"] == bool(log.fell.any())
-    assert case["final_mode"] == run.sim.controller.mode.value == log.mode[-1]
+    assert case["collided"] == bool(log["collided"].any())
+    assert case["fell"] == bool(log["fell"].any())
+    assert case["final_mode"] == run.sim.controller.mode.value == log["mode"][-1].value
     assert case["mode_changes"][0]["mode"] == Mode.WALK.value
-    assert [c["mode"] for c in case["mode_changes"]][-1] == log.mode[-1]
-    assert case["stopped"] == (abs(log.com_v_m_s[-1]) < 0.01 and not case["fell"] and not case["collided"])
-    assert case["max_push_force_n"] == pytest.approx(float(np.max(log.force_true_n)))
-    assert case["obstacle_travel_m"] == pytest.approx(log.obstacle_x_m[-1] - log.obstacle_x_m[0])
+    assert [c["mode"] for c in case["mode_changes"]][-1] == log["mode"][-1].value
+    assert case["stopped"] == (abs(log["com_vx_m_s"][-1]) < 0.01 and not case["fell"] and not case["collided"])
+    assert case["max_push_force_n"] == pytest.approx(float(np.max(log["push_force_true_n"])))
+    assert case["obstacle_travel_m"] == pytest.approx(log["obstacle_x_m"][-1] - log["obstacle_x_m"][0])
     assert case["acceptance"] == reproduce.acceptance(name, case, run.push.f_max_n)
 
 
 def test_without_arm_force_no_push_is_commanded(runs, results):
     _, cases = runs
-    assert np.all(cases["wall_no_arm"].log.force_cmd_n == 0.0)
+    assert np.all(cases["wall_no_arm"].log["push_force_cmd_n"] == 0.0)
     assert results["wall_no_arm"]["step_change"]["k"] == 0.0
 
 

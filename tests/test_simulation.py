@@ -1,10 +1,17 @@
-"""Simulation.advance_checked: the cheap per-period check the environment uses inside a step."""
+"""Simulation.advance_checked, the cheap per-period check the environment uses inside a step, and
+PeriodLog, the per-period recorder of the commands and the evaluation."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+import pytest
+
+from lipm_push_env.controller import Mode
 from lipm_push_env.params import ObstacleParams, PushParams
 from lipm_push_env.reproduce import Experiment, wall_position
-from lipm_push_env.simulation import Simulation
+from lipm_push_env.simulation import Measurement, PeriodLog, Simulation
 
 
 def test_advance_checked_reports_what_advance_measures_through_a_collision():
@@ -25,3 +32,58 @@ def test_advance_checked_reports_what_advance_measures_through_a_collision():
         if collided and collided_at is None:
             collided_at = m.time_s
     assert collided_at is not None
+
+
+def test_period_log_gives_back_each_period_under_the_measurements_own_names():
+    sim = Simulation(1)
+    sim.configure_obstacle(ObstacleParams(kind="none"))
+    sim.reset_standing()
+    log = PeriodLog(status_fields=("mode", "stance_x_m"))
+    rows = []
+    for _ in range(30):
+        m = sim.advance()
+        status = sim.controller.status
+        log.append(m, status, legs_rad=sim.data.qpos[sim.biped.leg_qpos])
+        rows.append((m, status, sim.data.qpos[sim.biped.leg_qpos].copy()))
+    arrays = log.arrays()
+    assert len(log) == 30
+    assert list(arrays) == [*Measurement._fields, "mode", "stance_x_m", "legs_rad"]
+    for i, (m, status, legs) in enumerate(rows):
+        for name in Measurement._fields:
+            np.testing.assert_array_equal(arrays[name][i], getattr(m, name))
+        assert arrays["mode"][i] is status.mode and arrays["stance_x_m"][i] == status.stance_x_m
+        np.testing.assert_array_equal(arrays["legs_rad"][i], legs)  # a copy of each period's joint angles
+    assert arrays["support_m"].shape == (30, 2) and arrays["legs_rad"].shape == (30, 6)
+    assert arrays["time_s"].dtype == float and arrays["fell"].dtype == bool
+    assert np.all(arrays["mode"] == Mode.WALK)
+
+
+def test_an_empty_period_log_has_empty_columns():
+    arrays = PeriodLog().arrays()
+    assert list(arrays) == list(Measurement._fields) and all(a.size == 0 for a in arrays.values())
+
+
+def _measurement() -> Measurement:
+    return Measurement(*(0.0 for _ in Measurement._fields))
+
+
+@pytest.mark.parametrize(
+    ("make", "words"),
+    [
+        (lambda: PeriodLog(status_fields=("stance_x",)), "not ControllerStatus fields"),
+        (lambda: PeriodLog(status_fields=("time_s",)), "Measurement fields too"),
+        (lambda: PeriodLog().append(_measurement(), com_x_m=1.0), "shadow"),
+        (lambda: PeriodLog(status_fields=("mode",)).append(_measurement()), "pass the controller's status"),
+    ],
+)
+def test_period_log_rejects_ambiguous_or_missing_columns(make, words):
+    with pytest.raises(ValueError, match=words):
+        make()
+
+
+def test_period_log_needs_the_same_extra_values_in_every_row():
+    log = PeriodLog()
+    log.append(_measurement(), base_x_m=0.0)
+    with pytest.raises(ValueError, match=r"every row needs the extra values \['base_x_m'\]"):
+        log.append(_measurement(), front_x_m=0.0)
+    assert len(log) == 1 and not math.isnan(log.arrays()["base_x_m"][0])

@@ -36,12 +36,12 @@ def test_paper_gait_walks_20_steps_within_the_issue_bounds(paper_walk):
 def test_zmp_is_measured_at_every_control_step_from_start_to_standing(paper_walk):
     log, plan = paper_walk.log, paper_walk.plan
     period = 1.0 / SimParams().control_rate_hz
-    assert np.allclose(np.diff(log.t_s), period)
-    assert log.t_s[-1] >= plan.end_time_s + walking.STAND_AFTER_S - 2 * period
-    assert np.all(np.isfinite(log.zmp_x_m)) and np.all(log.zmp_margin_m >= 0.02)
+    assert np.allclose(np.diff(log["time_s"]), period)
+    assert log["time_s"][-1] >= plan.end_time_s + walking.STAND_AFTER_S - 2 * period
+    assert np.all(np.isfinite(log["zmp_x_m"])) and np.all(log["zmp_margin_m"] >= 0.02)
     # Before lift-off and after the stop both soles carry the robot: the interval spans both.
-    standing = log.t_s < plan.steps[0].t_start_s
-    assert np.allclose(log.support_m[standing, 1] - log.support_m[standing, 0], 0.27)
+    standing = log["time_s"] < plan.steps[0].t_start_s
+    assert np.allclose(log["support_m"][standing, 1] - log["support_m"][standing, 0], 0.27)
 
 
 def test_robot_advances_at_the_plan_speed_and_ends_at_rest_over_its_feet(paper_walk):
@@ -51,10 +51,10 @@ def test_robot_advances_at_the_plan_speed_and_ends_at_rest_over_its_feet(paper_w
     planned_speed = (planned.cog_x[1] - planned.cog_x[0]) / (steps[-1].t_end_s - steps[0].t_start_s)
     assert m.mean_speed_m_s == pytest.approx(planned_speed, rel=0.02)
     assert planned_speed == pytest.approx(PAPER.stride_m / PAPER.step_period_s, rel=0.05)
-    final = plan.sample(log.t_s[-1])
-    assert log.com_x_m[-1] == pytest.approx(final.cog_x, abs=0.005)
-    last_half_second = log.t_s > log.t_s[-1] - 0.5
-    assert np.ptp(log.com_x_m[last_half_second]) < 1e-3  # standing still
+    final = plan.sample(log["time_s"][-1])
+    assert log["com_x_m"][-1] == pytest.approx(final.cog_x, abs=0.005)
+    last_half_second = log["time_s"] > log["time_s"][-1] - 0.5
+    assert np.ptp(log["com_x_m"][last_half_second]) < 1e-3  # standing still
 
 
 CORNERS_AND_MIDDLE = [(0.05, 0.6), (0.05, 1.2), (0.15, 0.6), (0.15, 1.2), (0.10, 0.9)]
