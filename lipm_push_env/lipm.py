@@ -159,8 +159,9 @@ def orbit_velocity(stride, period, z_b, g=G) -> np.ndarray:
     Eq. 11 from ``x0 = -stride/2`` reaches ``x_b(T) = +stride/2`` one step ``period`` T later when
     ``x0_dot = (stride/2) (1 + cosh(w T)) / (sinh(w T) / w)``, ``w = sqrt(g / z_b)``, which is the
     expression above; eq. 12 gives the same velocity at T, so the orbit's ends mirror each other
-    about the ankle and every step repeats it. Evaluated in that first form, with eq. 11's own
-    cosh and sinh(w T)/w (the walking plan's orbit has always been computed so, to the last bit).
+    about the ankle and every step repeats it. Evaluated in that first form, with the cosh and
+    sinh(w T)/w of :func:`affine_flow`, the flow the walking plan integrates: the tanh form
+    differs from it in the last bit, and the environment's trajectories would with it.
     """
     stride, period, z_b, g = validated(stride=stride, period=period, z_b=z_b, g=g)
     c, s, _ = _flow_basis(g / z_b, period)
