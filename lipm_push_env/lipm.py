@@ -42,6 +42,8 @@ _RULE_OF_ARGUMENT = {
     "l_r": "nonnegative",
     "f_max": "nonnegative",
     "tau_max": "nonnegative",
+    "stride": "nonnegative",
+    "period": "positive",
 }
 
 
@@ -49,8 +51,8 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
     """The arguments as float arrays, in order, after checking each against its rule.
 
     The rules are this module's, by argument name: ``z_b``, ``g``, ``m``, ``z_tip`` and the arm
-    lengths ``l1``, ``l2`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``, ``f_max``, ``tau_max``
-    >= 0; any other argument finite. A ValueError names the first argument that breaks its rule.
+    lengths ``l1``, ``l2`` and the step ``period`` must be > 0; ``k``, ``t``, ``l_rest``, ``l_r``,
+    ``f_max``, ``tau_max`` and ``stride`` >= 0; any other argument finite. A ValueError names the first argument that breaks its rule.
     Other modules checking the same quantities call it too, so that a bad ``z_b`` reads the same
     everywhere.
     ``rules`` overrides the rule of some arguments for one call (e.g. ``{"x_c": "nonzero"}``).
@@ -151,6 +153,21 @@ def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
     return _affine_energy(x, v, g / z_b, 0.0)
 
 
+def orbit_velocity(stride, period, z_b, g=G) -> np.ndarray:
+    """COG velocity at the step changes of periodic LIPM walking, ``(stride/2) w / tanh(w T/2)`` (eq. 11).
+
+    Eq. 11 from ``x0 = -stride/2`` reaches ``x_b(T) = +stride/2`` one step ``period`` T later when
+    ``x0_dot = (stride/2) (1 + cosh(w T)) / (sinh(w T) / w)``, ``w = sqrt(g / z_b)``, which is the
+    expression above; eq. 12 gives the same velocity at T, so the orbit's ends mirror each other
+    about the ankle and every step repeats it. Evaluated in that first form, with the cosh and
+    sinh(w T)/w of :func:`affine_flow`, the flow the walking plan integrates: the tanh form
+    differs from it in the last bit, and the environment's trajectories would with it.
+    """
+    stride, period, z_b, g = validated(stride=stride, period=period, z_b=z_b, g=g)
+    c, s, _ = _flow_basis(g / z_b, period)
+    return 0.5 * stride * (1.0 + c) / s
+
+
 def push_flow_coefficients(x_c, z_b, k, m, g=G) -> tuple[np.ndarray, np.ndarray]:
     """(w_f^2, a_f) of the pushed LIPM x'' = w_f^2 x + a_f (eq. 19): ``w_f^2 = g/z_b - k/m``, ``a_f = k x_c / m``.
 
@@ -180,6 +197,21 @@ def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     """
     x, v, x_c, z_b, k, m, g = validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     return _affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
+
+
+def walking_orbital_energy(x, v, z_b, spring=None, g=G) -> np.ndarray:
+    """The orbital energy that tells where the COG goes: E (eq. 13) while the robot walks free,
+    E_f (eq. 24) once the arm spring of a contact acts, J/kg.
+
+    ``spring`` is None before contact, else ``(x_c, k, m)``: where eq. 21's spring is anchored
+    (the COG at contact, in the frame of x), its COG stiffness and the robot's mass. The
+    controller's observation, the reproduction's final energy and the report's level sets all
+    choose their energy here.
+    """
+    if spring is None:
+        return orbital_energy(x, v, z_b, g)
+    x_c, k, m = spring
+    return push_orbital_energy(x, v, x_c, z_b, k, m, g)
 
 
 def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:

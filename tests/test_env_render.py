@@ -85,7 +85,7 @@ def test_a_walk_is_seen_moving_over_the_floor():
             raise
         pytest.skip(f"no offscreen OpenGL on this machine: {error}")
     frames = np.array(walk.frames, dtype=float)
-    frame_com_x = np.interp(np.arange(len(frames)) / fps, walk.log.t_s, walk.log.com_x_m)
+    frame_com_x = np.interp(np.arange(len(frames)) / fps, walk.log["time_s"], walk.log["com_x_m"])
     set_off = np.flatnonzero(np.abs(frame_com_x - frame_com_x[0]) < 0.005)[-1]  # the last frame before it walks
     walked = set_off + round(2 * fps)
     assert set_off >= fps and frame_com_x[walked] - frame_com_x[set_off] > 0.1

@@ -126,6 +126,26 @@ def test_constant_force_state_matches_integration(rng):
         assert_state_close(lipm.constant_force_state(x_v, v_v, t, z_b, f_v, m), sol)
 
 
+def test_orbit_velocity_makes_the_step_periodic(rng):
+    """Integrated over one period from -stride/2, eq. 11's orbit velocity reaches +stride/2 at the
+    same speed: the next step starts as this one did."""
+    for _ in range(10):
+        stride, period, z_b = rng.uniform(0.02, 0.3), rng.uniform(0.3, 1.5), rng.uniform(0.3, 1.0)
+        v0 = lipm.orbit_velocity(stride, period, z_b)
+        x_end, v_end = integrate(lambda x: G / z_b * x, -0.5 * stride, v0, period).y[:, -1]
+        assert x_end == pytest.approx(0.5 * stride, rel=RTOL)
+        assert v_end == pytest.approx(v0, rel=RTOL)
+
+
+def test_orbit_velocity_is_the_coth_form_and_broadcasts():
+    stride, period, z_b = np.array([0.05, 0.1, 0.15]), np.array([[0.6], [1.2]]), 0.6
+    w = math.sqrt(G / z_b)
+    v = lipm.orbit_velocity(stride, period, z_b)
+    assert v.shape == (2, 3)
+    np.testing.assert_allclose(v, 0.5 * stride * w / np.tanh(0.5 * w * period), rtol=1e-14)
+    assert lipm.orbit_velocity(0.0, 1.0, z_b) == 0.0
+
+
 def test_orbital_energy_is_constant_along_lipm_trajectory(rng):
     x0, v0, z_b = -0.07, 0.4, 0.55
     sol = integrate(lambda x: G / z_b * x, x0, v0, 2.0)
@@ -141,6 +161,17 @@ def test_push_orbital_energy_is_constant_along_trajectory(regime, rng):
     energy = lipm.push_orbital_energy(x, v, x_c, z_b, k, m)
     np.testing.assert_allclose(energy, energy[0], rtol=1e-9, atol=1e-12)
     assert energy[0] == pytest.approx(0.5 * v_c**2 - 0.5 * G / z_b * x_c**2 - 0.5 * k / m * x_c**2, rel=1e-12)
+
+
+def test_walking_orbital_energy_is_eq_13_before_contact_and_eq_24_with_the_spring():
+    x, v, z_b, x_c, k, m = np.array([-0.05, 0.01, 0.04]), np.array([0.3, 0.25, 0.1]), 0.6, -0.02, 150.0, 35.6
+    free = 0.5 * v**2 - 0.5 * G / z_b * x**2
+    # eq. 24 written out: v^2/2 - (g/z_b - k/m) x^2/2 - (k x_c / m) x
+    pushed = 0.5 * v**2 - 0.5 * (G / z_b - k / m) * x**2 - k * x_c / m * x
+    np.testing.assert_allclose(lipm.walking_orbital_energy(x, v, z_b), free, rtol=1e-13)
+    np.testing.assert_allclose(lipm.walking_orbital_energy(x, v, z_b, (x_c, k, m)), pushed, rtol=1e-13)
+    with pytest.raises(ValueError, match="^m must be > 0"):
+        lipm.walking_orbital_energy(x, v, z_b, (x_c, k, 0.0))
 
 
 def test_push_equilibrium_energy_is_the_energy_at_the_saddle(rng):
@@ -367,6 +398,8 @@ INVALID_CALLS = [
     (lipm.lipm_state, dict(x0=0.0, v0=0.1, t=np.array([0.1, -0.1]), z_b=0.5), "t"),
     (lipm.lipm_state, dict(x0=0.0, v0=0.1, t=0.1, z_b=0.5, g=0.0), "g"),
     (lipm.orbital_energy, dict(x=0.0, v=0.1, z_b=-0.5), "z_b"),
+    (lipm.orbit_velocity, dict(stride=0.1, period=0.0, z_b=0.5), "period"),
+    (lipm.orbit_velocity, dict(stride=-0.1, period=1.0, z_b=0.5), "stride"),
     (lipm.push_state, dict(x_c=0.0, v_c=0.1, t=0.1, z_b=0.5, k=-1.0, m=35.6), "k"),
     (lipm.push_state, dict(x_c=0.0, v_c=0.1, t=0.1, z_b=0.5, k=1.0, m=0.0), "m"),
     (lipm.push_state, dict(x_c=0.0, v_c=np.nan, t=0.1, z_b=0.5, k=1.0, m=1.0), "v_c"),
