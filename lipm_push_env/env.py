@@ -416,7 +416,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     depth buffer) come from the model's ``side`` camera, which tracks the robot's centre of mass.
     They work headless: with ``MUJOCO_GL`` unset and no display the environment sets it to egl
     (else osmesa) before its first frame, or raises RuntimeError saying what is missing.
-    ``"human"`` opens MuJoCo's viewer and raises RuntimeError when there is no display.
+    ``"human"`` opens a window (``width`` x ``height``) on the same camera, drawn in the calling
+    thread at each reset and step, and raises RuntimeError when there is no display.
     ``metadata["render_fps"]`` is ``1 / dt``.
 
     __ARGUMENTS__
@@ -834,7 +835,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         if self._renderer is None:
             model = self.simulation.model
             if self.render_mode == "human":
-                self._renderer = WindowRenderer(model, CAMERA)
+                self._renderer = WindowRenderer(model, CAMERA, self.width, self.height)
             else:
                 self._renderer = OffscreenRenderer(model, self.width, self.height, CAMERA, depth=self.render_mode == "depth_array")
         return self._renderer.render(self.simulation.data)
