@@ -359,8 +359,11 @@ class BipedController:
 
     def _arm_gain(self) -> float:
         """The arm spring's gain now: k_arm fixed at contact, or (every decision) the analytic
-        k_arm times the residual's current scale."""
-        return self._k_arm_analytic * self.residual.k_arm_scale if self._every_decision else self._k_arm
+        k_arm times the residual's current scale, or the residual's own k_arm where it sets one."""
+        if not self._every_decision:
+            return self._k_arm
+        direct = self.residual.k_arm_n_m
+        return self._k_arm_analytic * self.residual.k_arm_scale if direct is None else direct
 
     def posture(self, t_s: float, ankles_x: tuple[float, float] | None = None) -> np.ndarray:
         """Leg angles of the plan at time t_s: the upright posture whose COM is on the planned COG.
@@ -571,9 +574,10 @@ class BipedController:
             # capture-point step without arm force): a further step would not move; stop here.
             self._stop_here(state, sample, segment)
             return
-        shift = self.residual.l_stop_shift_m
-        self._plan_l_stop = (self._analytic_l_stop(x, v, anchor, remaining, l_stop), l_stop + shift)
-        self.plan.replan(self._t, segment, stance_x + float(x_end) + l_stop + shift)
+        direct = self.residual.l_stop_m
+        used = l_stop + self.residual.l_stop_shift_m if direct is None else direct
+        self._plan_l_stop = (self._analytic_l_stop(x, v, anchor, remaining, l_stop), used)
+        self.plan.replan(self._t, segment, stance_x + float(x_end) + used)
 
     def _analytic_l_stop(self, x: float, v: float, anchor: float, remaining: float, l_stop: float) -> float:
         """Eq. 29's l_stop the paper's controller (no residual) would plan from the same state;
@@ -610,6 +614,7 @@ class BipedController:
         at the plan's stance x, so the plan closes in double support and no step follows)."""
         self.plan.replan(self._t, UntilRest(segment, REST_HORIZON_S), float(sample.stance_x))
         self._stopping = True
+        self._plan_l_stop = (0.0, 0.0)
 
     def _on_give_way(self, state: RobotState, sample) -> None:
         """The obstacle moves. If the COG still carries the speed to walk on, walk on against the
@@ -648,7 +653,11 @@ class BipedController:
         )
         if step is None:
             return False
-        foot = float(sample.stance_x) + step.foothold_x_m + self.residual.l_stop_shift_m
+        direct = self.residual.l_stop_m
+        if direct is None:
+            foot = float(sample.stance_x) + step.foothold_x_m + self.residual.l_stop_shift_m
+        else:
+            foot = float(sample.stance_x) + float(segment.state(step.duration_s)[0]) + direct
         self.plan.replan(self._t, segment, foot, end_time_s=self._t + step.duration_s)
         return True
 

@@ -65,12 +65,24 @@ RENDER_MODES = ("human", "rgb_array", "depth_array")
 # ---------------------------------------------------------------- the environment's own parameters
 
 
+ACTION_MODES = ("residual", "direct")
+
+
 @dataclasses.dataclass(frozen=True)
 class ActionParams(Params):
     """How the action in [-1, 1]^2 maps onto the residual (see ``Action Space``)."""
 
     k_arm_scale_max: float = bounded(2.0, gt=1, doc="a0 = +1 multiplies k_arm by this, a0 = -1 divides it by this (k_arm_scale = k_arm_scale_max ** a0)")
     l_stop_shift_max_m: float = bounded(0.05, gt=0, doc="a1 = +-1 shifts l_stop by +- this [m]")
+    direct_k_arm_range_n_m: tuple[float, float] = bounded((15.0, 1500.0), gt=0, doc="action_mode='direct': (low, high) k_arm that a0 = -1 and +1 set, geometrically between: f_max reached after 1 m to 1 cm of COG travel [N/m]")
+    direct_l_stop_range_m: tuple[float, float] = bounded((-0.05, 0.35), doc="action_mode='direct': (low, high) distance of each foothold after contact ahead of the COG at touch-down that a1 = -1 and +1 set, linearly between: from just behind the COG to a long step [m]")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("direct_k_arm_range_n_m", "direct_l_stop_range_m"):
+            value = getattr(self, name)
+            if not (isinstance(value, tuple) and len(value) == 2 and value[0] < value[1]):
+                raise ValueError(f"ActionParams.{name} must be a (low, high) tuple with low < high, got {value!r}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,13 +228,15 @@ def response_observation(force_rate_n_s: float, hand_travel_m: float, hand_speed
 # ---------------------------------------------------------------- action, outcome, reward
 
 
-def action_to_residual(action: Any, params: ActionParams) -> Residual:
+def action_to_residual(action: Any, params: ActionParams, mode: str = "residual") -> Residual:
     """The residual of an action: ``k_arm_scale = k_arm_scale_max ** a0``, ``l_stop_shift = a1 * l_stop_shift_max_m``.
 
     The scale is exponential so that it is never negative and symmetric in log space (a0 = -1 and +1
-    divide and multiply by the same factor); a zero action gives ``Residual()`` exactly. Wrong shape,
-    non-finite or out-of-range actions raise ValueError: they are bugs in the agent, not something to
-    clip away silently.
+    divide and multiply by the same factor); a zero action gives ``Residual()`` exactly. With ``mode``
+    "direct" the action sets k_arm and l_stop themselves: k_arm geometrically over
+    ``direct_k_arm_range_n_m``, l_stop linearly over ``direct_l_stop_range_m`` (a = 0 at their
+    geometric and arithmetic middle). Wrong shape, non-finite or out-of-range actions raise
+    ValueError: they are bugs in the agent, not something to clip away silently.
     """
     a = np.asarray(action, dtype=np.float64)
     if a.shape != (2,):
@@ -232,6 +246,12 @@ def action_to_residual(action: Any, params: ActionParams) -> Residual:
         raise ValueError(f"action must be finite, got {[a0, a1]}")
     if abs(a0) > 1.0 or abs(a1) > 1.0:
         raise ValueError(f"action must lie in [-1, 1] in each entry, got {[a0, a1]}")
+    if mode == "direct":
+        (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
+        return Residual(
+            k_arm_n_m=math.sqrt(k_low * k_high) * (k_high / k_low) ** (0.5 * a0),
+            l_stop_m=0.5 * (l_low + l_high) + 0.5 * a1 * (l_high - l_low),
+        )
     return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
 
 
@@ -312,6 +332,13 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
       foothold planned after contact; and a new action while pushing re-plans the step in
       progress (the COG with the new spring and, while the swing foot has 0.4 s or more to go,
       its foothold), the stop on the stance foot, or the push-through step.
+
+    ``action_mode="direct"`` is the ablation of the residual structure (no version registers it):
+    the same controller, but a0 sets k_arm itself, geometrically over ``direct_k_arm_range_n_m``,
+    and a1 the distance of every foothold after contact ahead of the COG's state at touch-down,
+    linearly over ``direct_l_stop_range_m``, in place of eq. 20's k_arm, eq. 29's l_stop and the
+    push-through step's foothold; the analytic values are not used (a zero action is the middle
+    of both ranges, not the paper's controller).
 
     An action of the wrong shape, with NaN or infinity, or outside [-1, 1] raises ValueError
     (stable-baselines3 clips its actions to the space before stepping).
@@ -453,6 +480,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         give_way_fraction: float = OutcomeParams.give_way_fraction,
         k_arm_scale_max: float = ActionParams.k_arm_scale_max,
         l_stop_shift_max_m: float = ActionParams.l_stop_shift_max_m,
+        direct_k_arm_range_n_m: tuple[float, float] = ActionParams.direct_k_arm_range_n_m,
+        direct_l_stop_range_m: tuple[float, float] = ActionParams.direct_l_stop_range_m,
         success_reward: float = RewardParams.success_reward,
         collision_penalty: float = RewardParams.collision_penalty,
         fall_penalty: float = RewardParams.fall_penalty,
@@ -468,6 +497,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         sim: SimParams | Mapping[str, Any] | None = None,
         tracking: TrackingParams | Mapping[str, Any] | None = None,
         push: PushParams | Mapping[str, Any] | None = None,
+        action_mode: str = "residual",
         residual_scope: str = "contact",
         success_rule: str = "contact",
         observation_set: str = "v0",
@@ -489,12 +519,14 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         for name, value, allowed in (
+            ("action_mode", action_mode, ACTION_MODES),
             ("residual_scope", residual_scope, RESIDUAL_SCOPES), ("success_rule", success_rule, outcomes.RULES),
             ("observation_set", observation_set, OBSERVATION_SETS),
         ):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-        self.residual_scope, self.success_rule, self.observation_set = residual_scope, success_rule, observation_set
+        self.action_mode, self.residual_scope = action_mode, residual_scope
+        self.success_rule, self.observation_set = success_rule, observation_set
         self.randomization = None if randomization is None else params_from(RandomizationRanges, randomization, "randomization")
         """Where each episode's perturbation is drawn from (:mod:`lipm_push_env.randomize`); None: nominal."""
         self.episode = EpisodeParams(
@@ -506,7 +538,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             walk_on_steps=walk_on_steps, walk_on_travel_m=walk_on_travel_m, stop_gap_max_m=stop_gap_max_m,
             give_way_fraction=give_way_fraction,
         )
-        self.action_params = ActionParams(k_arm_scale_max=k_arm_scale_max, l_stop_shift_max_m=l_stop_shift_max_m)
+        self.action_params = ActionParams(
+            k_arm_scale_max=k_arm_scale_max, l_stop_shift_max_m=l_stop_shift_max_m,
+            direct_k_arm_range_n_m=_pair(direct_k_arm_range_n_m), direct_l_stop_range_m=_pair(direct_l_stop_range_m),
+        )
         self.rewards = RewardParams(
             success_reward=success_reward, collision_penalty=collision_penalty, fall_penalty=fall_penalty,
             zmp_margin_weight=zmp_margin_weight, zmp_margin_scale_m=zmp_margin_scale_m, ctrl_cost_weight=ctrl_cost_weight,
@@ -698,7 +733,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     def step(self, action):
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
-        residual = action_to_residual(action, self.action_params)
+        residual = action_to_residual(action, self.action_params, self.action_mode)
         a = np.asarray(action, dtype=np.float64)
         sim = self.simulation
         self.controller.residual = residual
@@ -853,6 +888,11 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> str:
     return "\n    ".join(lines)
 
 
+def _pair(value: Any) -> Any:
+    """A list from YAML or JSON as the tuple the parameter sets hold (anything else as given, for them to reject)."""
+    return tuple(value) if isinstance(value, list) else value
+
+
 _GROUPS = (
     ("scenario_ranges", "ScenarioRanges: kind weights and (low, high) ranges drawn at reset"),
     ("gait", "GaitParams: stride, step period T, COG height z_b, ..."),
@@ -863,6 +903,7 @@ _GROUPS = (
     ("push", "PushParams: f_max, l_r, contact and give-way thresholds, use_arm_force"),
 )
 _CHOICES = (
+    ("action_mode", "'residual' (corrections to the analytic k_arm and l_stop) or 'direct' (the action sets them; see Action Space)"),
     ("residual_scope", "where the controller reads the residual: 'contact' or 'every_decision' (see Action Space)"),
     ("success_rule", "the outcome rules: 'contact' or 'task' (see Episode End)"),
     ("observation_set", "'v0' (22 entries) or 'v1' (27: the estimates as sensed, and the response)"),
@@ -880,7 +921,7 @@ def _arguments_table() -> str:
     for cls in (EpisodeParams, OutcomeParams, ActionParams, RewardParams):
         rows += [(f.name, repr(f.default), v1(f.name, repr(f.default)), f.metadata["doc"]) for f in dataclasses.fields(cls)]
     rows += [(name, "None", v1(name, "None"), doc) for name, doc in _GROUPS]
-    defaults = {"residual_scope": "'contact'", "success_rule": "'contact'", "observation_set": "'v0'", "randomization": "None"}
+    defaults = {"action_mode": "'residual'", "residual_scope": "'contact'", "success_rule": "'contact'", "observation_set": "'v0'", "randomization": "None"}
     rows += [(name, defaults[name], v1(name, defaults[name]), doc) for name, doc in _CHOICES]
     rows += [
         ("render_mode", "None", "None", "'human', 'rgb_array', 'depth_array' or None"),

@@ -1,4 +1,4 @@
-"""The evaluation's episode function for ``LipmPush-v0``: one policy, one scenario, one seed.
+"""The evaluation's episode function for ``LipmPush-v0`` and ``-v1``: one policy, one scenario, one seed.
 
 :func:`run_episode` follows the contract of :mod:`lipm_push_env.evaluation`::
 
@@ -9,22 +9,31 @@ with the policies of :data:`POLICIES`:
 ``analytic``  the paper's controller: the zero action (the residual is exactly ``Residual()``)
 ``no_arm``    the same with ``PushParams(use_arm_force=False)``: the arm stays compliant after
               contact and only the walking trajectory changes to stop
+``constant``  one action played in every step of every episode: the best constant of a grid
+              search on training seeds (:mod:`lipm_push_env.constant`; the one shipped for the env
+              id, or ``constants["constant"]``)
 ``residual``  a PPO policy trained by :mod:`lipm_push_env.training`, from a model directory
               (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
+``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
 
-Where the residual policy's model directory comes from, first match wins:
+and any name of the ``constants`` mapping (name -> action), which plays that action. Which
+environment: ``env_id`` (``LipmPush-v0`` by default) with ``env_kwargs``, the keyword arguments of
+``gymnasium.make`` for every policy, so all of them meet the same environment (``direct`` adds
+``action_mode="direct"``); a trained policy must have been trained on the same (its
+``run.json`` records it), or the call raises ValueError.
 
-1. the ``model_dir`` argument: ``functools.partial(run_episode, model_dir="runs/ppo")`` is what
-   the eval command hands to :func:`~lipm_push_env.evaluation.run_evaluation` (a partial of a
-   module-level function pickles into the spawned workers);
-2. the environment variable :data:`MODEL_DIR_ENV` (``LIPM_PUSH_MODEL_DIR``), which spawned
-   workers inherit.
+Where a trained policy's model directory comes from, first match wins:
 
-``env_kwargs`` (the same partial) are the keyword arguments of ``gymnasium.make`` for every policy,
-so all of them meet the same environment; the residual policy must have been trained with the same
-ones (its ``run.json`` records them), or the call raises ValueError. Each process keeps one
-environment per policy kind and one loaded model per directory: a reset restores everything an
-episode depends on, so results do not depend on which episodes a worker ran before.
+1. the ``model_dirs`` argument (policy name -> directory), or ``model_dir`` for ``residual``:
+   ``functools.partial(run_episode, model_dir="runs/ppo")`` is what the eval command hands to
+   :func:`~lipm_push_env.evaluation.run_evaluation` (a partial of a module-level function
+   pickles into the spawned workers);
+2. for ``residual``, the environment variable :data:`MODEL_DIR_ENV` (``LIPM_PUSH_MODEL_DIR``),
+   which spawned workers inherit.
+
+Each process keeps one environment per (env id, arm, action mode, kwargs) and one loaded model per
+directory: a reset restores everything an episode depends on, so results do not depend on which
+episodes a worker ran before.
 """
 
 from __future__ import annotations
@@ -33,7 +42,7 @@ import functools
 import json
 import math
 import os
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -42,44 +51,52 @@ import gymnasium as gym
 import numpy as np
 
 from . import evaluation_cli
-from .env import ENV_ID, LipmPushEnv
-from .params import PushParams, params_from
+from .env import ENV_ID, ENV_ID_V1, LipmPushEnv
+from .params import PushParams, ScenarioRanges, params_from
+from .registration import VERSIONS, make
 from .results import EpisodeResult
 from .scenarios import Scenario
 from .simulation import PeriodLog
 
-POLICIES = ("analytic", "no_arm", "residual")
+POLICIES = ("analytic", "no_arm", "constant", "residual", "direct")
+LEARNED = ("residual", "direct")
+"""The policies that load a trained model."""
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
 """Environment variable naming the residual policy's model directory."""
 MIN_MARGIN_FLOOR_M = -1.0
 """Where the reported smallest ZMP margin is floored: with no foot loaded the margin is -inf."""
 
-_envs: dict[tuple[bool, str], gym.Env] = {}
+_envs: dict[tuple, gym.Env] = {}
 _policies: dict[str, Any] = {}
 
 
-def _env(no_arm: bool, env_kwargs: Mapping[str, Any]) -> gym.Env:
-    key = (no_arm, repr(sorted(env_kwargs.items())))
+def _env(env_id: str, no_arm: bool, action_mode: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    key = (env_id, no_arm, action_mode, repr(sorted(env_kwargs.items())))
     if key not in _envs:
         kwargs = dict(env_kwargs)
         if no_arm:
-            kwargs["push"] = params_from(PushParams, kwargs.get("push"), "push").replace(use_arm_force=False)
-        _envs[key] = gym.make(ENV_ID, **kwargs)
+            base = kwargs.get("push", gym.spec(env_id).kwargs.get("push"))
+            kwargs["push"] = params_from(PushParams, base, "push").replace(use_arm_force=False)
+        if action_mode != "residual":
+            kwargs["action_mode"] = action_mode
+        _envs[key] = make(env_id, **kwargs)
     return _envs[key]
 
 
-def _model_dir(model_dir: str | os.PathLike[str] | None) -> Path:
-    chosen = model_dir if model_dir is not None else os.environ.get(MODEL_DIR_ENV)
+def _model_dir(policy_name: str, model_dir, model_dirs: Mapping[str, Any] | None) -> Path:
+    chosen = (model_dirs or {}).get(policy_name)
+    if chosen is None and policy_name == "residual":
+        chosen = model_dir if model_dir is not None else os.environ.get(MODEL_DIR_ENV)
     if not chosen:
         raise ValueError(
-            f"the residual policy needs a model directory: pass model_dir (functools.partial(run_episode, model_dir=...)) "
-            f"or set {MODEL_DIR_ENV}"
+            f"the {policy_name} policy needs a model directory: pass model_dirs={{{policy_name!r}: ...}}"
+            + (f" or model_dir (functools.partial(run_episode, model_dir=...)), or set {MODEL_DIR_ENV}" if policy_name == "residual" else "")
         )
     return Path(chosen)
 
 
-def _residual_policy(model_dir: Path, env: gym.Env, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
-    """The trained policy in ``model_dir``, checked against the env it is evaluated on."""
+def trained_policy(model_dir: Path, env: gym.Env, env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+    """The trained policy in ``model_dir`` (its deterministic action), checked against the env it is evaluated on."""
     from .training import RUN_FILE, load_policy
 
     key = str(model_dir.resolve())
@@ -87,10 +104,10 @@ def _residual_policy(model_dir: Path, env: gym.Env, env_kwargs: Mapping[str, Any
         run_file = model_dir / RUN_FILE
         if run_file.is_file():
             trained = json.loads(run_file.read_text(encoding="utf-8"))["config"]
-            if trained["env_id"] != ENV_ID or trained["env_kwargs"] != json.loads(json.dumps(dict(env_kwargs))):
+            if trained["env_id"] != env_id or trained["env_kwargs"] != json.loads(json.dumps(dict(env_kwargs))):
                 raise ValueError(
                     f"{model_dir} was trained on {trained['env_id']} with env_kwargs {trained['env_kwargs']}, "
-                    f"not on {ENV_ID} with {dict(env_kwargs)}"
+                    f"not on {env_id} with {dict(env_kwargs)}"
                 )
         _policies[key] = load_policy(model_dir, env)
     return _policies[key].predict
@@ -100,6 +117,25 @@ def _zero_action(obs: np.ndarray) -> np.ndarray:
     return np.zeros(2, dtype=np.float32)
 
 
+def constant_policy(action: Sequence[float]) -> Callable[[np.ndarray], np.ndarray]:
+    """The policy that plays ``action`` whatever it observes."""
+    played = np.asarray(action, dtype=np.float32)
+    if played.shape != (2,) or not np.all(np.abs(played) <= 1.0):
+        raise ValueError(f"a constant action must be two numbers in [-1, 1], got {list(action)!r}")
+    return lambda obs: played
+
+
+def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants) -> Callable[[np.ndarray], np.ndarray]:
+    if constants and policy_name in constants:
+        return constant_policy(constants[policy_name])
+    if policy_name == "constant":
+        return constant_policy(shipped_constant(env_id)["action"])
+    if policy_name in LEARNED:
+        learned_kwargs = {**env_kwargs, "action_mode": "direct"} if policy_name == "direct" else env_kwargs
+        return trained_policy(_model_dir(policy_name, model_dir, model_dirs), env, env_id, learned_kwargs)
+    return _zero_action
+
+
 def run_episode(
     policy_name: str,
     scenario: Scenario,
@@ -107,15 +143,20 @@ def run_episode(
     record_trajectory: bool,
     model_dir: str | os.PathLike[str] | None = None,
     env_kwargs: Mapping[str, Any] | None = None,
+    env_id: str = ENV_ID,
+    model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
+    constants: Mapping[str, Sequence[float]] | None = None,
 ) -> EpisodeResult:
     """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring."""
-    if policy_name not in POLICIES:
-        raise ValueError(f"policy_name must be one of {POLICIES}, got {policy_name!r}")
+    if policy_name not in POLICIES and not (constants and policy_name in constants):
+        raise ValueError(f"policy_name must be one of {POLICIES} or a name of constants, got {policy_name!r}")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    if env_id not in VERSIONS:
+        raise ValueError(f"env_id must be one of {tuple(VERSIONS)}, got {env_id!r}")
     env_kwargs = dict(env_kwargs or {})
-    env = _env(policy_name == "no_arm", env_kwargs)
-    act = _residual_policy(_model_dir(model_dir), env, env_kwargs) if policy_name == "residual" else _zero_action
+    env = _env(env_id, policy_name == "no_arm", "direct" if policy_name == "direct" else "residual", env_kwargs)
+    act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants)
     unwrapped: LipmPushEnv = env.unwrapped
     unwrapped.record_periods = True
     obs, info = env.reset(seed=seed, options=scenario.as_options())
@@ -137,6 +178,7 @@ def run_episode(
         seed,
         outcome=info["outcome"],
         is_success=info["is_success"],
+        demand=info["demand"],
         episode_return=episode_return,
         episode_steps=steps,
         sim_time_s=info["time_s"],
@@ -181,34 +223,69 @@ def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
 
 # -- the ``lipm-push eval`` command -------------------------------------------------------------
 
-SHIPPED_POLICY = "policies/residual"
-"""The trained residual policy shipped inside the package (model.zip, vecnormalize.pkl, run.json)."""
-DEFAULT_EPISODES = 300
-"""Scenarios of the default evaluation set; each policy runs every one."""
+SHIPPED_POLICIES = {ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1"}
+"""The trained residual policy shipped inside the package for each env id (model.zip,
+vecnormalize.pkl, run.json); v1's exists once the study has chosen it."""
+SHIPPED_CONSTANTS = {ENV_ID_V1: "policies/constant-v1.json"}
+"""The best constant action of each env id's grid search (:mod:`lipm_push_env.constant`)."""
+DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400}
+"""Scenarios of the default evaluation set per env id (100 per obstacle kind); each policy runs every one."""
 
 
-def shipped_policy_dir() -> str:
-    """Directory of the residual policy shipped with the package."""
-    return str(files("lipm_push_env") / SHIPPED_POLICY)
+def shipped_policy_dir(env_id: str = ENV_ID) -> str:
+    """Directory of the residual policy shipped with the package for ``env_id``."""
+    return str(files("lipm_push_env") / SHIPPED_POLICIES[env_id])
+
+
+def shipped_constant(env_id: str) -> dict[str, Any]:
+    """The shipped result of ``env_id``'s constant-action grid search (its ``action`` is the best constant)."""
+    if env_id not in SHIPPED_CONSTANTS:
+        raise ValueError(f"no constant action is shipped for {env_id} (only for {sorted(SHIPPED_CONSTANTS)})")
+    path = files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]
+    if not path.is_file():
+        raise ValueError(f"{path} is missing: run 'lipm-push constant --env-id {env_id}' to make it")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def env_scenario_ranges(env_id: str) -> ScenarioRanges:
+    """The scenario ranges ``env_id`` draws from (its registration's ``scenario_ranges``)."""
+    return params_from(ScenarioRanges, gym.spec(env_id).kwargs.get("scenario_ranges"), "scenario_ranges")
+
+
+def default_policies(env_id: str) -> list[str]:
+    """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env id."""
+    policies = ["analytic", "no_arm"]
+    if env_id in SHIPPED_CONSTANTS and (files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]).is_file():
+        policies.append("constant")
+    if (files("lipm_push_env") / SHIPPED_POLICIES[env_id] / "model.zip").is_file():
+        policies.insert(1, "residual")
+    return policies
 
 
 def add_arguments(parser) -> None:
-    """The evaluation options (:func:`lipm_push_env.evaluation_cli.add_arguments`) and the model."""
+    """The evaluation options (:func:`lipm_push_env.evaluation_cli.add_arguments`), the env and the model."""
     evaluation_cli.add_arguments(parser)
-    parser.set_defaults(episodes=DEFAULT_EPISODES)
+    parser.set_defaults(episodes=None, policies=None)
+    parser.add_argument("--env-id", default=ENV_ID, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
     parser.add_argument(
         "--model-dir", default=None,
-        help="the residual policy's model directory (default: the policy shipped with the package)",
+        help="the residual policy's model directory (default: the policy shipped with the package for the env id)",
     )
 
 
 def run(args) -> int:
-    """``lipm-push eval``: analytic, residual and no-arm policies on one seeded scenario set."""
-    model_dir = args.model_dir or shipped_policy_dir()
-    if "residual" in args.policies:
-        # The workers' own check, once, before any episode runs: a bad model fails here, clearly.
-        try:
-            _residual_policy(Path(model_dir), _env(False, {}), {})
-        except ValueError as error:
-            raise SystemExit(f"lipm-push eval: {error} (train one with 'lipm-push train')") from error
-    return evaluation_cli.run(args, functools.partial(run_episode, model_dir=model_dir))
+    """``lipm-push eval``: the baselines and the shipped policies on one seeded scenario set."""
+    env_id = args.env_id
+    args.policies = args.policies or default_policies(env_id)
+    args.episodes = args.episodes or DEFAULT_EPISODES[env_id]
+    model_dir = args.model_dir or shipped_policy_dir(env_id)
+    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id)
+    try:
+        # The workers' own checks, once, before any episode runs: a bad model or a missing constant fails here.
+        if "residual" in args.policies:
+            trained_policy(Path(model_dir), _env(env_id, False, "residual", {}), env_id, {})
+        if "constant" in args.policies:
+            shipped_constant(env_id)
+    except ValueError as error:
+        raise SystemExit(f"lipm-push eval: {error}") from error
+    return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id))

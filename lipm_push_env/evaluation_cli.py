@@ -14,7 +14,7 @@ from lipm_push_env.evaluation import DEFAULT_POLICIES, EVAL_SEED_BASE, make_scen
 from lipm_push_env.params import ScenarioRanges
 from lipm_push_env.results import EpisodeResult
 from lipm_push_env.scenarios import OBSTACLE_KINDS, Scenario
-from lipm_push_env.stats import Binning, success_rates
+from lipm_push_env.stats import Binning, safety_rates, success_rates
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -53,13 +53,18 @@ def ranges_from_args(args: argparse.Namespace, env_ranges: ScenarioRanges = Scen
     )
 
 
-def run(args: argparse.Namespace, episode_fn: Callable[[str, Scenario, int, bool], EpisodeResult]) -> int:
-    """Run the evaluation :func:`add_arguments` describes with ``episode_fn`` and write its report."""
+def run(
+    args: argparse.Namespace,
+    episode_fn: Callable[[str, Scenario, int, bool], EpisodeResult],
+    env_ranges: ScenarioRanges = ScenarioRanges(),
+) -> int:
+    """Run the evaluation :func:`add_arguments` describes with ``episode_fn`` (on an environment
+    drawing from ``env_ranges``) and write its report."""
     # Imported here, not at the top: the spawned episode workers import this module (through
     # lipm_push_env.episodes) and would each pay for matplotlib, which only the report draws with.
     from lipm_push_env.report import write_report
 
-    ranges = ranges_from_args(args)
+    ranges = ranges_from_args(args, env_ranges)
     results = run_evaluation(
         episode_fn,
         args.policies,
@@ -71,7 +76,8 @@ def run(args: argparse.Namespace, episode_fn: Callable[[str, Scenario, int, bool
         n_examples=args.examples,
     )
     paths = write_report(results, args.out_dir, binning=Binning.from_ranges(ranges, args.bins))
+    safety = safety_rates(results)
     for policy, rate in success_rates(results).items():
-        print(f"{policy:>12}: stop-success {rate}")
+        print(f"{policy:>12}: success {rate}, safe {safety[policy]}")
     print(f"report: {paths.html}")
     return 0

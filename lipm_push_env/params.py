@@ -95,10 +95,34 @@ class PushParams(Params):
 
 @dataclasses.dataclass(frozen=True)
 class Residual(Params):
-    """Corrections to the analytic controller; the defaults leave it exactly as the paper has it."""
+    """Corrections to the analytic controller; the defaults leave it exactly as the paper has it.
+
+    ``k_arm_n_m`` and ``l_stop_m``, when set, replace the analytic values outright (the "direct"
+    ablation: the same controller structure, its two numbers chosen by the agent); the scale and
+    the shift are then not used.
+    """
 
     k_arm_scale: float = bounded(1.0, ge=0, doc="factor on eq. 20's k_arm (dimensionless, never negative)")
     l_stop_shift_m: float = bounded(0.0, doc="shift added to eq. 29's l_stop [m]")
+    k_arm_n_m: float | None = None
+    """The arm spring to use instead of eq. 20's (and eq. 30's) [N/m], > 0; None: the analytic one, scaled."""
+    l_stop_m: float | None = None
+    """The distance of every foothold after contact ahead of the COG's state at touch-down, instead of
+    eq. 29's l_stop (and of the push-through step's foothold) [m]; None: the analytic one, shifted."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name, positive in (("k_arm_n_m", True), ("l_stop_m", False)):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (positive and value <= 0):
+                raise ValueError(f"Residual.{name} must be None or a finite number{' > 0' if positive else ''}, got {value!r}")
+
+    @property
+    def direct(self) -> bool:
+        """Whether the residual replaces the analytic values (:attr:`k_arm_n_m` or :attr:`l_stop_m` set)."""
+        return self.k_arm_n_m is not None or self.l_stop_m is not None
 
 
 @dataclasses.dataclass(frozen=True)

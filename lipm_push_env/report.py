@@ -35,6 +35,7 @@ from lipm_push_env.stats import (
     outcome_counts,
     policies_of,
     strata,
+    safety_rates,
     success_rates,
     verdict,
 )
@@ -121,10 +122,17 @@ def _cell(rate: Rate | None) -> str:
 
 def _rate_table(results: Sequence[EpisodeResult]) -> tuple:
     rows = []
+    safety = safety_rates(results)
     for policy, rate in success_rates(results).items():
         low, high = rate.interval
-        rows.append([policy, rate.successes, rate.n, f"{rate.rate:.1%}", f"[{low:.1%}, {high:.1%}]"])
-    return ("table", ["policy", "successes", "episodes", "stop-success rate", "95% Wilson interval"], rows)
+        safe = safety[policy]
+        safe_low, safe_high = safe.interval
+        rows.append([
+            policy, rate.successes, rate.n, f"{rate.rate:.1%}", f"[{low:.1%}, {high:.1%}]",
+            f"{safe.rate:.1%}", f"[{safe_low:.1%}, {safe_high:.1%}]",
+        ])
+    header = ["policy", "successes", "episodes", "success rate", "95% Wilson interval", "safe (no collision, no fall)", "95% Wilson interval"]
+    return ("table", header, rows)
 
 
 def _breakdown_table(results: Sequence[EpisodeResult], dimension: str, binning: Binning) -> tuple:
@@ -215,8 +223,8 @@ def _success_by_kind_figure(results: Sequence[EpisodeResult], path: Path) -> Pat
             ax.errorbar(x, rate.rate, yerr=[[rate.rate - low], [high - rate.rate]], color="k", capsize=3, lw=1)
     ax.set_xticks(range(len(groups)), groups)
     ax.set_ylim(0, 1.05)
-    ax.set_ylabel("stop-success rate")
-    ax.set_title("Stop-success by obstacle kind (bars: 95% Wilson intervals)")
+    ax.set_ylabel("success rate")
+    ax.set_title("Success by obstacle kind (bars: 95% Wilson intervals)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return plotting.save(fig, path, _DPI)
 
@@ -238,8 +246,8 @@ def _heatmap_figure(results: Sequence[EpisodeResult], rows: str, columns: str, b
         ax.set_xlabel(DIMENSIONS[columns][0])
         ax.set_title(policy)
     axes[0].set_ylabel(DIMENSIONS[rows][0])
-    fig.colorbar(image, ax=list(axes), label="stop-success rate", fraction=0.05)
-    fig.suptitle(f"Stop-success over {DIMENSIONS[rows][0]} x {DIMENSIONS[columns][0]}")
+    fig.colorbar(image, ax=list(axes), label="success rate", fraction=0.05)
+    fig.suptitle(f"Success over {DIMENSIONS[rows][0]} x {DIMENSIONS[columns][0]}")
     return plotting.save(fig, path, _DPI)
 
 
@@ -413,7 +421,7 @@ def write_report(
     binning: Binning | None = None,
     candidate: str = "residual",
     baseline: str = "analytic",
-    title: str = "Stop-success evaluation",
+    title: str = "Success evaluation",
 ) -> ReportFiles:
     """Write the report of ``results`` into ``out_dir``; see the module's docstring for its parts.
 
@@ -443,24 +451,25 @@ def write_report(
         ("h1", title),
         ("p", (
             f"{len(results)} episodes: {len(policies_of(results))} policies ({', '.join(policies_of(results))}) on "
-            f"{scenarios} scenarios, reset seeds {seeds[0]}-{seeds[-1]}. Stop-success is the environment's is_success "
-            "at the episode's end; intervals are 95% Wilson score intervals."
+            f"{scenarios} scenarios, reset seeds {seeds[0]}-{seeds[-1]}. Success is the environment's is_success "
+            "at the episode's end (v0: any stop or push-through; v1: the task's rules), safety its is_safe (no collision, "
+            "no fall); intervals are 95% Wilson score intervals."
         )),
-        ("h2", "Stop-success rate"),
+        ("h2", "Success and safety rates"),
         _rate_table(results),
         *_verdict_blocks(results, candidate, baseline),
         ("h2", "Breakdown by obstacle kind"),
         _breakdown_table(results, "kind", binning),
-        ("img", link["success_by_kind"], "Stop-success by obstacle kind with 95% Wilson intervals"),
+        ("img", link["success_by_kind"], "Success by obstacle kind with 95% Wilson intervals"),
         ("h2", "Breakdown by mass, friction and contact phase"),
         ("h3", "Obstacle mass"),
         _breakdown_table(results, "mass", binning),
         ("h3", "Friction"),
         _breakdown_table(results, "friction", binning),
-        ("img", link["heatmap_mass_friction"], "Stop-success over mass and friction (cells: rate, successes/episodes)"),
+        ("img", link["heatmap_mass_friction"], "Success over mass and friction (cells: rate, successes/episodes)"),
         ("h3", "Contact phase"),
         _breakdown_table(results, "phase", binning),
-        ("img", link["heatmap_kind_phase"], "Stop-success over obstacle kind and contact phase"),
+        ("img", link["heatmap_kind_phase"], "Success over obstacle kind and contact phase"),
         ("h2", "Outcome counts"),
         _outcome_table(results),
         ("img", link["outcomes"], "Outcome counts per policy"),

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from lipm_push_env.params import Params, bounded
-from lipm_push_env.outcomes import OUTCOMES
+from lipm_push_env.outcomes import OUTCOMES, REQUIREMENTS, is_safe
 from lipm_push_env.scenarios import SCENARIO_KEYS, Scenario
 
 UNASSIGNED_ID = -1
@@ -103,13 +103,15 @@ class EpisodeResult(Params):
     outcome: str
     """One of :data:`~lipm_push_env.outcomes.OUTCOMES` (``info["outcome"]`` at the episode's end)."""
     is_success: bool
-    """``info["is_success"]`` at the episode's end: what the stop-success rate counts."""
+    """``info["is_success"]`` at the episode's end: what the success rate counts."""
     episode_return: float = _measured("sum of the rewards")
     episode_steps: int = _measured("environment steps taken", ge=0)
     sim_time_s: float = _measured("simulated time at the end [s]", ge=0)
     final_gap_m: float = _measured("distance from the robot's front surface to the obstacle at the end, negative inside [m]")
     max_push_force_n: float = _measured("largest true arm push force during the episode [N]", ge=0)
     min_zmp_margin_m: float = _measured("smallest distance of the ZMP inside the support interval, negative outside [m]")
+    demand: str = ""
+    """What the obstacle demanded (``info["demand"]``: one of :data:`~lipm_push_env.outcomes.REQUIREMENTS`; "" where not recorded)."""
     scenario_id: int = bounded(UNASSIGNED_ID, ge=UNASSIGNED_ID, doc="index of the scenario in its set (set by the runner)")
     wall_time_s: float = dataclasses.field(default=0.0, compare=False, metadata={"ge": 0, "doc": "wall-clock time of the episode, set by the runner [s]"})
     trajectory: dict[str, np.ndarray] | None = dataclasses.field(default=None, compare=False, repr=False)
@@ -122,6 +124,8 @@ class EpisodeResult(Params):
             raise ValueError(f"EpisodeResult.outcome must be one of {OUTCOMES}, got {self.outcome!r}")
         if not isinstance(self.is_success, (bool, np.bool_)):
             raise ValueError(f"EpisodeResult.is_success must be a bool, got {self.is_success!r}")
+        if self.demand not in ("", *REQUIREMENTS):
+            raise ValueError(f"EpisodeResult.demand must be one of {REQUIREMENTS} or '', got {self.demand!r}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             # numpy scalars from the episode function become plain numbers, so results compare and serialise alike
@@ -140,6 +144,11 @@ class EpisodeResult(Params):
         if not isinstance(scenario, Scenario):
             raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
         return cls(policy=policy, seed=seed, **scenario.as_options(), **measured)
+
+    @property
+    def is_safe(self) -> bool:
+        """No collision and no fall (``info["is_safe"]`` at the episode's end)."""
+        return is_safe(self.outcome)
 
     @property
     def scenario(self) -> Scenario:

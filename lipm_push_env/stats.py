@@ -67,8 +67,8 @@ class Rate:
         return f"{self.rate:.1%} [{low:.1%}, {high:.1%}] ({self.successes}/{self.n})"
 
 
-def _rate(results: Iterable[EpisodeResult]) -> Rate | None:
-    flags = [r.is_success for r in results]
+def _rate(results: Iterable[EpisodeResult], flag: str = "is_success") -> Rate | None:
+    flags = [getattr(r, flag) for r in results]
     return Rate(sum(flags), len(flags)) if flags else None
 
 
@@ -78,8 +78,13 @@ def policies_of(results: Iterable[EpisodeResult]) -> list[str]:
 
 
 def success_rates(results: Sequence[EpisodeResult]) -> dict[str, Rate]:
-    """Each policy's stop-success rate over all its episodes."""
+    """Each policy's success rate over all its episodes."""
     return {p: _rate(r for r in results if r.policy == p) for p in policies_of(results)}
+
+
+def safety_rates(results: Sequence[EpisodeResult]) -> dict[str, Rate]:
+    """Each policy's rate of safe episodes (no collision, no fall) over all its episodes."""
+    return {p: _rate((r for r in results if r.policy == p), "is_safe") for p in policies_of(results)}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -104,7 +104,12 @@ def plan_stop(
         k = float(lipm.stop_stiffness(x_c, v_c, z_b, m, g))
         k_arm = k * z_b / z_tip
         used_k_stop = True
-    k_arm *= residual.k_arm_scale
+    if residual.k_arm_n_m is not None:
+        # Direct: the agent's spring replaces eq. 20's (and eq. 30's); eq. 26 decides with it.
+        k_arm, used_k_stop = residual.k_arm_n_m, False
+        stops = bool(lipm.can_stop_without_step(x_c, v_c, x_c, z_b, float(lipm.cog_force(k_arm, z_tip, z_b)), m, g))
+    else:
+        k_arm *= residual.k_arm_scale
     k = float(lipm.cog_force(k_arm, z_tip, z_b))
     t_rest = step_period_s - t_in_step_s
     x_rest, v_rest = (float(a) for a in lipm.push_state(x_c, v_c, t_rest, z_b, k, m, g))
@@ -113,7 +118,10 @@ def plan_stop(
         mode, l_stop, next_foot = STOP_ON_STANCE, 0.0, 0.0
     else:
         mode = STEP
-        l_stop = float(lipm.next_step_length(l_rest, v_rest, z_b, k, m, g)) + residual.l_stop_shift_m
+        l_stop = (
+            residual.l_stop_m if residual.l_stop_m is not None
+            else float(lipm.next_step_length(l_rest, v_rest, z_b, k, m, g)) + residual.l_stop_shift_m
+        )
         next_foot = x_rest + l_stop
     return StopPlan(
         mode=mode,

@@ -9,6 +9,7 @@ import pytest
 
 from lipm_push_env.env import ENV_ID_V1, OBSERVATION_ENTRIES, LipmPushEnv
 from lipm_push_env.randomize import NOMINAL, PERTURBATION_KEYS
+from lipm_push_env.params import Residual
 from lipm_push_env.registration import V1_KWARGS
 
 ZERO = np.zeros(2, dtype=np.float32)
@@ -165,3 +166,50 @@ def test_the_response_observation_tracks_the_hand_after_contact():
     assert all(o[V1_INDEX["hand_travel_m"]] == 0.0 for o in before)
     assert after[-1][V1_INDEX["hand_travel_m"]] > 0.2  # the box moved ahead of the hand
     assert np.mean([o[V1_INDEX["hand_speed_m_s"]] for o in after[-20:]]) > 0.02
+
+
+def test_direct_actions_set_k_arm_and_l_stop_over_their_documented_ranges():
+    from lipm_push_env.env import ActionParams, action_to_residual
+
+    params = ActionParams()
+    (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
+    low, high = (action_to_residual([a, a], params, "direct") for a in (-1.0, 1.0))
+    assert (low.k_arm_n_m, low.l_stop_m, high.k_arm_n_m, high.l_stop_m) == pytest.approx((k_low, l_low, k_high, l_high))
+    assert low.direct and not Residual().direct
+    middle = action_to_residual([0.0, 0.0], params, "direct")
+    assert middle.k_arm_n_m == pytest.approx((k_low * k_high) ** 0.5) and middle.l_stop_m == pytest.approx(0.5 * (l_low + l_high))
+    with pytest.raises(ValueError, match="action_mode must be one of"):
+        LipmPushEnv(action_mode="absolute")
+
+
+def test_a_direct_policy_replaces_the_analytic_spring_and_step():
+    env = v1_env(action_mode="direct")
+    rows = episode(env, WALL, after_contact([-0.1, -0.5]))
+    first = next(i for i, row in enumerate(rows) if row[0][V1_INDEX["contact"]] > 0.5)
+    status = rows[first][7]
+    params = env.action_params
+    (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
+    a0, a1 = float(np.float32(-0.1)), float(np.float32(-0.5))
+    assert status.k_arm_used_n_m == pytest.approx((k_low * k_high) ** 0.5 * (k_high / k_low) ** (0.5 * a0), rel=1e-12)
+    assert status.k_arm_used_n_m != status.k_arm_n_m  # the analytic k_arm is still reported beside it
+    # The step in progress was re-planned with the agent's l_stop, not eq. 29's.
+    assert status.plan_l_stop_used_m == pytest.approx(0.5 * (l_low + l_high) + 0.5 * a1 * (l_high - l_low), abs=1e-12)
+    assert status.plan_l_stop_m != status.plan_l_stop_used_m
+
+
+def test_the_episode_function_runs_v1_baselines_and_named_constants():
+    from lipm_push_env.episodes import run_episode
+    from lipm_push_env.scenarios import Scenario
+
+    scenario = Scenario("wall", contact_phase=0.3)
+    analytic = run_episode("analytic", scenario, 5, False, env_id=ENV_ID_V1)
+    again = run_episode("analytic", scenario, 5, False, env_id=ENV_ID_V1)
+    assert analytic == again and analytic.demand == "stop" and analytic.is_safe
+    played = run_episode("grid-1", scenario, 5, False, env_id=ENV_ID_V1, constants={"grid-1": (0.0, 0.0)})
+    assert played.outcome == analytic.outcome and played.episode_steps == analytic.episode_steps
+    with pytest.raises(ValueError, match="policy_name must be one of"):
+        run_episode("grid-2", scenario, 5, False, env_id=ENV_ID_V1, constants={"grid-1": (0.0, 0.0)})
+    with pytest.raises(ValueError, match="a constant action must be two numbers in \\[-1, 1\\]"):
+        run_episode("bad", scenario, 5, False, env_id=ENV_ID_V1, constants={"bad": (2.0, 0.0)})
+    with pytest.raises(ValueError, match="env_id must be one of"):
+        run_episode("analytic", scenario, 5, False, env_id="LipmPush-v9")

@@ -60,7 +60,7 @@ def test_the_package_has_no_import_cycle():
     assert "lipm_push_env.results" in graph["lipm_push_env.episodes"]  # from .results import ...
     assert "lipm_push_env.stats" in graph["lipm_push_env.report"]  # from lipm_push_env.stats import (...)
     assert "lipm_push_env.lipm" in graph["lipm_push_env.report"]  # from lipm_push_env import lipm
-    assert "lipm_push_env.training" in graph["lipm_push_env.episodes"]  # inside _residual_policy
+    assert "lipm_push_env.training" in graph["lipm_push_env.episodes"]  # inside trained_policy
     assert "lipm_push_env.report" in graph["lipm_push_env.evaluation_cli"]  # inside run
     found = cycle(graph)
     assert found is None, "import cycle: " + " -> ".join(found)
