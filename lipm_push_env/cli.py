@@ -15,7 +15,9 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, sliding box, no arm): results.json, table, Figs. 7-12"),
     "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
     "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0: env steps/s, real-time factor, env.step vs raw mj_step, profile"),
-    "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm stop-success on a seeded scenario set: HTML/Markdown report"),
+    "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm (vs constant on v1) success and safety on a seeded scenario set: HTML/Markdown report"),
+    "study": ("lipm_push_env.study", "residual vs direct PPO vs the baselines over seeds on v1: learning curves, rliable statistics, report"),
+    "constant": ("lipm_push_env.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
 }
 
 

@@ -1,0 +1,53 @@
+"""The constant-action grid search: the grid, the choice of the best point, a tiny real search."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from lipm_push_env import cli
+from lipm_push_env.constant import best_constant, grid_actions
+from lipm_push_env.results import EpisodeResult
+from lipm_push_env.scenarios import Scenario
+
+
+def test_the_grid_spans_the_action_box_and_holds_the_analytic_controller_when_odd():
+    grid = grid_actions(5)
+    assert len(grid) == 25 and grid["grid-0"] == (-1.0, -1.0) and grid["grid-24"] == (1.0, 1.0)
+    assert grid["grid-12"] == (0.0, 0.0)
+    with pytest.raises(ValueError, match="points must be an integer >= 2"):
+        grid_actions(1)
+
+
+def _result(policy: str, success: bool, outcome: str, i: int) -> EpisodeResult:
+    return EpisodeResult.for_episode(
+        policy, Scenario(), i, outcome=outcome, is_success=success, episode_return=0.0, episode_steps=1,
+        sim_time_s=0.1, final_gap_m=0.05, max_push_force_n=1.0, min_zmp_margin_m=0.05,
+    )
+
+
+def test_the_best_point_has_the_most_successes_then_safety_then_the_smallest_action():
+    actions = {"a": (0.0, 0.0), "b": (0.5, 0.5), "c": (-1.0, 0.0), "d": (1.0, 1.0)}
+    rows = {
+        "a": [(True, "stopped"), (False, "collided")],
+        "b": [(True, "stopped"), (False, "stalled")],  # as many successes as a, but safer
+        "c": [(True, "stopped"), (False, "stalled")],  # as good as b, larger
+        "d": [(False, "collided"), (False, "collided")],
+    }
+    results = [_result(name, ok, outcome, i) for name, pairs in rows.items() for i, (ok, outcome) in enumerate(pairs)]
+    found = best_constant(results, actions)
+    assert found["best"]["name"] == "b" and found["best"]["action"] == [0.5, 0.5]
+    assert found["best"]["successes"] == 1 and found["best"]["safe"] == 2 and found["best"]["n"] == 2
+    assert len(found["grid"]) == 4
+
+
+def test_a_tiny_search_writes_its_result_and_figure(tmp_path):
+    out = tmp_path / "constant"
+    assert cli.main(["constant", "--points", "2", "--episodes", "4", "--out-dir", str(out), "--workers", "1", "--no-progress"]) == 0
+    found = json.loads((out / "constant.json").read_text())
+    assert found["env_id"] == "LipmPush-v1" and len(found["grid"]) == 4
+    assert all(row["n"] == 4 for row in found["grid"])
+    assert found["action"] in [row["action"] for row in found["grid"]]
+    assert found["seeds"] == [0, 3]  # training seeds, below the validation and evaluation ones
+    assert (out / "grid.png").stat().st_size > 0

@@ -1,0 +1,110 @@
+"""The study: its grid, its statistics, and a tiny real study that resumes."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from lipm_push_env import cli
+from lipm_push_env.study import (
+    RunSpec,
+    StudyConfig,
+    hyperparameter_grid,
+    interval_over_seeds,
+    median_seed,
+    run_specs,
+    score_matrices,
+)
+
+
+def test_the_grid_is_methods_by_points_by_seeds_with_names_that_say_so():
+    config = StudyConfig(seeds=(0, 1), hyperparameters=hyperparameter_grid(["learning_rate=3e-4,1e-4"]))
+    specs = run_specs(config)
+    assert len(specs) == 2 * 2 * 2
+    assert specs[0] == RunSpec("residual", 0, 0) and specs[0].name(config) == "residual-s0"
+    assert RunSpec("direct", 2, 0).name(StudyConfig()) == "direct-s2"
+    assert config.hyperparameters == ((("learning_rate", 3e-4),), (("learning_rate", 1e-4),))
+    assert hyperparameter_grid([]) == ((),)
+    assert hyperparameter_grid(["n_steps=64,128", "gamma=0.9"])[1] == (("n_steps", 128), ("gamma", 0.9))
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [({"methods": ("ppo",)}, "methods must be some of"), ({"seeds": (0, 0)}, "seeds must be distinct"),
+     ({"seeds": (-1,)}, "non-negative"), ({"timesteps": 0}, "timesteps must be >= 1"), ({"env_id": "CartPole-v1"}, "env_id")],
+)
+def test_bad_settings_raise_naming_them(changes, message):
+    with pytest.raises(ValueError, match=message):
+        StudyConfig(**changes)
+
+
+def test_a_set_too_small_for_the_obstacle_kinds_fails_before_any_training(tmp_path):
+    with pytest.raises(SystemExit, match="n must be an integer >= 4"):
+        cli.main(["study", "--out-dir", str(tmp_path / "s"), "--validation-episodes", "2"])
+    assert not (tmp_path / "s").exists()
+
+
+def test_bad_sweep_options_are_rejected():
+    with pytest.raises(ValueError, match="--hp takes NAME=V1,V2"):
+        hyperparameter_grid(["learning_rate"])
+
+
+def test_the_interval_over_seeds_is_students_t():
+    mean, low, high = interval_over_seeds([0.6, 0.7, 0.8])
+    # t(0.975, 2) = 4.3027; s = 0.1; half = 4.3027 * 0.1 / sqrt(3)
+    assert mean == pytest.approx(0.7) and high - mean == pytest.approx(4.302653 * 0.1 / math.sqrt(3), rel=1e-5)
+    assert mean - low == pytest.approx(high - mean)
+    assert interval_over_seeds([0.5]) == (0.5, 0.5, 0.5)
+
+
+def _run(method: str, seed: int, validation: float, kinds=(0.5, 0.6)) -> dict:
+    return {
+        "method": method, "seed": seed, "curve": [{"steps": 10, "success": 0.0}, {"steps": 20, "success": validation}],
+        "final": {"success": float(np.mean(kinds)), "success_by_kind": dict(zip(("wall", "board"), kinds))},
+    }
+
+
+def test_the_shipped_seed_is_the_median_by_validation_not_the_best():
+    runs = [_run("residual", 0, 0.9), _run("residual", 1, 0.5), _run("residual", 2, 0.7), _run("direct", 3, 0.99)]
+    assert median_seed(runs)["seed"] == 2
+    assert median_seed(runs[:2])["seed"] == 1  # the lower middle of an even count
+    with pytest.raises(ValueError, match="no run of direct"):
+        median_seed(runs[:3], "direct")
+
+
+def test_score_matrices_have_a_row_per_seed_and_a_column_per_kind():
+    runs = [_run("residual", 0, 0.9, (0.9, 0.8)), _run("residual", 1, 0.5, (0.7, 0.6))]
+    matrices = score_matrices(runs, {"analytic": {"success_by_kind": {"wall": 1.0, "board": 0.5}}})
+    assert matrices["residual"].tolist() == [[0.9, 0.8], [0.7, 0.6]]
+    assert matrices["analytic"].tolist() == [[1.0, 0.5]]
+
+
+def test_a_tiny_study_writes_the_layout_and_resumes_without_redoing_runs(tmp_path):
+    pytest.importorskip("rliable", reason="the study's statistics need rliable (pip install '.[study]')")
+    (tmp_path / "constant.json").write_text(json.dumps({"action": [0.0, 0.25]}))
+    out = tmp_path / "study"
+    argv = [
+        "study", "--out-dir", str(out), "--seeds", "0", "--timesteps", "128", "--checkpoint-freq", "64",
+        "--validation-episodes", "4", "--eval-episodes", "4", "--workers", "1", "--constant", str(tmp_path / "constant.json"),
+        "--hp", "n_steps=32", "--hp", "batch_size=64",
+    ]
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["methods"]) == {"residual", "direct"} and set(summary["baselines"]) == {"analytic", "no_arm", "constant"}
+    assert summary["methods"]["residual"]["seeds"]["0"]["train_timesteps"] >= 128
+    assert set(summary["rliable"]["probability_of_improvement"]) == {"direct", "analytic", "no_arm", "constant"}
+    done = json.loads((out / "runs" / "residual-s0" / "done.json").read_text())
+    assert [p["steps"] for p in done["curve"]] == sorted(p["steps"] for p in done["curve"]) and len(done["curve"]) >= 2
+    assert done["final"]["n"] == 4
+    for name in ("curves.png", "rliable.png", "profiles.png", "report.md"):
+        assert (out / name).stat().st_size > 0
+    # Again: every run is read back from its done.json, nothing is trained or evaluated again.
+    stamp = (out / "runs" / "residual-s0" / "done.json").stat().st_mtime_ns
+    assert cli.main(argv) == 0
+    assert (out / "runs" / "residual-s0" / "done.json").stat().st_mtime_ns == stamp
+    # Other settings in the same folder are an error, not a silent mix of two studies.
+    with pytest.raises(SystemExit, match="holds a study with other settings"):
+        cli.main([*argv[:5], "1", *argv[6:]])
