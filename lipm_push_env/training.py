@@ -4,8 +4,10 @@ One run, from the command line (``lipm-push train``) or from :func:`train`, goes
 ``lipm_push_env/hyperparams/ppo.yaml`` -> :func:`~lipm_push_env.train_config.load_config` (a
 validated :class:`~lipm_push_env.train_config.TrainConfig`, plus command-line overrides) ->
 :func:`build_vec_env` (Dummy- or SubprocVecEnv inside ``VecNormalize``) ->
-:func:`build_model` (PPO; the action head zeroed so the untrained residual is exactly the
-analytic controller) -> ``learn`` with :class:`RolloutCheckpoint` -> the artefacts in ``out_dir``:
+:func:`build_model` (PPO, as its training starts: with the file's ``callback``
+:class:`ZeroInitActionHead` the untrained residual is exactly the analytic controller) -> ``learn``
+with the config's callbacks (:func:`config_callbacks`, as rl-zoo3 runs them) and
+:class:`RolloutCheckpoint` -> the artefacts in ``out_dir``:
 
 ==========================  ==============================================================
 ``model.zip``               the final PPO model
@@ -43,7 +45,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CheckpointCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import check_for_correct_spaces, set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize
@@ -54,6 +56,7 @@ from lipm_push_env.train_config import (
     PPO_ARGS,
     QUICK_SETTINGS,
     VEC_ENVS,
+    ZERO_INIT_ACTION_HEAD,
     TrainConfig,
     given,
     load_config,
@@ -111,8 +114,40 @@ def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None
     return VecNormalize(venv, norm_obs=config.normalize_obs, norm_reward=config.normalize_reward, gamma=config.gamma)
 
 
+class ZeroInitActionHead(BaseCallback):
+    """Zeroes the policy's action head (weights and bias) as training starts, so the untrained
+    policy's mean action is exactly 0: for the residual agent, exactly the analytic controller.
+
+    Named under ``callback`` in the hyperparameter file, where rl-zoo3 and ``lipm-push train``
+    both find it. Only a model that has neither stepped nor been updated is zeroed, so a resumed
+    run keeps its weights; the update count is checked too because rl-zoo3's ``--trained-agent``
+    restarts the timestep count at 0. The head still learns (its gradient is latent x dL/da),
+    unlike a zeroed hidden layer.
+    """
+
+    def _on_training_start(self) -> None:
+        if self.model.num_timesteps == 0 and self.model._n_updates == 0:
+            with torch.no_grad():
+                self.model.policy.action_net.weight.zero_()
+                self.model.policy.action_net.bias.zero_()
+
+    def _on_step(self) -> bool:
+        return True
+
+
+CALLBACK_CLASSES: dict[str, type[BaseCallback]] = {ZERO_INIT_ACTION_HEAD: ZeroInitActionHead}
+"""Each name of :data:`~lipm_push_env.train_config.CALLBACKS` -> the class rl-zoo3 imports by it."""
+
+
+def config_callbacks(config: TrainConfig) -> list[BaseCallback]:
+    """New instances of the callback classes of ``config.callback``, as rl-zoo3 makes them (no arguments)."""
+    return [CALLBACK_CLASSES[name]() for name in config.callback]
+
+
 def build_model(config: TrainConfig, env: VecNormalize, seed: int, tensorboard_log: Path | None) -> PPO:
-    """A fresh PPO model on ``env`` (CPU); with ``config.zero_init_action`` its mean action is exactly 0."""
+    """A fresh PPO model on ``env`` (CPU) as its training starts: the config's callbacks have had
+    their start-of-training call (``learn`` calls them again), so with :class:`ZeroInitActionHead`
+    its mean action is exactly 0 already."""
     model = PPO(
         config.policy,
         env,
@@ -122,12 +157,9 @@ def build_model(config: TrainConfig, env: VecNormalize, seed: int, tensorboard_l
         device="cpu",
         **{name: getattr(config, name) for name in PPO_ARGS},
     )
-    if config.zero_init_action:
-        # A zero action is the analytic controller: start the residual exactly there. The head
-        # still learns (its gradient is latent x dL/da), unlike a zeroed hidden layer.
-        with torch.no_grad():
-            model.policy.action_net.weight.zero_()
-            model.policy.action_net.bias.zero_()
+    callbacks = CallbackList(config_callbacks(config))
+    callbacks.init_callback(model)
+    callbacks.on_training_start(locals_={}, globals_={})
     return model
 
 
@@ -248,7 +280,7 @@ def _previous_run(run_path: Path, checkpoint_dir: Path, config: TrainConfig, see
     record = json.loads(run_path.read_text(encoding="utf-8"))
     if record["seed"] != seed:
         raise ValueError(f"the run in {run_path.parent} has seed {record['seed']}, not {seed}: resume it with its own seed")
-    stored, current = record["config"], config.as_json()
+    stored, current = TrainConfig.from_json(record["config"]).as_json(), config.as_json()
     changed = [name for name in current if name not in RESUME_MAY_CHANGE and stored.get(name) != current[name]]
     if changed:
         details = ", ".join(f"{name}: {stored.get(name)!r} -> {current[name]!r}" for name in changed)
@@ -333,7 +365,7 @@ def train(
         saver = RolloutCheckpoint(config.checkpoint_freq, checkpoint_dir, log_progress)
         model.learn(
             config.n_timesteps - model.num_timesteps,
-            callback=saver,
+            callback=[*config_callbacks(config), saver],
             reset_num_timesteps=checkpoint is None,
             tb_log_name=TENSORBOARD_RUN,
             progress_bar=progress,
@@ -429,7 +461,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, help="seed of torch, numpy and the envs (default 0; with --resume: the run's)")
     parser.add_argument("--timesteps", type=int, help="override n_timesteps (with --resume: the new total)")
     parser.add_argument("--n-envs", type=int, help="override n_envs")
-    parser.add_argument("--vec-env", choices=tuple(VEC_ENVS), help="override vec_env")
+    parser.add_argument("--vec-env", choices=tuple(VEC_ENVS), help="vector env (default dummy)")
+    parser.add_argument(
+        "--checkpoint-freq", type=int, help=f"env steps between checkpoints (default {TrainConfig.checkpoint_freq})"
+    )
     parser.add_argument(
         "--resume", action="store_true", help="continue the run in --out from its latest checkpoint, with the config it recorded"
     )
@@ -439,7 +474,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Train as the arguments say; print where the artefacts are. Bad input: message and exit code 2."""
-    overrides = {"n_timesteps": args.timesteps, "n_envs": args.n_envs, "vec_env": args.vec_env}
+    overrides = {
+        "n_timesteps": args.timesteps,
+        "n_envs": args.n_envs,
+        "vec_env": args.vec_env,
+        "checkpoint_freq": args.checkpoint_freq,
+    }
     try:
         if args.resume:
             if args.quick:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import pickle
 import shutil
@@ -16,7 +17,14 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 from lipm_push_env import cli, training
-from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, QUICK_SETTINGS, TrainConfig, load_config
+from lipm_push_env.train_config import (
+    CALLBACKS,
+    DEFAULT_CONFIG_PATH,
+    QUICK_SETTINGS,
+    ZERO_INIT_ACTION_HEAD,
+    TrainConfig,
+    load_config,
+)
 
 ENV_ID = "Pendulum-v1"
 CONFIG = load_config(DEFAULT_CONFIG_PATH, ENV_ID)
@@ -258,7 +266,7 @@ def random_observations(n: int) -> np.ndarray:
 
 def test_fresh_policy_acts_exactly_zero_with_the_configured_std():
     model = fresh_model(QUICK)
-    assert QUICK.zero_init_action and QUICK.log_std_init == -2.0
+    assert QUICK.callback == (ZERO_INIT_ACTION_HEAD,) and QUICK.log_std_init == -2.0
     obs = random_observations(200)
     np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], 0.0)
     # The std of sampled actions, against exp(log_std_init): std error 1/sqrt(2n) ~ 0.4 %.
@@ -268,7 +276,7 @@ def test_fresh_policy_acts_exactly_zero_with_the_configured_std():
 
 
 def test_without_zeroing_sb3s_orthogonal_head_keeps_the_mean_action_small():
-    model = fresh_model(QUICK.replace(zero_init_action=False))
+    model = fresh_model(QUICK.replace(callback=()))
     weight = model.policy.action_net.weight.detach().numpy()
     np.testing.assert_allclose(np.linalg.norm(weight, axis=1), 0.01, rtol=1e-5)
     actions = model.predict(random_observations(200), deterministic=True)[0]
@@ -276,3 +284,46 @@ def test_without_zeroing_sb3s_orthogonal_head_keeps_the_mean_action_small():
     assert np.abs(actions).max() <= 0.01 * np.sqrt(QUICK.net_arch_pi[-1])
     assert np.abs(actions).max() > 0
     np.testing.assert_allclose(torch.exp(model.policy.log_std).detach().numpy(), np.exp(-2.0), rtol=1e-6)
+
+
+def action_head(model: PPO) -> list[np.ndarray]:
+    return [p.detach().numpy().copy() for p in (model.policy.action_net.weight, model.policy.action_net.bias)]
+
+
+@pytest.mark.parametrize("timesteps", ["as loaded", 0])
+def test_zero_init_action_head_leaves_a_trained_model_as_it_is(quick_run, timesteps):
+    # A resumed run starts with its timesteps; rl-zoo3's --trained-agent restarts the count at 0,
+    # but the model has been updated.
+    model = PPO.load(quick_run.model_path, device="cpu")
+    if timesteps == 0:
+        model.num_timesteps = 0
+    before = action_head(model)
+    assert np.abs(before[0]).max() > 0 and model._n_updates > 0
+    callback = training.ZeroInitActionHead()
+    callback.init_callback(model)
+    callback.on_training_start({}, {})
+    for a, b in zip(action_head(model), before):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_callback_names_are_the_classes_rl_zoo3_would_import():
+    assert set(training.CALLBACK_CLASSES) == set(CALLBACKS)
+    for name, cls in training.CALLBACK_CLASSES.items():
+        module, _, attribute = name.rpartition(".")
+        assert getattr(importlib.import_module(module), attribute) is cls
+
+
+def test_the_callback_key_decides_where_lipm_push_train_starts(quick_run, tmp_path):
+    plain = training.train(CONFIG.replace(callback=()), tmp_path / "plain", seed=0, quick=True, progress=False)
+    zeroed, unzeroed = (action_head(PPO.load(run.model_path, device="cpu")) for run in (quick_run, plain))
+    # Same seed, same data up to the head's start: only the callback differs.
+    assert not np.array_equal(zeroed[0], unzeroed[0])
+    assert json.loads(plain.run_path.read_text())["config"]["callback"] == []
+
+
+def test_the_command_line_trains_lipm_push_v1_from_its_entry(tmp_path):
+    out = tmp_path / "v1"
+    assert cli.main(["train", "--env-id", "LipmPush-v1", "--out", str(out), "--quick", "--no-progress"]) == 0
+    record = json.loads((out / "run.json").read_text())
+    assert record["config"] == load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1").quick().as_json()
+    assert PPO.load(out / "model.zip").num_timesteps == QUICK_SETTINGS["n_timesteps"]
