@@ -112,7 +112,7 @@ def grid_figure(found: dict[str, Any], path: Path) -> Path:
     ax.plot(0.0, 0.0, "wo", ms=6, mfc="none", label="analytic (0, 0)")
     ax.set_xlabel("a0 (k_arm scale, log2 units)")
     ax.set_ylabel("a1 (l_stop shift, units of l_stop_shift_max)")
-    ax.set_title(f"{found['env_id']}: success of constant actions ({found['episodes']} training episodes each)")
+    ax.set_title(f"{found['env_id']}: constant actions\n({found['episodes']} training episodes each)", fontsize=10)
     ax.legend(fontsize=7, loc="upper left")
     fig.colorbar(image, ax=ax, label="success rate")
     return plotting.save(fig, path, 110)

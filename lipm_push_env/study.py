@@ -378,7 +378,7 @@ def rliable_statistics(matrices: Mapping[str, np.ndarray], reps: int = 2000, see
     return result
 
 
-def summarise(config: StudyConfig, runs: Sequence[Mapping[str, Any]], baselines: Mapping[str, Any]) -> dict[str, Any]:
+def summarise(config: StudyConfig, runs: Sequence[Mapping[str, Any]], baselines: Mapping[str, Any], reps: int = 2000) -> dict[str, Any]:
     """What ``summary.json`` holds."""
     from .training import machine_info
 
@@ -398,7 +398,7 @@ def summarise(config: StudyConfig, runs: Sequence[Mapping[str, Any]], baselines:
         "methods": methods,
         "baselines": baselines["evaluation"],
         "baselines_validation": baselines["validation"],
-        "rliable": rliable_statistics(score_matrices(runs, baselines["evaluation"])),
+        "rliable": rliable_statistics(score_matrices(runs, baselines["evaluation"]), reps),
         "machine": machine_info(),
     }
 
@@ -432,6 +432,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--constant", default=None, metavar="FILE",
         help="the constant baseline's constant.json (default: the one shipped for the env id, from lipm-push constant)",
     )
+    parser.add_argument("--bootstrap-reps", type=int, default=2000, help="rliable's bootstrap repetitions (default %(default)s)")
     parser.add_argument("--no-report", action="store_true", help="train and evaluate only")
 
 
@@ -483,7 +484,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         runs = run_local(config, out, args.workers)
     if not args.no_report:
-        summary = summarise(config, runs, baselines)
+        summary = summarise(config, runs, baselines, args.bootstrap_reps)
         (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n", encoding="utf-8")
         report = write_study_report(out, config, runs, summary)
         print(f"report: {report}")

@@ -24,7 +24,7 @@ def test_the_grid_is_methods_by_points_by_seeds_with_names_that_say_so():
     config = StudyConfig(seeds=(0, 1), hyperparameters=hyperparameter_grid(["learning_rate=3e-4,1e-4"]))
     specs = run_specs(config)
     assert len(specs) == 2 * 2 * 2
-    assert specs[0] == RunSpec("residual", 0, 0) and specs[0].name(config) == "residual-s0"
+    assert specs[0] == RunSpec("residual", 0, 0) and specs[0].name(config) == "residual-h0-s0"
     assert RunSpec("direct", 2, 0).name(StudyConfig()) == "direct-s2"
     assert config.hyperparameters == ((("learning_rate", 3e-4),), (("learning_rate", 1e-4),))
     assert hyperparameter_grid([]) == ((),)
@@ -89,7 +89,7 @@ def test_a_tiny_study_writes_the_layout_and_resumes_without_redoing_runs(tmp_pat
     argv = [
         "study", "--out-dir", str(out), "--seeds", "0", "--timesteps", "128", "--checkpoint-freq", "64",
         "--validation-episodes", "4", "--eval-episodes", "4", "--workers", "1", "--constant", str(tmp_path / "constant.json"),
-        "--hp", "n_steps=32", "--hp", "batch_size=64",
+        "--hp", "n_steps=32", "--hp", "batch_size=64", "--bootstrap-reps", "50",
     ]
     assert cli.main(argv) == 0
     summary = json.loads((out / "summary.json").read_text())

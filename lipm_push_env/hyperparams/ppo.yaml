@@ -41,32 +41,6 @@ LipmPush-v1:
   <<: *lipm_push
   n_timesteps: 400000
 
-# LipmPush-v1: the residual agent of v0, on the v1 task.
-LipmPush-v1:
-  n_envs: 2
-  vec_env: dummy
-  n_timesteps: 400000
-  checkpoint_freq: 50000
-  zero_init_action: true
-  policy: MlpPolicy
-  learning_rate: 3.0e-4
-  n_steps: 1024
-  batch_size: 256
-  n_epochs: 10
-  gamma: 0.99
-  gae_lambda: 0.95
-  clip_range: 0.2
-  ent_coef: 0.0
-  vf_coef: 0.5
-  max_grad_norm: 0.5
-  policy_kwargs:
-    log_std_init: -1.6
-    net_arch: {pi: [64, 64], vf: [64, 64]}
-    activation_fn: tanh
-    ortho_init: true
-  normalize: {obs: true, reward: true}
-  env_kwargs: {}
-
 # A cheap standard env for the tests and the pipeline's smoke runs (rl-zoo's Pendulum-v1 entry,
 # with the residual-style initialisation of the entries above).
 Pendulum-v1:
