@@ -17,6 +17,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0: env steps/s, real-time factor, env.step vs raw mj_step, profile"),
     "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm (vs constant on v1) success and safety on a seeded scenario set: HTML/Markdown report"),
     "study": ("lipm_push_env.study", "residual vs direct PPO vs the baselines over seeds on v1: learning curves, rliable statistics, report"),
+    "robustness": ("lipm_push_env.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
     "constant": ("lipm_push_env.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
 }
 

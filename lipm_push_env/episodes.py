@@ -146,8 +146,13 @@ def run_episode(
     env_id: str = ENV_ID,
     model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
     constants: Mapping[str, Sequence[float]] | None = None,
+    reset_options: Mapping[str, Any] | None = None,
 ) -> EpisodeResult:
-    """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring."""
+    """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring.
+
+    ``reset_options`` are added to the scenario's options (e.g. a pinned perturbation of
+    :mod:`lipm_push_env.randomize`, as the robustness sweeps do); they may not name a scenario key.
+    """
     if policy_name not in POLICIES and not (constants and policy_name in constants):
         raise ValueError(f"policy_name must be one of {POLICIES} or a name of constants, got {policy_name!r}")
     if not isinstance(scenario, Scenario):
@@ -159,7 +164,11 @@ def run_episode(
     act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants)
     unwrapped: LipmPushEnv = env.unwrapped
     unwrapped.record_periods = True
-    obs, info = env.reset(seed=seed, options=scenario.as_options())
+    options = scenario.as_options()
+    clash = sorted(set(reset_options or {}) & set(options))
+    if clash:
+        raise ValueError(f"reset_options may not pin scenario keys {clash}: they belong to the scenario")
+    obs, info = env.reset(seed=seed, options={**options, **(reset_options or {})})
     episode_return, steps, margin = 0.0, 0, math.inf
     periods = []
     done = False

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from . import plotting
-from .study import StudyConfig, interval_over_seeds, median_seed, score_matrices
+from .study_stats import interval_over_seeds, median_seed, score_matrices
 
 _DPI = 110
 _COLOURS = {"residual": "tab:blue", "direct": "tab:orange", "analytic": "k", "constant": "tab:green", "no_arm": "tab:red"}
@@ -102,8 +102,9 @@ def _first_reaching(curve: Sequence[Mapping[str, Any]], level: float) -> int | N
     return next((p["steps"] for p in curve if p["success"] >= level), None)
 
 
-def write_study_report(out: Path, config: StudyConfig, runs: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]) -> Path:
-    """Write the figures and ``report.md`` into ``out``; return the report's path."""
+def write_study_report(out: Path, config, runs: Sequence[Mapping[str, Any]], summary: Mapping[str, Any]) -> Path:
+    """Write the figures and ``report.md`` of a study (its :class:`~lipm_push_env.study.StudyConfig`,
+    runs and summary) into ``out``; return the report's path."""
     from .stats import wilson_interval
 
     baselines, validation = summary["baselines"], summary["baselines_validation"]

@@ -25,7 +25,7 @@ import numpy as np
 from . import plotting
 from .gait import WalkPlan
 from .names import ARM_ACTUATORS, CAMERA, LEG_ACTUATORS
-from .params import ArmParams, GaitParams, ObstacleParams, Params, ServoParams, SimParams, TrackingParams
+from .params import GaitParams, ObstacleParams, Params, SimParams
 from .rendering import OffscreenRenderer
 from .simulation import PeriodLog, Simulation
 
@@ -92,14 +92,15 @@ class WalkResult:
 def simulate_walk(
     n_steps: int,
     gait: GaitParams = GaitParams(),
-    servo: ServoParams = ServoParams(),
-    arm: ArmParams = ArmParams(),
-    sim: SimParams = SimParams(),
-    tracking: TrackingParams = TrackingParams(),
+    *,
     video_fps: float = 0.0,
     video_size: tuple[int, int] = (480, 360),
+    **parameter_sets: Params,
 ) -> WalkResult:
     """Walk ``n_steps`` steps on flat ground from standing, then stop and stand; measure it.
+
+    ``parameter_sets`` are the other sets :class:`~lipm_push_env.simulation.Simulation` takes
+    (``servo``, ``arm``, ``sim``, ``tracking``), by keyword; the defaults where not given.
 
     The run ends :data:`STAND_AFTER_S` after the plan's stop, or when the robot falls (its
     upper body pitches beyond ``tracking.fall_pitch_rad`` or its COM drops more than
@@ -109,7 +110,7 @@ def simulate_walk(
     """
     if n_steps < 0 or n_steps != int(n_steps):
         raise ValueError(f"n_steps must be a whole number >= 0, got {n_steps!r}")
-    simulation = Simulation(int(n_steps), gait, servo, arm, sim, tracking)
+    simulation = Simulation(int(n_steps), gait, **parameter_sets)
     simulation.configure_obstacle(ObstacleParams(kind="none"))
     simulation.reset_standing()
     model, plan, controller, b = simulation.model, simulation.plan, simulation.controller, simulation.biped
@@ -142,8 +143,8 @@ def simulate_walk(
         "control_wall_time_s": simulation.control_wall_s,
     }
     series = log.arrays()
-    metrics = walk_metrics(series, plan, controller.cog_z_m, fell, timing, sim)
-    params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking}
+    params = {name: simulation.params[name] for name in ("gait", "servo", "arm", "sim", "tracking")}
+    metrics = walk_metrics(series, plan, controller.cog_z_m, fell, timing, params["sim"])
     return WalkResult(metrics, series, plan, params, frames)
 
 

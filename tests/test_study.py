@@ -9,15 +9,8 @@ import numpy as np
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.study import (
-    RunSpec,
-    StudyConfig,
-    hyperparameter_grid,
-    interval_over_seeds,
-    median_seed,
-    run_specs,
-    score_matrices,
-)
+from lipm_push_env.study import RunSpec, StudyConfig, hyperparameter_grid, run_specs
+from lipm_push_env.study_stats import interval_over_seeds, median_seed, score_matrices
 
 
 def test_the_grid_is_methods_by_points_by_seeds_with_names_that_say_so():
@@ -108,3 +101,21 @@ def test_a_tiny_study_writes_the_layout_and_resumes_without_redoing_runs(tmp_pat
     # Other settings in the same folder are an error, not a silent mix of two studies.
     with pytest.raises(SystemExit, match="holds a study with other settings"):
         cli.main([*argv[:5], "1", *argv[6:]])
+
+
+def test_a_tiny_sweep_on_ray_lands_in_the_local_runners_layout(tmp_path):
+    pytest.importorskip("ray", reason="the ray backend needs Ray Tune (pip install '.[ray]')")
+    pytest.importorskip("rliable", reason="the study's statistics need rliable (pip install '.[study]')")
+    (tmp_path / "constant.json").write_text(json.dumps({"action": [0.0, 0.0]}))
+    out = tmp_path / "study"
+    argv = [
+        "study", "--backend", "ray", "--out-dir", str(out), "--methods", "residual", "--seeds", "0", "1", "--timesteps", "64",
+        "--checkpoint-freq", "64", "--validation-episodes", "4", "--eval-episodes", "4", "--constant", str(tmp_path / "constant.json"),
+        "--hp", "n_steps=32", "--hp", "batch_size=64", "--bootstrap-reps", "50",
+    ]
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["methods"]["residual"]["seeds"]) == {"0", "1"}
+    for seed in (0, 1):
+        done = json.loads((out / "runs" / f"residual-s{seed}" / "done.json").read_text())
+        assert done["seed"] == seed and done["final"]["n"] == 4 and done["curve"]
