@@ -12,7 +12,7 @@ from collections.abc import Sequence
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "paper-check": ("lipm_push_env.paper_check", "pure-LIPM consistency check against the paper's section 5"),
     "walk": ("lipm_push_env.walking", "walk N steps on flat ground: walk.json, plots, optional video"),
-    "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, sliding box, no arm): results.json, table, Figs. 7-12"),
+    "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, board, sliding box, no arm): results.json, table, Figs. 7-12"),
     "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
     "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0: env steps/s, real-time factor, env.step vs raw mj_step, profile"),
     "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm stop-success on a seeded scenario set: HTML/Markdown report"),

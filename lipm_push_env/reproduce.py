@@ -1,18 +1,35 @@
-"""The paper's section-5 experiment in the MuJoCo simulation, three cases, figures and a table.
+"""The paper's section-5 experiment in the MuJoCo simulation, four cases, figures and a table.
 
 The robot stands until 2 s, then walks with stride 0.1 m and T = 1.0 s (:class:`GaitParams`'
 defaults). A wall is placed where the front of the hand is :attr:`Experiment.touch_time_s` into a
 free walk, so the reaction-force observer feels the contact at about 4.55 s, 0.55 s into a step.
 The hand reaches 0.1 m ahead of the front surface (``ArmParams.hand_ahead_of_front_m``), so eq. 20
 gives ``k_arm = f_max / 0.1 m = 150 N/m`` with f_max = 15 N and l_r = 0.20 m (:class:`PushParams`'
-defaults), as in the paper's Fig. 7. Three cases run in one call of :func:`reproduce`:
+defaults), as in the paper's Fig. 7. Four cases run in one call of :func:`reproduce`:
 
 ``wall``         the paper's experiment: the arm spring of eq. 20 and the eq. 29 stopping step.
+``board``        the same against the paper's actual obstacle, an aluminium board that bent: a
+                 plate of ``scenarios.BOARD_MASS_KG`` (2 kg) on a spring of
+                 :attr:`Experiment.board_stiffness_n_m`, damped at 20% of critical, its rest face
+                 where the wall's is (:func:`~lipm_push_env.scenarios.obstacle_params`, the board
+                 of ``LipmPush-v1``).
 ``sliding_box``  a light box on the floor (Coulomb friction) where the wall was: it gives way and
                  the controller should walk on while pushing it (eqs. 31-32).
 ``wall_no_arm``  the wall with ``PushParams(use_arm_force=False)``: only the walking trajectory
                  changes to stop (eq. 29 with k = 0, the capture point), as the paper's
                  introduction describes the usual approach; it shows what the arm force buys.
+
+Which board stiffness. The paper's board "was bent mechanically" under a push of 5-10 N, visibly,
+so by millimetres to centimetres: 500-10000 N/m. The controller takes a hand that travels more
+than ``PushParams.obstacle_motion_threshold_m`` (5 mm) beyond the point it touched for an obstacle
+that gives way and walks on into it (push-through, eqs. 31-32), so only a board that yields less
+than that before the robot stops can be stopped at: at the paper's contact (0.55 s into a step)
+boards of 2200 N/m and stiffer are held (the hand travels 4.8 mm at 2200 N/m); at 1800-2000 N/m
+the hand passes the threshold, the COG cannot walk on and the stop is finished with the arms as a
+spring about their pre-contact posture; boards of 1700 N/m and softer are pushed through and
+collided with. The default, 3000 N/m, the stiff end of ``LipmPush-v1``'s board range
+(300-3000 N/m), bends by 3.4 mm under the ~10 N it gets (the hand travels 3.5 mm): millimetres,
+visible, and clear of the threshold. ``--board-stiffness`` runs another.
 
 Definitions of the reported figures (:func:`case_results`; times in s, lengths in m, forces in N):
 
@@ -21,7 +38,7 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
   (``plan.steps[contact_step_index]``), the paper's 0.077 m.
 - ``stop_time_s``: the first logged time after which the COG speed stays below
   :attr:`Experiment.rest_speed_m_s` to the end; null when it is not below it at the end.
-- ``final_gap_m``: the obstacle's rear face x minus the front surface's x (site
+- ``final_gap_m``: the obstacle's (a board's: its deflected) rear face x minus the front surface's x (site
   ``front_surface``) at the end; ``cog_travel_after_contact_m``: the COG's final x minus its x at
   contact. (The paper's "stopped about 0.1 m short of the obstacle" does not say from which point
   of the robot; its hand touched 0.1 m ahead of the front surface.)
@@ -32,6 +49,11 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
   push-through the spring is no longer what the controller models; the value is still computed so.
 - ``final_push_force_n`` / ``max_push_force_n``: the hands' true push on the obstacle (contact
   forces) at the end / over the run; ``final_push_force_est_n``: the observer's estimate.
+- ``obstacle_travel_m`` / ``max_obstacle_travel_m``: the obstacle's rear face x minus its
+  initial x at the end / the largest over the run (a board's deflection);
+  ``max_hand_travel_m``: the largest x of the hands' front beyond where it first felt the
+  obstacle (``status.contact_hand_x_m``) after contact, the figure the controller compares with
+  ``obstacle_motion_threshold_m`` (null without contact).
 - ``min_zmp_margin_m``: the smallest distance of the measured ZMP inside the support interval of
   the soles in contact over the run (negative outside, null if a moment had no foot loaded).
 - ``collided``: a robot geom other than the hands touched the obstacle at some control update.
@@ -44,6 +66,9 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
 - ``step_change``: ``controller.step_change``, the COG state at the step change (``x``, ``v``,
   eqs. 22-23), ``l_rest``, ``k``, ``z_b``, ``m`` and eq. 29's ``l_stop``, with the contact state
   it started from (``x_c``, ``v_c``) beside the measured one.
+
+``push_comparison`` (in the board's object of ``results.json``, :func:`push_comparison`): the
+board's steady (final) push beside the paper's ~5 N and the wall's, with the board's deflection.
 
 Non-finite figures (no contact, no rest) are written as JSON null. :func:`write_outputs` writes
 ``results.json`` (one object per case), ``results.md`` (the paper's numbers beside the
@@ -67,9 +92,10 @@ from .controller import Mode
 from .gait import DOUBLE, StepRecord
 from .names import SIDES
 from .params import ObstacleParams, Params, PushParams, bounded
+from .scenarios import Scenario, obstacle_params
 from .simulation import PeriodLog, Simulation
 
-CASES = ("wall", "sliding_box", "wall_no_arm")
+CASES = ("wall", "board", "sliding_box", "wall_no_arm")
 
 PAPER = {
     "contact_time_s": 4.55,
@@ -99,6 +125,7 @@ class Experiment(Params):
     touch_time_s: float = bounded(4.53, gt=0, doc="time into the free walk at which the hand's front is where the wall goes; the observer feels it ~0.02 s later [s]")
     box_mass_kg: float = bounded(1.5, gt=0, doc="mass of the sliding box [kg]")
     box_friction: float = bounded(0.1, gt=0, doc="Coulomb friction coefficient of the sliding box on the floor (dimensionless)")
+    board_stiffness_n_m: float = bounded(3000.0, gt=0, doc="spring of the board about its rest place (see the module docstring for why 3000) [N/m]")
     rest_speed_m_s: float = bounded(0.01, gt=0, doc="COG speed below which the robot is at rest [m/s]")
 
     def __post_init__(self) -> None:
@@ -122,7 +149,7 @@ class CaseRun:
     log: dict[str, np.ndarray]
     """One row per control update (world frame unless named otherwise; see
     :class:`~lipm_push_env.simulation.PeriodLog`): every :class:`~lipm_push_env.simulation.Measurement`
-    field, the controller's ``mode`` and ``push_force_cmd_n`` after the update, ``base_x_m`` (the
+    field, the controller's ``mode``, ``push_force_cmd_n`` and ``hand_front_x_m`` after the update, ``base_x_m`` (the
     pelvis, root body, x), ``front_x_m`` (the front surface's x, site ``front_surface``) and
     ``ankle_x_m`` (n, 2), the measured ankle x of the (left, right) legs."""
     sim: Simulation
@@ -132,6 +159,8 @@ def case_settings(name: str, wall_x_m: float, experiment: Experiment) -> tuple[O
     """Obstacle and push parameters of one of :data:`CASES`."""
     if name == "wall":
         return ObstacleParams(kind="wall", x_m=wall_x_m), PushParams()
+    if name == "board":
+        return obstacle_params(Scenario(obstacle_kind="board", stiffness_n_m=experiment.board_stiffness_n_m), wall_x_m), PushParams()
     if name == "sliding_box":
         box = ObstacleParams(kind="sliding", x_m=wall_x_m, mass_kg=experiment.box_mass_kg, friction=experiment.box_friction)
         return box, PushParams()
@@ -155,7 +184,7 @@ def run_case(name: str, wall_x_m: float, experiment: Experiment = Experiment()) 
     sim = Simulation(experiment.n_steps, push=push)
     sim.configure_obstacle(obstacle)
     sim.reset_standing()
-    log = PeriodLog(status_fields=("mode", "push_force_cmd_n"))
+    log = PeriodLog(status_fields=("mode", "push_force_cmd_n", "hand_front_x_m"))
     b = sim.biped
     while sim.data.time < experiment.duration_s - 1e-9:
         m = sim.advance()
@@ -236,6 +265,9 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
     else:
         stride, n_after, n_forward = math.nan, 0, 0
     margin = float(np.min(log["zmp_margin_m"]))
+    obstacle_travel = log["obstacle_x_m"] - log["obstacle_x_m"][0]
+    after_contact = t >= controller.contact_time_s  # no row where there was no contact (nan)
+    hand_travel = float(np.max(log["hand_front_x_m"][after_contact])) - status.contact_hand_x_m if contact else None
     results = {
         "contact_time_s": _finite_or_none(controller.contact_time_s),
         "modified_stride_m": _finite_or_none(stride),
@@ -255,7 +287,9 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
         "feet_together_at_end": bool(support[-1] == DOUBLE and abs(ankles[-1, 0] - ankles[-1, 1]) < 0.01),
         "final_speed_m_s": float(com_v[-1]),
         "final_time_s": t_end,
-        "obstacle_travel_m": float(log["obstacle_x_m"][-1] - log["obstacle_x_m"][0]),
+        "obstacle_travel_m": float(obstacle_travel[-1]),
+        "max_obstacle_travel_m": float(np.max(obstacle_travel)),
+        "max_hand_travel_m": hand_travel,
         "k_arm_n_m": controller.stop_plan.k_arm_n_m if contact else None,
         "stop_mode": controller.stop_plan.mode if contact else None,
         "final_mode": log["mode"][-1].value,
@@ -264,7 +298,7 @@ def case_results(run: CaseRun, experiment: Experiment = Experiment()) -> dict:
         "obstacle": dataclasses.asdict(run.obstacle),
         "use_arm_force": run.push.use_arm_force,
     }
-    results["acceptance"] = acceptance(run.name, results, run.push.f_max_n)
+    results["acceptance"] = acceptance(run.name, results, run.push)
     return results
 
 
@@ -274,8 +308,15 @@ def _mode_changes(log: dict[str, np.ndarray]) -> list[dict]:
     return [{"t_s": float(log["time_s"][i]), "mode": modes[i].value} for i in changes]
 
 
-def acceptance(name: str, results: dict, f_max_n: float) -> dict[str, bool]:
-    """The issue's acceptance checks of a case's results (none are set for ``wall_no_arm``)."""
+def acceptance(name: str, results: dict, push: PushParams) -> dict[str, bool]:
+    """The issues' acceptance checks of a case's results under the case's push parameters (none
+    are set for ``wall_no_arm``).
+
+    The board's are what the paper's robot did at its board, bar the steady push's size (which
+    :func:`push_comparison` reports beside the paper's): it rests, without collision or fall,
+    the ZMP inside the sole, the board held as a board (the hand never travels past the touch by
+    more than ``obstacle_motion_threshold_m``, so the controller never takes it for an obstacle
+    that gives way) and the push within f_max."""
     if name == "wall":
         sc = results["step_change"] or {}
         contact, stride, margin = results["contact_time_s"], results["modified_stride_m"], results["min_zmp_margin_m"]
@@ -288,14 +329,40 @@ def acceptance(name: str, results: dict, f_max_n: float) -> dict[str, bool]:
             "stride_near_0.077_m": stride is not None and abs(stride - PAPER["modified_stride_m"]) <= STRIDE_TOLERANCE_M,
             "l_stop_is_eq_29": bool(sc) and math.isclose(sc["l_stop"], eq29, rel_tol=1e-9, abs_tol=1e-12),
         }
+    if name == "board":
+        margin, travel = results["min_zmp_margin_m"], results["max_hand_travel_m"]
+        return {
+            "comes_to_rest": results["stopped"],
+            "never_collides_or_falls": not (results["collided"] or results["fell"]),
+            "zmp_inside_the_sole": margin is not None and margin > 0.0,
+            "held_within_the_give_way_threshold": travel is not None and travel <= push.obstacle_motion_threshold_m,
+            "push_within_f_max": results["max_push_force_n"] <= push.f_max_n,
+        }
     if name == "sliding_box":
         return {
             "walks_3_steps_after_contact": results["forward_steps_after_contact"] >= MIN_STEPS_PUSHING,
             "no_fall": not results["fell"],
             "no_collision": not results["collided"],
-            "push_within_f_max": results["max_push_force_n"] <= f_max_n,
+            "push_within_f_max": results["max_push_force_n"] <= push.f_max_n,
         }
     return {}
+
+
+def push_comparison(results: dict[str, dict]) -> dict[str, float | None]:
+    """The board's steady push beside the paper's (~5 N, its bending board) and the rigid wall's [N],
+    with the board's stiffness [N/m] and deflection at the end [m]; ``board_over_paper`` and
+    ``board_over_wall`` are ratios (null where the denominator is 0)."""
+    board, wall = results["board"]["final_push_force_n"], results["wall"]["final_push_force_n"]
+    paper = PAPER["final_push_force_n"]
+    return {
+        "paper_n": paper,
+        "wall_n": wall,
+        "board_n": board,
+        "board_over_paper": board / paper,
+        "board_over_wall": board / wall if wall else None,
+        "board_stiffness_n_m": results["board"]["obstacle"]["stiffness_n_per_m"],
+        "board_deflection_m": results["board"]["obstacle_travel_m"],
+    }
 
 
 # ---------------------------------------------------------------------------- outputs
@@ -326,7 +393,9 @@ _ROWS = (
     ("fell", "False", _text("fell")),
     ("stopped", "True", _text("stopped")),
     ("steps after contact (forward)", "", lambda case: f"{case['steps_after_contact']} ({case['forward_steps_after_contact']})"),
-    ("obstacle travel [m]", "", _number("obstacle_travel_m", "{:.3f}")),
+    ("obstacle travel (board: deflection) [mm]", "", _number("obstacle_travel_m", "{:.1f}", 1000.0)),
+    ("max obstacle travel [mm]", "", _number("max_obstacle_travel_m", "{:.1f}", 1000.0)),
+    ("max hand travel past the touch [mm]", "", _number("max_hand_travel_m", "{:.1f}", 1000.0)),
     ("k_arm (eq. 20/30) [N/m]", "150 (Fig. 7)", _number("k_arm_n_m", "{:.1f}")),
     ("l_stop (eq. 29) [m]", "", lambda case: f"{case['step_change']['l_stop']:.4f}" if case["step_change"] else "-"),
     ("final mode", "", _text("final_mode")),
@@ -336,7 +405,7 @@ _ROWS = (
 def markdown_table(results: dict[str, dict]) -> str:
     """The paper's section-5 numbers beside each case's, one row per figure (Markdown)."""
     names = list(results)
-    lines = ["| quantity | paper (wall) | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
+    lines = ["| quantity | paper | " + " | ".join(names) + " |", "|---" * (len(names) + 2) + "|"]
     for label, paper, cell in _ROWS:
         lines.append(f"| {label} | {paper} | " + " | ".join(cell(results[name]) for name in names) + " |")
     return "\n".join(lines)
@@ -355,21 +424,52 @@ def _acceptance_lines(results: dict[str, dict]) -> list[str]:
     return lines
 
 
+def board_paragraph(results: dict[str, dict]) -> str:
+    """What the board case shows about the paper's ~5 N (``results.md``), from :func:`push_comparison`."""
+    c, board = push_comparison(results), results["board"]
+    threshold_m = PushParams().obstacle_motion_threshold_m  # the board case's (case_settings)
+    head = (
+        f"The paper's aluminium board bent between 5 s and 6 s and its steady push fell to about {c['paper_n']:g} N. "
+        f"The simulated board ({c['board_stiffness_n_m']:g} N/m) "
+    )
+    if not board["acceptance"]["held_within_the_give_way_threshold"]:
+        travel = board["max_hand_travel_m"]
+        head += (
+            f"let the hand travel more than the {1000 * threshold_m:g} mm past the touch that tell the controller an "
+            f"obstacle gives way ({'no contact' if travel is None else f'{1000 * travel:.1f} mm at most over the run'}): "
+        )
+        if board["final_mode"] == Mode.PUSH_THROUGH.value:
+            what = "collided with it" if board["collided"] else "walked on"
+            return head + f"it pushed through and {what}{' and fell' if board['fell'] else ''}."
+        if board["stopped"]:
+            return head + (
+                "unable to walk on, it finished the stop with the arms as a spring about their pre-contact posture "
+                f"and came to rest pushing {c['board_n']:.2f} N (the paper's ~{c['paper_n']:g} N, the wall's {c['wall_n']:.2f} N)."
+            )
+        return head + "it did not come to rest."
+    return head + (
+        f"held at a deflection of {1000 * c['board_deflection_m']:.1f} mm with a steady push of {c['board_n']:.2f} N, "
+        f"the rigid wall's {c['wall_n']:.2f} N: the arms' push is commanded as a force, eq. 20's k_arm times the "
+        "COG's travel since contact, so an obstacle that holds, bent or not, gets the same push; its size depends "
+        "on where in the step the hand touches (`--touch-time`)."
+    )
+
+
 def markdown_report(results: dict[str, dict], wall_x_m: float, experiment: Experiment, wall_time_s: float) -> str:
-    """``results.md``: the table, the acceptance checks and how the run was set up."""
+    """``results.md``: the table, the board's push beside the paper's, the acceptance checks and how the run was set up."""
     return "\n".join([
         "# Section 5 of the paper, reproduced in simulation",
         "",
-        f"Wall (and box) rear face at x = {wall_x_m:.4f} m: where the hand's front is {experiment.touch_time_s} s "
-        f"into a free walk. Each case runs {experiment.duration_s} s; the sliding box is "
-        f"{experiment.box_mass_kg} kg with friction {experiment.box_friction}. "
-        f"Definitions: `lipm_push_env/reproduce.py`. Wall time of the three cases: {wall_time_s:.1f} s.",
+        f"Wall (and board and box) rear face at x = {wall_x_m:.4f} m: where the hand's front is {experiment.touch_time_s} s "
+        f"into a free walk. Each case runs {experiment.duration_s} s; the board is a 2 kg plate on a spring of "
+        f"{experiment.board_stiffness_n_m:g} N/m; the sliding box is {experiment.box_mass_kg} kg with friction "
+        f"{experiment.box_friction}. Definitions: `lipm_push_env/reproduce.py`. Wall time of the {len(results)} cases: "
+        f"{wall_time_s:.1f} s.",
         "",
         markdown_table(results),
         "",
-        "The paper's aluminium board bent between 5 s and 6 s, which lowered its steady push to about 5 N; "
-        "the simulated wall is rigid, so the push stays at k_arm times the COG's travel since contact. "
-        "The paper's numbers are for the wall; the other two cases show what the controller does beyond it.",
+        board_paragraph(results),
+        "The wall, the sliding box and the wall without arm force show what the controller does beyond the paper's board.",
         "",
         "Acceptance checks:",
         "",
@@ -481,9 +581,12 @@ def _force_panel(ax, run: CaseRun) -> str:
     ax.plot(log["time_s"], log["push_force_est_n"], label="estimated (observer)")
     ax.plot(log["time_s"], log["push_force_true_n"], "--", label="true (contact)")
     ax.plot(log["time_s"], log["push_force_cmd_n"], ":", color="k", label="commanded")
+    if run.obstacle.kind == "board":
+        spring = run.obstacle.stiffness_n_per_m * (log["obstacle_x_m"] - log["obstacle_x_m"][0])
+        ax.plot(log["time_s"], spring, "-.", color="C2", lw=0.8, label="board's spring (stiffness x deflection)")
     ax.axhline(run.push.f_max_n, color="C3", lw=0.6, label="f_max")
     ax.set_ylabel("push [N]")
-    return run.name
+    return f"{run.name} ({run.obstacle.stiffness_n_per_m:g} N/m)" if run.obstacle.kind == "board" else run.name
 
 
 def figure_arm_force(runs: dict[str, CaseRun], path: Path) -> Path:
@@ -544,6 +647,7 @@ def write_outputs(out: Path, experiment: Experiment = Experiment(), figures: boo
     wall_x, runs = reproduce(experiment)
     wall_time = time.perf_counter() - start
     results = _json_ready({name: case_results(run, experiment) for name, run in runs.items()})
+    results["board"]["push_comparison"] = push_comparison(results)
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     (out / "results.md").write_text(markdown_report(results, wall_x, experiment, wall_time))
     settings = {"experiment": dataclasses.asdict(experiment), "wall_x_m": wall_x, "simulation_wall_time_s": wall_time, "paper": PAPER}
@@ -559,16 +663,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=defaults.duration_s, help=f"simulated time per case [s] (default {defaults.duration_s})")
     parser.add_argument("--box-mass", type=float, default=defaults.box_mass_kg, help=f"sliding box mass [kg] (default {defaults.box_mass_kg})")
     parser.add_argument("--box-friction", type=float, default=defaults.box_friction, help=f"sliding box friction (default {defaults.box_friction})")
+    parser.add_argument(
+        "--board-stiffness", type=float, default=defaults.board_stiffness_n_m,
+        help=f"the board's spring [N/m] (default {defaults.board_stiffness_n_m:g})",
+    )
+    parser.add_argument(
+        "--touch-time", type=float, default=defaults.touch_time_s,
+        help=f"time into the free walk at which the hand reaches the obstacle [s] (default {defaults.touch_time_s}, the paper's contact)",
+    )
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
 
+GATING_CASES = ("wall", "board")
+"""The cases whose acceptance checks set :func:`run`'s exit status (the paper's experiment)."""
+
+
 def run(args: argparse.Namespace) -> int:
-    """Write the outputs, print the table; exit status 1 when a check of the wall case fails."""
-    experiment = Experiment(duration_s=args.duration, box_mass_kg=args.box_mass, box_friction=args.box_friction)
+    """Write the outputs, print the table; exit status 1 when a check of a :data:`GATING_CASES` case fails."""
+    experiment = Experiment(
+        duration_s=args.duration, box_mass_kg=args.box_mass, box_friction=args.box_friction,
+        board_stiffness_n_m=args.board_stiffness, touch_time_s=args.touch_time,
+    )
     start = time.perf_counter()
     results = write_outputs(args.out, experiment, figures=not args.no_figures)
     print(markdown_table(results))
+    print(board_paragraph(results))
     print("\n".join(_acceptance_lines(results)))
     print(f"wrote {args.out}/results.json, results.md, experiment.json{'' if args.no_figures else ' and figures'} "
           f"in {time.perf_counter() - start:.1f} s")
-    return 0 if all(results["wall"]["acceptance"].values()) else 1
+    return 0 if all(all(results[name]["acceptance"].values()) for name in GATING_CASES) else 1

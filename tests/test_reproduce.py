@@ -1,4 +1,4 @@
-"""The section-5 reproduction: the three cases, their figures against independent computation, outputs."""
+"""The section-5 reproduction: the four cases, their figures against independent computation, outputs."""
 
 from __future__ import annotations
 
@@ -105,7 +105,7 @@ def test_wall_figures_by_independent_computation(runs, results):
     assert wall["stop_time_s"] < log["time_s"][-1] and np.all(np.abs(log["com_vx_m_s"][log["time_s"] >= wall["stop_time_s"]]) < 0.01)
 
 
-@pytest.mark.parametrize("name", ["sliding_box", "wall_no_arm"])
+@pytest.mark.parametrize("name", ["board", "sliding_box", "wall_no_arm"])
 def test_other_cases_report_what_the_log_shows(runs, results, name):
     _, cases = runs
     run, case = cases[name], results[name]
@@ -118,7 +118,55 @@ def test_other_cases_report_what_the_log_shows(runs, results, name):
     assert case["stopped"] == (abs(log["com_vx_m_s"][-1]) < 0.01 and not case["fell"] and not case["collided"])
     assert case["max_push_force_n"] == pytest.approx(float(np.max(log["push_force_true_n"])))
     assert case["obstacle_travel_m"] == pytest.approx(log["obstacle_x_m"][-1] - log["obstacle_x_m"][0])
-    assert case["acceptance"] == reproduce.acceptance(name, case, run.push.f_max_n)
+    assert case["max_obstacle_travel_m"] == pytest.approx(np.max(log["obstacle_x_m"]) - log["obstacle_x_m"][0])
+    assert case["acceptance"] == reproduce.acceptance(name, case, run.push)
+
+
+def test_board_holds_its_push_as_its_spring_and_gets_the_walls(runs, results):
+    _, cases = runs
+    run, board, wall = cases["board"], results["board"], results["wall"]
+    log, c = run.log, run.sim.controller
+    k = reproduce.Experiment().board_stiffness_n_m
+    assert run.obstacle.kind == "board" and run.obstacle.stiffness_n_per_m == k
+    assert board["obstacle"]["mass_kg"] == 2.0 and board["obstacle"]["damping_n_s_per_m"] == pytest.approx(0.4 * math.sqrt(2.0 * k))
+    assert board["stopped"] and all(board["acceptance"].values())
+    # At rest the board's spring carries the whole push: stiffness times deflection.
+    deflection = log["obstacle_x_m"][-1] - log["obstacle_x_m"][0]
+    assert 0.0 < deflection < run.push.obstacle_motion_threshold_m
+    assert board["final_push_force_n"] == pytest.approx(k * deflection, rel=0.02)
+    # The hands stay on the board: their travel past the touch is the board's since then.
+    touched = np.searchsorted(log["time_s"], c.contact_time_s)
+    board_since_touch = np.max(log["obstacle_x_m"][touched:]) - log["obstacle_x_m"][touched]
+    assert board["max_hand_travel_m"] == pytest.approx(board_since_touch, abs=5e-4)
+    assert board["max_hand_travel_m"] < run.push.obstacle_motion_threshold_m
+    # The arms push a commanded force (eq. 20 from the COG's travel): the board gets the wall's push.
+    assert board["final_push_force_n"] == pytest.approx(wall["final_push_force_n"], abs=0.2)
+    assert board["final_push_force_n"] == pytest.approx(c.stop_plan.k_arm_n_m * board["cog_travel_after_contact_m"], rel=0.05)
+
+
+def test_push_comparison_sets_the_board_beside_the_paper_and_the_wall(results):
+    comparison = results["board"]["push_comparison"]
+    board, wall = results["board"]["final_push_force_n"], results["wall"]["final_push_force_n"]
+    assert comparison == pytest.approx({
+        "paper_n": 5.0, "wall_n": wall, "board_n": board, "board_over_paper": board / 5.0, "board_over_wall": board / wall,
+        "board_stiffness_n_m": 3000.0, "board_deflection_m": results["board"]["obstacle_travel_m"],
+    })
+    assert f"steady push of {board:.2f} N, the rigid wall's {wall:.2f} N" in reproduce.board_paragraph(results)
+
+
+def test_a_soft_board_is_taken_for_a_box_fails_its_checks_and_the_exit_status(tmp_path, capsys):
+    # 1000 N/m (the scenarios' default board): the hand travels past the give-way threshold first.
+    parser = cli.argparse.ArgumentParser()
+    reproduce.add_arguments(parser)
+    assert reproduce.run(parser.parse_args(["--out", str(tmp_path), "--no-figures", "--board-stiffness", "1000"])) == 1
+    results = json.loads((tmp_path / "results.json").read_text())
+    board = results["board"]
+    assert board["max_hand_travel_m"] > 0.005 and board["final_mode"] == Mode.PUSH_THROUGH.value
+    assert not board["acceptance"]["held_within_the_give_way_threshold"] and not board["acceptance"]["comes_to_rest"]
+    assert all(results["wall"]["acceptance"].values())
+    text = reproduce.board_paragraph(results)
+    assert "The simulated board (1000 N/m) let the hand travel more than the 5 mm" in text
+    assert text in capsys.readouterr().out and text in (tmp_path / "results.md").read_text()
 
 
 def test_without_arm_force_no_push_is_commanded(runs, results):
@@ -151,7 +199,7 @@ def test_steps_after_contact_counts_completed_and_forward_steps():
 def test_markdown_and_figures(script_out, results):
     out = script_out[1]
     table = reproduce.markdown_table(results)
-    assert table.splitlines()[0] == "| quantity | paper (wall) | wall | sliding_box | wall_no_arm |"
+    assert table.splitlines()[0] == "| quantity | paper | wall | board | sliding_box | wall_no_arm |"
     assert "| modified stride [m] | 0.077 | " + f"{results['wall']['modified_stride_m']:.4f}" in table
     assert table in (out / "results.md").read_text()
     for name in ("fig07_phase_plane", "fig09_base_position", "fig10_arm_force", "fig11_hand_in_base_frame", "fig12_zmp"):
@@ -167,6 +215,8 @@ def test_bad_settings_raise_naming_the_problem(tmp_path):
         reproduce.Experiment(n_steps=2.5)
     with pytest.raises(ValueError, match="box_friction"):
         reproduce.Experiment(box_friction=0.0)
+    with pytest.raises(ValueError, match="board_stiffness_n_m"):
+        reproduce.Experiment(board_stiffness_n_m=0.0)
     with pytest.raises(ValueError, match="case must be one of"):
         reproduce.case_settings("door", 0.5, reproduce.Experiment())
     file = tmp_path / "a_file"
@@ -181,3 +231,6 @@ def test_cli_entry_parses_the_options():
     reproduce.add_arguments(parser)
     args = parser.parse_args(["--out", "x", "--box-mass", "1.4", "--no-figures"])
     assert args.out == Path("x") and args.box_mass == 1.4 and args.no_figures
+    assert args.board_stiffness == reproduce.Experiment().board_stiffness_n_m and args.touch_time == reproduce.Experiment().touch_time_s
+    args = parser.parse_args(["--board-stiffness", "1000", "--touch-time", "4.2"])
+    assert args.board_stiffness == 1000.0 and args.touch_time == 4.2
