@@ -1,11 +1,14 @@
-"""Speed of LipmPush-v0: the same options as ``lipm-push bench``.
+"""Speed of LipmPush-v0 or -v1: the same options as ``lipm-push bench``.
 
-    python eval/benchmark.py                 # 20 zero-action episodes on one core
+    python eval/benchmark.py                          # LipmPush-v0, 20 zero-action episodes on one core
+    python eval/benchmark.py --env-id LipmPush-v1     # the randomised v1 with its board
     python eval/benchmark.py --episodes 50 --json out/bench.json
 
 Prints env steps per second, the real-time factor of env.step, the raw mujoco.mj_step rate of
-the same model over the same substeps, their ratio and a profile of where env.step's time goes,
-against the targets (real-time factor >= 80, env.step <= 2x its raw physics). The logic lives in
+the same models over the same substeps, their ratio, the real-time factor over Walker2d-v5's in
+the same passes and a profile of where env.step's time goes, against the env's targets (v0: a
+real-time factor >= 80, absolute and scaled to Walker2d-v5 at 80x; v1: >= 1.2x Walker2d-v5's in
+the same pass; both: env.step <= 2x its raw physics). The logic lives in
 :mod:`lipm_push_env.benchmark`.
 """
 

@@ -1,21 +1,25 @@
-"""Speed of ``LipmPush-v0`` against the raw physics it runs: ``lipm-push bench`` and ``eval/benchmark.py``.
+"""Speed of ``LipmPush-v0`` (or ``-v1``) against the raw physics it runs: ``lipm-push bench`` and ``eval/benchmark.py``.
 
-All figures come from one run in one process pinned to one core:
+All figures come from one run in one process pinned to one core, for the env id given
+(``--env-id``, ``LipmPush-v0`` by default):
 
 1. env steps per second and the real-time factor (simulated seconds per wall second) of
    ``env.step`` with zero actions, over whole episodes (resets not timed), as ``gymnasium.make``
    returns the environment (its wrappers included);
 2. the raw ``mujoco.mj_step`` rate of the same model over the same substeps: a recording pass
-   saves MuJoCo's full integration state (warm start included) before every physics call of the
-   same episodes; the timed pass restores each state and repeats exactly that call, so the physics
-   sees the same contacts and solver work as in the environment;
+   saves MuJoCo's full integration state (warm start included) before every physics call that
+   ``env.step`` makes in the same episodes, and a copy of each episode's model as it ran (a reset
+   moves the obstacle and sets its mass, friction, damping and spring; ``LipmPush-v1``'s also
+   sets the robot's randomised masses, friction and servo strength); the timed pass restores each
+   state into its episode's model and repeats exactly that call, so the physics sees the same
+   model, contacts and solver work as in the environment;
 3. the ratio of the two: what an env step costs per unit of the physics it runs;
 4. where the rest of the time goes: a cProfile of the same episodes, grouped by module;
 5. for reference, the real-time factor of Gymnasium's Walker2d-v5 and Humanoid-v5 (zero actions,
    resets not timed) measured in the same passes, where Gymnasium's MuJoCo environments import;
-6. the real-time factor scaled to the target's reference machine: ``LipmPush-v0``'s over
-   Walker2d-v5's, times :data:`TARGET_REAL_TIME_FACTOR`, the real-time factor Walker2d-v5 had on
-   the machine where the target was set.
+6. the real-time factor over Walker2d-v5's in the same pass (the median over passes), and scaled
+   to the target's reference machine: that ratio times :data:`TARGET_REAL_TIME_FACTOR`, the
+   real-time factor Walker2d-v5 had on the machine where the target was set.
 
 Each timed pass is repeated (``--repeats``): the rates are the fastest pass's, as ``timeit``
 does (a shared machine only ever slows a pass down); the env.step / physics ratio is the median
@@ -25,15 +29,19 @@ the project's 2-core machine Walker2d-v5 ran at ~80x real time on one day and ~4
 and every absolute figure here moves with it; the scaled real-time factor (the median over
 passes of each pass's own ratio to Walker2d-v5, times 80) does not, or much less.
 
-Targets (printed with the figures): a real-time factor of at least :data:`TARGET_REAL_TIME_FACTOR`
-(what Gymnasium's Walker2d-v5, with no controller inside it, reached on the project's machine
-when the target was set; Humanoid-v5 reached ~67), absolute and scaled, and env.step at most
-:data:`TARGET_STEP_OVER_PHYSICS` times its raw physics.
+Targets (:data:`TARGETS`, printed with the figures). ``LipmPush-v0``: a real-time factor of at
+least :data:`TARGET_REAL_TIME_FACTOR` (what Gymnasium's Walker2d-v5, with no controller inside
+it, reached on the project's machine when the target was set; Humanoid-v5 reached ~67), absolute
+and scaled (i.e. at least Walker2d-v5's in the same pass), and env.step at most
+:data:`TARGET_STEP_OVER_PHYSICS` times its raw physics. ``LipmPush-v1``: env.step at most
+:data:`TARGET_STEP_OVER_PHYSICS` times its raw physics and a real-time factor at least 1.2 times
+Walker2d-v5's in the same pass (no absolute target: the machine's speed moves it).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import cProfile
 import dataclasses
 import json
@@ -48,14 +56,33 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from .env import ENV_ID
+from .registration import ENV_ID, ENV_ID_V1, make
 
 TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_STEP_OVER_PHYSICS = 2.0
 REFERENCE_ENVS = ("Walker2d-v5", "Humanoid-v5")
-"""Gymnasium's MuJoCo envs timed beside LipmPush-v0 for scale."""
+"""Gymnasium's MuJoCo envs timed beside the benchmarked env for scale."""
 SCALE_ENV = REFERENCE_ENVS[0]
 """The reference env whose real-time factor was :data:`TARGET_REAL_TIME_FACTOR` where the target was set."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Targets:
+    """What an env id's figures must reach."""
+
+    step_over_physics_max: float
+    """env.step's time over its raw physics' (median over passes), at most."""
+    over_scale_env_min: float
+    """The real-time factor over :data:`SCALE_ENV`'s in the same pass (median over passes), at least."""
+    real_time_factor_min: float | None = None
+    """The absolute real-time factor (fastest pass), at least; None: no absolute target."""
+
+
+TARGETS = {
+    ENV_ID: Targets(TARGET_STEP_OVER_PHYSICS, 1.0, TARGET_REAL_TIME_FACTOR),
+    ENV_ID_V1: Targets(TARGET_STEP_OVER_PHYSICS, 1.2),
+}
+"""Each registered env id's targets (the ``--env-id`` choices)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,6 +105,12 @@ class BenchResult:
     reference_passes: dict[str, tuple[float, ...]] = dataclasses.field(default_factory=dict)
     """Real-time factor of each of :data:`REFERENCE_ENVS` in each pass, timed right after that
     pass's env.step and physics (absent where Gymnasium's MuJoCo envs do not import)."""
+    env_id: str = ENV_ID
+    """The env benchmarked, one of :data:`TARGETS`."""
+
+    @property
+    def targets(self) -> Targets:
+        return TARGETS[self.env_id]
 
     @property
     def references(self) -> dict[str, float]:
@@ -85,15 +118,21 @@ class BenchResult:
         return {env_id: max(rates) for env_id, rates in self.reference_passes.items()}
 
     @property
-    def scaled_real_time_factor(self) -> float | None:
-        """The real-time factor on a machine where :data:`SCALE_ENV` runs at
-        :data:`TARGET_REAL_TIME_FACTOR`: the median over passes of each pass's real-time factor
-        over the reference's in the same pass, times the target (None without the reference)."""
+    def over_scale_env(self) -> float | None:
+        """The median over passes of each pass's real-time factor over :data:`SCALE_ENV`'s in the
+        same pass (None without the reference)."""
         rates = self.reference_passes.get(SCALE_ENV)
         if not rates:
             return None
         own = (self.sim_time_s / step for step, _ in self.pass_walls_s)
-        return TARGET_REAL_TIME_FACTOR * statistics.median(mine / ref for mine, ref in zip(own, rates))
+        return statistics.median(mine / ref for mine, ref in zip(own, rates))
+
+    @property
+    def scaled_real_time_factor(self) -> float | None:
+        """The real-time factor on a machine where :data:`SCALE_ENV` runs at
+        :data:`TARGET_REAL_TIME_FACTOR`: :attr:`over_scale_env` times it (None without the reference)."""
+        ratio = self.over_scale_env
+        return None if ratio is None else TARGET_REAL_TIME_FACTOR * ratio
 
     @property
     def steps_per_s(self) -> float:
@@ -121,7 +160,9 @@ class BenchResult:
             "physics_real_time_factor": self.physics_real_time_factor,
             "step_over_physics": self.step_over_physics,
             "references": self.references,
+            "over_scale_env": self.over_scale_env,
             "scaled_real_time_factor": self.scaled_real_time_factor,
+            "targets": dataclasses.asdict(self.targets),
         }
 
 
@@ -134,9 +175,10 @@ def pin_to_one_core() -> int | None:
     return core
 
 
-def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | None = None) -> tuple[int, float, float]:
+def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | PhysicsRecorder | None = None) -> tuple[int, float, float]:
     """Zero-action episodes; (env steps, simulated time, wall time inside step). ``profiler``
-    profiles the steps only, as the timing does."""
+    (a cProfile profiler or a :class:`PhysicsRecorder`) is enabled around the steps only, as the
+    timing is."""
     action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     steps, wall = 0, 0.0
     for seed in seeds:
@@ -181,37 +223,65 @@ def _reference_envs(steps: int) -> dict[str, gym.Env]:
     return envs
 
 
-def _record_physics(env: gym.Env, seeds: range) -> list[tuple[np.ndarray, int]]:
-    """The integration state before every mj_step call of the episodes, with its nstep."""
-    model = env.unwrapped.simulation.model
-    spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    size = mujoco.mj_stateSize(model, spec)
-    calls: list[tuple[np.ndarray, int]] = []
-    original = mujoco.mj_step
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+"""What the recording saves before each physics call: everything ``mj_step`` reads from MjData
+(time, qpos, qvel, act, warm start, controls, applied forces, active equalities, mocap, user data)."""
+_MJ_STEP = mujoco.mj_step
+"""MuJoCo's own mj_step, which the recorder stands in for while enabled."""
 
-    def recording_step(m, d, nstep=1):
-        if m is model:
-            state = np.empty(size)
-            mujoco.mj_getState(m, d, state, spec)
-            calls.append((state, nstep))
-        original(m, d, nstep=nstep)
 
-    mujoco.mj_step = recording_step
+class PhysicsRecorder:
+    """The physics that an env's steps run, call by call, to replay it (enabled around each
+    env.step, as a profiler is).
+
+    :attr:`models` holds a copy of the env's model per episode, taken at its first step: a reset
+    changes the model (the obstacle; the randomised robot in ``LipmPush-v1``) and nothing within
+    an episode does (tests replay every call bit for bit). :attr:`calls` holds, for every
+    ``mj_step`` call on the env's model while enabled, (index into :attr:`models`, the integration
+    state before it, its ``nstep``).
+    """
+
+    def __init__(self, env: gym.Env):
+        self._env = env.unwrapped
+        self._model = self._env.model
+        self._size = mujoco.mj_stateSize(self._model, STATE)
+        self.models: list[mujoco.MjModel] = []
+        self.calls: list[tuple[int, np.ndarray, int]] = []
+
+    def enable(self) -> None:
+        if self._env.steps == 0:  # an episode's first step: its model as the reset left it
+            self.models.append(copy.copy(self._model))
+        mujoco.mj_step = self._recording_step
+
+    def disable(self) -> None:
+        mujoco.mj_step = _MJ_STEP
+
+    def _recording_step(self, m, d, nstep=1):
+        if m is self._model:
+            state = np.empty(self._size)
+            mujoco.mj_getState(m, d, state, STATE)
+            self.calls.append((len(self.models) - 1, state, nstep))
+        _MJ_STEP(m, d, nstep=nstep)
+
+
+def record_physics(env: gym.Env, seeds: range) -> PhysicsRecorder:
+    """The physics of ``env.step`` over the episodes of ``seeds``, recorded."""
+    recorder = PhysicsRecorder(env)
     try:
-        _episodes(env, seeds)
+        _episodes(env, seeds, recorder)
     finally:
-        mujoco.mj_step = original
-    return calls
+        recorder.disable()
+    return recorder
 
 
-def _replay_physics(env: gym.Env, calls: list[tuple[np.ndarray, int]]) -> float:
-    """Wall time of the recorded mj_step calls, each from its recorded state (state restores not timed)."""
-    model = env.unwrapped.simulation.model
-    data = mujoco.MjData(model)
-    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+def replay_physics(recording: PhysicsRecorder) -> float:
+    """Wall time of the recorded mj_step calls, each from its recorded state in its episode's model
+    (state restores not timed)."""
+    datas = [mujoco.MjData(model) for model in recording.models]
     wall = 0.0
-    for state, nstep in calls:
-        mujoco.mj_setState(model, data, state, spec)
+    for episode, state, nstep in recording.calls:
+        model, data = recording.models[episode], datas[episode]
+        mujoco.mj_setState(model, data, state, STATE)
         tick = time.perf_counter()
         mujoco.mj_step(model, data, nstep=nstep)
         wall += time.perf_counter() - tick
@@ -241,11 +311,18 @@ COMPONENTS = (
     ("env: info dict", "env.py", "_info"),
 )
 """The parts of an env step, each timed with its callees: (label, file name, function name)."""
+WITHIN = (
+    ("  of which re-plans on a changed residual (v1)", "controller.py", "_on_residual_change"),
+    ("  of which Sensing.sense: delay, noise, bias (v1)", "randomize.py", "sense"),
+    ("  of which the obstacle's response entries (v1)", "env.py", "response_observation"),
+)
+"""Parts of the :data:`COMPONENTS` above them (the controller's step, Simulation.sense, the
+observation) that ``LipmPush-v1`` adds, reported beside them and not counted twice."""
 
 
 def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict[str, float]]:
     """Where env.step's time goes: (share of each of :data:`COMPONENTS` with its callees, the rest
-    named "the rest"; share of each group's own time, largest first)."""
+    named "the rest", then each of :data:`WITHIN`; share of each group's own time, largest first)."""
     profiler = cProfile.Profile()
     _episodes(env, seeds, profiler)
     stats = pstats.Stats(profiler).stats
@@ -253,70 +330,77 @@ def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict
     inclusive: dict[str, float] = defaultdict(float)
     for (filename, _, name), (_, _, own, cumulative, _) in stats.items():
         groups[_group(filename, name)] += own
-        for label, file, function in COMPONENTS:
+        for label, file, function in COMPONENTS + WITHIN:
             if name == function and Path(filename).name == file:
                 inclusive[label] += cumulative
     total = sum(groups.values())
     components = {label: inclusive[label] / total for label, _, _ in COMPONENTS}
     components["the rest: env.step itself, reward, Gymnasium's wrappers"] = 1.0 - sum(components.values())
+    components.update((label, inclusive[label] / total) for label, _, _ in WITHIN)
     own = dict(sorted(((k, v / total) for k, v in groups.items()), key=lambda kv: -kv[1]))
     return components, own
 
 
 def measure(
-    episodes: int = 20, seed: int = 0, repeats: int = 5, reference_steps: int = 2000, **env_kwargs
+    episodes: int = 20, seed: int = 0, repeats: int = 5, reference_steps: int = 2000, env_id: str = ENV_ID, **env_kwargs
 ) -> BenchResult:
-    """The figures of the module docstring over ``episodes`` zero-action episodes (seeds from
-    ``seed``), each timing the fastest of ``repeats`` passes; ``reference_steps`` per reference
-    env (0: none)."""
-    env = gym.make(ENV_ID, **env_kwargs)
+    """The figures of the module docstring for ``env_id`` over ``episodes`` zero-action episodes
+    (seeds from ``seed``), each timing the fastest of ``repeats`` passes; ``reference_steps`` per
+    reference env (0: none)."""
+    if env_id not in TARGETS:
+        raise ValueError(f"env_id must be one of {tuple(TARGETS)}, got {env_id!r}")
+    env = make(env_id, **env_kwargs)
     references = _reference_envs(reference_steps)
     try:
         seeds = range(seed, seed + episodes)
         _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
-        calls = _record_physics(env, seeds)
+        recording = record_physics(env, seeds)
         passes = []
-        reference_passes: dict[str, list[float]] = {env_id: [] for env_id in references}
+        reference_passes: dict[str, list[float]] = {reference: [] for reference in references}
         for _ in range(repeats):
             steps, sim_time, step_wall = _episodes(env, seeds)
-            passes.append((step_wall, _replay_physics(env, calls)))
-            for env_id, reference in references.items():
-                reference_passes[env_id].append(reference_real_time_factor(reference, reference_steps))
+            passes.append((step_wall, replay_physics(recording)))
+            for name, reference in references.items():
+                reference_passes[name].append(reference_real_time_factor(reference, reference_steps))
         components, profile = profile_episodes(env, seeds)
     finally:
         env.close()
         for reference in references.values():
             reference.close()
     return BenchResult(
-        steps, sim_time, min(step for step, _ in passes), len(calls), sum(n for _, n in calls),
+        steps, sim_time, min(step for step, _ in passes), len(recording.calls), sum(n for _, _, n in recording.calls),
         min(physics for _, physics in passes), tuple(passes), components, profile,
-        {env_id: tuple(rates) for env_id, rates in reference_passes.items()},
+        {name: tuple(rates) for name, rates in reference_passes.items()}, env_id,
     )
 
 
 def report(result: BenchResult, top: int = 12) -> str:
     """The figures as printed by ``lipm-push bench``."""
-    r = result
+    r, targets = result, result.targets
     met = lambda ok: "met" if ok else "MISSED"  # noqa: E731
+    absolute = targets.real_time_factor_min
     lines = [
-        f"{ENV_ID}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated",
-        f"  env.step:          {r.steps_per_s:8.0f} steps/s, real-time factor {r.real_time_factor:6.1f} "
-        f"(target >= {TARGET_REAL_TIME_FACTOR:g}: {met(r.real_time_factor >= TARGET_REAL_TIME_FACTOR)})",
+        f"{r.env_id}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated",
+        f"  env.step:          {r.steps_per_s:8.0f} steps/s, real-time factor {r.real_time_factor:6.1f}"
+        + ("" if absolute is None else f" (target >= {absolute:g}: {met(r.real_time_factor >= absolute)})"),
         f"  raw mj_step:       {r.physics_real_time_factor:8.0f}x real time "
         f"({r.physics_calls} calls, {r.physics_steps} timesteps, {1e6 * r.physics_wall_s / r.physics_steps:.1f} us each)",
-        f"  env.step / physics: {r.step_over_physics:6.2f}x (target <= {TARGET_STEP_OVER_PHYSICS:g}x: "
-        f"{met(r.step_over_physics <= TARGET_STEP_OVER_PHYSICS)})",
+        f"  env.step / physics: {r.step_over_physics:6.2f}x (target <= {targets.step_over_physics_max:g}x: "
+        f"{met(r.step_over_physics <= targets.step_over_physics_max)})",
     ]
     lines += [
-        f"  {env_id} in this run: real-time factor {rtf:6.1f} ({ENV_ID} is {r.real_time_factor / rtf:.2f}x as fast)"
+        f"  {env_id} in this run: real-time factor {rtf:6.1f} ({r.env_id} is {r.real_time_factor / rtf:.2f}x as fast)"
         for env_id, rtf in r.references.items()
     ]
-    scaled = r.scaled_real_time_factor
-    if scaled is not None:
-        lines.append(
+    ratio = r.over_scale_env
+    if ratio is not None:
+        ok = ratio >= targets.over_scale_env_min
+        lines += [
+            f"  over {SCALE_ENV} in the same pass (median over passes): {ratio:5.2f}x "
+            f"(target >= {targets.over_scale_env_min:g}x: {met(ok)})",
             f"  scaled to {SCALE_ENV} at {TARGET_REAL_TIME_FACTOR:g}x (the target's machine): real-time factor "
-            f"{scaled:6.1f} (target >= {TARGET_REAL_TIME_FACTOR:g}: {met(scaled >= TARGET_REAL_TIME_FACTOR)})"
-        )
+            f"{r.scaled_real_time_factor:6.1f} (target >= {TARGET_REAL_TIME_FACTOR * targets.over_scale_env_min:g}: {met(ok)})",
+        ]
     lines += [
         "  where env.step's time goes (cProfile, which inflates Python's share), by part, callees included:",
     ]
@@ -327,6 +411,9 @@ def report(result: BenchResult, top: int = 12) -> str:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--env-id", choices=tuple(TARGETS), default=ENV_ID, help=f"the env to benchmark (default {ENV_ID}; the targets depend on it)"
+    )
     parser.add_argument("--episodes", type=int, default=20, help="zero-action episodes per measurement (default 20)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
     parser.add_argument("--json", type=Path, help="also write the figures to this JSON file")
@@ -347,7 +434,7 @@ def run(args: argparse.Namespace) -> int:
         raise SystemExit("bench: --reference-steps must be >= 0")
     core = pin_to_one_core()
     print(f"pinned to core {core}" if core is not None else "could not pin to one core on this platform")
-    result = measure(args.episodes, args.seed, args.repeats, args.reference_steps)
+    result = measure(args.episodes, args.seed, args.repeats, args.reference_steps, args.env_id)
     print(report(result, args.top))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -14,7 +14,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "walk": ("lipm_push_env.walking", "walk N steps on flat ground: walk.json, plots, optional video"),
     "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, board, sliding box, no arm): results.json, table, Figs. 7-12"),
     "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
-    "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0: env steps/s, real-time factor, env.step vs raw mj_step, profile"),
+    "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0 (or --env-id LipmPush-v1): env steps/s, real-time factor, env.step vs raw mj_step, profile"),
     "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm stop-success on a seeded scenario set: HTML/Markdown report"),
 }
 

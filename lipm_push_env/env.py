@@ -659,7 +659,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             scenario.obstacle_kind, scenario.obstacle_mass_kg, scenario.friction, self.push.f_max_n,
             self.outcome_params.give_way_fraction,
         )
-        self._scenario_options = scenario.as_options()
+        self._scenario_options, self._perturbation_options = scenario.as_options(), perturbation.as_options()
         self.start_time_s = self._measurement.time_s
         self.rest_time_s = 0.0
         self.steps = 0
@@ -808,7 +808,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             "outcome": outcome or TIMEOUT,
             "demand": self.demand,
             "scenario": dict(self._scenario_options),
-            "perturbation": self.perturbation.as_options(),
+            "perturbation": dict(self._perturbation_options),
             "travel_since_contact_m": self.travel_since_contact_m,
             **terms,
             "zmp_margin_m": margin,

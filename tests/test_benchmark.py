@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import argparse
 
+import mujoco
+import numpy as np
 import pytest
 
 from lipm_push_env import benchmark
+from lipm_push_env.registration import ENV_ID, ENV_ID_V1, make
 
 
 @pytest.fixture(scope="module")
@@ -15,7 +18,13 @@ def result():
     return benchmark.measure(episodes=1, seed=3, repeats=2, reference_steps=30)
 
 
+@pytest.fixture(scope="module")
+def result_v1():
+    return benchmark.measure(episodes=1, seed=3, repeats=1, reference_steps=30, env_id=ENV_ID_V1)
+
+
 def test_figures_are_consistent(result):
+    assert result.env_id == ENV_ID
     assert result.env_steps > 0 and result.sim_time_s == pytest.approx(result.env_steps * 0.1)
     # Two mj_step calls per control period (the observers sample velocities before the last timestep).
     assert result.physics_calls == 2 * 5 * result.env_steps
@@ -34,11 +43,56 @@ def test_figures_are_consistent(result):
     assert result.scaled_real_time_factor > 0
 
 
-def _result(pass_walls_s, reference_passes):
+def test_v1_is_benchmarked_against_its_own_targets(result_v1):
+    r = result_v1
+    assert r.env_id == ENV_ID_V1 and r.targets == benchmark.Targets(2.0, 1.2, None)
+    assert r.physics_calls == 2 * 5 * r.env_steps and r.physics_steps == round(r.sim_time_s / 0.002)
+    assert sum(share for label, share in r.components.items() if not label.startswith("  of which")) == pytest.approx(1.0)
+    assert r.components["  of which Sensing.sense: delay, noise, bias (v1)"] > 0
+    text = benchmark.report(r)
+    assert text.startswith(f"{ENV_ID_V1}, zero actions") and f"{ENV_ID_V1} is " in text
+    assert "target >= 80" not in text.splitlines()[1]  # no absolute target for v1
+    assert f"over Walker2d-v5 in the same pass (median over passes): {r.over_scale_env:5.2f}x (target >= 1.2x" in text
+    assert "(target >= 96: " in text  # 1.2 x Walker2d-v5 at 80x
+
+
+def _episode_models_replay_every_call_exactly(recorder, models) -> list[bool]:
+    """For each recorded call followed by another of its episode: does stepping its state in
+    ``models(episode)`` give the next call's qpos and qvel bit for bit?"""
+    exact, data, following = [], {}, {}
+    for (episode, state, nstep), (next_episode, next_state, _) in zip(recorder.calls, recorder.calls[1:]):
+        if episode != next_episode:
+            continue
+        model = models(episode)
+        d = data.setdefault(id(model), mujoco.MjData(model))
+        mujoco.mj_setState(model, d, state, benchmark.STATE)
+        mujoco.mj_step(model, d, nstep=nstep)
+        n = following.setdefault(id(model), mujoco.MjData(model))
+        mujoco.mj_setState(model, n, next_state, benchmark.STATE)
+        exact.append(np.array_equal(d.qpos, n.qpos) and np.array_equal(d.qvel, n.qvel))
+    return exact
+
+
+@pytest.mark.parametrize("env_id", [ENV_ID, ENV_ID_V1])
+def test_the_physics_replay_runs_each_episodes_own_model_exactly(env_id):
+    env = make(env_id)
+    try:
+        recorder = benchmark.record_physics(env, range(2))
+        assert len(recorder.models) == 2 and recorder.models[0] is not env.unwrapped.model
+        assert all(_episode_models_replay_every_call_exactly(recorder, lambda e: recorder.models[e]))
+        # The first episode's obstacle (and, in v1, robot) differ from the last's: its model is needed.
+        final = env.unwrapped.model
+        assert not all(_episode_models_replay_every_call_exactly(recorder, lambda e: final))
+        assert mujoco.mj_step is benchmark._MJ_STEP  # the recorder put MuJoCo's own back
+    finally:
+        env.close()
+
+
+def _result(pass_walls_s, reference_passes, env_id=ENV_ID):
     return benchmark.BenchResult(
         env_steps=100, sim_time_s=10.0, step_wall_s=min(s for s, _ in pass_walls_s), physics_calls=1000,
         physics_steps=5000, physics_wall_s=min(p for _, p in pass_walls_s), pass_walls_s=pass_walls_s,
-        components={}, profile={}, reference_passes=reference_passes,
+        components={}, profile={}, reference_passes=reference_passes, env_id=env_id,
     )
 
 
@@ -58,10 +112,32 @@ def test_scaled_real_time_factor_is_the_median_ratio_to_walker2d_times_80():
     assert "scaled to" not in benchmark.report(_result(((0.1, 0.05),), {}))
 
 
+def test_v1_needs_1_2_times_walker2d_in_the_same_pass():
+    # Ratios to Walker2d 1.25, 1.0, 1.1 (median 1.1): v0's target (1x) is met, v1's (1.2x) missed.
+    passes, walker = ((0.1, 0.06), (0.125, 0.06), (0.1, 0.06)), {"Walker2d-v5": (80.0, 80.0, 90.9090909)}
+    v0, v1 = _result(passes, walker), _result(passes, walker, ENV_ID_V1)
+    assert v0.over_scale_env == pytest.approx(1.1) and v1.over_scale_env == pytest.approx(1.1)
+    assert "(target >= 1x: met)" in benchmark.report(v0) and "(target >= 80: met)" in benchmark.report(v0)
+    v1_text = benchmark.report(v1)
+    assert "over Walker2d-v5 in the same pass (median over passes):  1.10x (target >= 1.2x: MISSED)" in v1_text
+    assert "real-time factor   88.0 (target >= 96: MISSED)" in v1_text
+    assert "env.step / physics:   1.67x (target <= 2x: met)" in v1_text
+
+
 def test_report_prints_every_figure_and_target(result):
     text = benchmark.report(result)
     for needle in ("real-time factor", "target >= 80", "raw mj_step", "target <= 2x", "Walker2d-v5 in this run", "scaled to Walker2d-v5", "by own time"):
         assert needle in text
+
+
+def test_an_unknown_env_id_is_refused():
+    with pytest.raises(ValueError, match="env_id must be one of"):
+        benchmark.measure(episodes=1, env_id="LipmPush-v9")
+    parser = argparse.ArgumentParser()
+    benchmark.add_arguments(parser)
+    assert parser.parse_args([]).env_id == ENV_ID and parser.parse_args(["--env-id", ENV_ID_V1]).env_id == ENV_ID_V1
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--env-id", "LipmPush-v9"])
 
 
 @pytest.mark.parametrize("flag, value", [("episodes", 0), ("repeats", 0), ("reference_steps", -1)])
