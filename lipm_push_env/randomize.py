@@ -232,25 +232,14 @@ class Sensing:
         self._delay = perturbation.delay_periods(period_s)
         self._rng = rng
         self._past: collections.deque[RobotState] = collections.deque(maxlen=self._delay + 1)
-        p = perturbation
-        stds = (p.com_noise_std_m, p.com_velocity_noise_std_m_s, p.force_noise_std_n)
-        self._noisy = [i for i, std in enumerate(stds) if std > 0]
-        """Which of (COM position, COM velocity, force) are noisy, in the order they are drawn."""
-        self._noise_stds = np.array([stds[i] for i in self._noisy])
 
     def sense(self, state: RobotState) -> RobotState:
         p = self.perturbation
         self._past.append(state)
         old = self._past[0]  # the oldest kept: `delay` updates ago once the queue has filled
-        noise = [0.0, 0.0, 0.0]
-        if self._noisy:
-            # std * z over one standard_normal call: rng.normal(0, std) per quantity bit for bit
-            # (the same numbers from the same stream), at the cost of one call.
-            draws = self._noise_stds * self._rng.standard_normal(len(self._noisy))
-            for i, value in zip(self._noisy, draws.tolist()):
-                noise[i] = value
+        rng = self._rng
+        com_x = old.com_x_m + (rng.normal(0.0, p.com_noise_std_m) if p.com_noise_std_m > 0 else 0.0)
+        com_vx = old.com_vx_m_s + (rng.normal(0.0, p.com_velocity_noise_std_m_s) if p.com_velocity_noise_std_m_s > 0 else 0.0)
+        force = old.push_force_est_n + p.force_bias_n + (rng.normal(0.0, p.force_noise_std_n) if p.force_noise_std_n > 0 else 0.0)
         bias = state.qfrc_bias / p.robot_mass_scale if p.robot_mass_scale != 1 else state.qfrc_bias
-        return state._replace(
-            com_x_m=old.com_x_m + noise[0], com_z_m=old.com_z_m, com_vx_m_s=old.com_vx_m_s + noise[1],
-            push_force_est_n=old.push_force_est_n + p.force_bias_n + noise[2], qfrc_bias=bias,
-        )
+        return state._replace(com_x_m=com_x, com_z_m=old.com_z_m, com_vx_m_s=com_vx, push_force_est_n=force, qfrc_bias=bias)
