@@ -224,7 +224,7 @@ class Sensing:
     with its noise; the force estimate with its bias; the bias forces the arms' gravity
     compensation uses divided by the mass scale (the nominal model's, exactly, since every mass
     scales together). Noise is drawn from ``rng`` (the env's ``np_random``), one normal number
-    per noisy quantity and update, in a fixed order.
+    per noisy quantity and update, in a fixed order (COM position, COM velocity, force).
     """
 
     def __init__(self, perturbation: Perturbation, period_s: float, rng: np.random.Generator):
