@@ -217,8 +217,8 @@ class BipedController:
             scale at every update, every plan that uses k (each landing's eq. 29) takes it, and a
             residual that changes while pushing re-plans the step in progress (the COG segment
             with the new k and, while the swing foot has at least ``MIN_RETARGET_S`` to go, its
-            foothold) or the stop on the stance foot. A zero residual is the paper's controller
-            in both.
+            foothold) or the push-through step; a stop on the stance foot, once decided, keeps its
+            plan. A zero residual is the paper's controller in both.
     """
 
     EPISODE_STATE = (
@@ -603,9 +603,9 @@ class BipedController:
                 self._walk_on(state, sample, ConstantForceSegment(x, v, self.gait.cog_height_m, self._f_v, self.biped.robot_mass_kg), x, v, MIN_RETARGET_S)
             return
         if self._stopping:
-            k = float(lipm.cog_force(self._arm_gain(), self._z_tip, self.gait.cog_height_m))
-            segment = PushSegment(x, v, self.gait.cog_height_m, k, self.biped.robot_mass_kg, x_spring=self._anchor_x - stance_x)
-            self._stop_here(state, sample, segment)
+            # The stop on the stance foot is decided: its COG plan stays (re-planning it at every new
+            # residual cuts its rest segment short at each touch-down and the robot falls); the arm
+            # spring takes the new gain, the ankles the difference.
             return
         self._push_step(state, sample, x, v, remaining, retarget=remaining >= MIN_RETARGET_S)
 

@@ -331,7 +331,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
       scale at every control update; each landing's eq. 29 uses it; the shift moves every
       foothold planned after contact; and a new action while pushing re-plans the step in
       progress (the COG with the new spring and, while the swing foot has 0.4 s or more to go,
-      its foothold), the stop on the stance foot, or the push-through step.
+      its foothold) or the push-through step (a stop on the stance foot, once decided, keeps its plan).
 
     ``action_mode="direct"`` is the ablation of the residual structure (no version registers it):
     the same controller, but a0 sets k_arm itself, geometrically over ``direct_k_arm_range_n_m``,

@@ -213,3 +213,16 @@ def test_the_episode_function_runs_v1_baselines_and_named_constants():
         run_episode("bad", scenario, 5, False, env_id=ENV_ID_V1, constants={"bad": (2.0, 0.0)})
     with pytest.raises(ValueError, match="env_id must be one of"):
         run_episode("analytic", scenario, 5, False, env_id="LipmPush-v9")
+
+
+def test_a_residual_that_jitters_around_zero_does_not_upset_the_stop():
+    """Every new action re-plans what is in progress: 1% jitter at every step must leave the
+    analytic controller's stops as they are (re-planning a decided stop made the robot fall)."""
+    rng = np.random.default_rng(0)
+    for seed, kind in enumerate(("wall", "board", "wall", "board")):
+        options = {**NOMINAL_OPTIONS, "obstacle_kind": kind, "stiffness_n_m": 3000.0, "contact_phase": 0.2 + 0.2 * seed}
+        calm = episode(v1_env(), options)
+        jitter = episode(v1_env(), options, lambda obs: rng.normal(0.0, 0.01, 2).astype(np.float32))
+        assert calm[-1][6]["outcome"] == "stopped"
+        assert jitter[-1][6]["outcome"] == "stopped" and jitter[-1][6]["is_safe"]
+        assert abs(jitter[-1][6]["gap_m"] - calm[-1][6]["gap_m"]) < 0.01
