@@ -26,12 +26,16 @@ V1_KWARGS = {
     "observation_set": "v1",
     "randomization": {},
     "scenario_ranges": {"board_weight": 1.0},
+    "stall_penalty": 5.0,
 }
 """What ``LipmPush-v1`` sets beside the class defaults: the residual at every decision, the task's
 success rules, the observation of the obstacle's response, domain randomisation over its default
 ranges, and the paper's board among the obstacles. A kwarg given to ``gymnasium.make`` replaces
 the entry of the same name (a mapping for ``scenario_ranges`` or ``randomization`` replaces the
-whole group, whose unnamed fields take the group's defaults)."""
+whole group, whose unnamed fields take the group's defaults). The stall penalty, half the
+collision's, makes stopping where the task asked to walk on cost something, as the task counts it
+a failure: without it, a policy that stops in front of everything is safe and costs nothing (a
+50k-step PPO pilot without it gave up every viscous box; with it, it kept the analytic level)."""
 
 VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS}
 """Each registered id -> its registration kwargs."""

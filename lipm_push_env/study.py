@@ -78,10 +78,13 @@ class StudyConfig(Params):
     env_id: str = ENV_ID_V1
     methods: tuple[str, ...] = tuple(METHODS)
     seeds: tuple[int, ...] = (0, 1, 2)
-    timesteps: int = bounded(300_000, ge=1, doc="env steps each run trains for")
+    timesteps: int = bounded(400_000, ge=1, doc="env steps each run trains for")
     checkpoint_freq: int = bounded(25_000, ge=1, doc="env steps between checkpoints: the learning curve's resolution")
     validation_episodes: int = bounded(100, ge=1, doc="scenarios of the validation set each checkpoint plays")
     eval_episodes: int = bounded(400, ge=1, doc="scenarios of the evaluation set each final model and baseline plays")
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
+    """(name, value) pairs added to the env's kwargs of every run and every evaluation (on top of
+    the config file's ``env_kwargs``; a method's own, such as direct's ``action_mode``, come last)."""
     hyperparameters: tuple[tuple[tuple[str, Any], ...], ...] = ((),)
     """The grid of PPO settings to train each method and seed with: one tuple of (name, value) per
     point, each overriding the config file's entry; ``((),)`` is the file's entry alone."""
@@ -103,6 +106,7 @@ class StudyConfig(Params):
     def as_json(self) -> dict[str, Any]:
         record = dataclasses.asdict(self)
         record["hyperparameters"] = [dict(point) for point in self.hyperparameters]
+        record["env_kwargs"] = dict(self.env_kwargs)
         return json.loads(json.dumps(record))
 
 
@@ -142,7 +146,7 @@ def _train_config(config: StudyConfig, spec: RunSpec):
 
     point = dict(config.hyperparameters[spec.point])
     entry = load_config(DEFAULT_CONFIG_PATH, config.env_id)
-    env_kwargs = {**entry.env_kwargs, **METHODS[spec.method]}
+    env_kwargs = {**entry.env_kwargs, **dict(config.env_kwargs), **METHODS[spec.method]}
     return load_config(
         DEFAULT_CONFIG_PATH, config.env_id, n_timesteps=config.timesteps, checkpoint_freq=config.checkpoint_freq,
         env_kwargs=env_kwargs, **point,
@@ -177,7 +181,7 @@ def _evaluate(config: StudyConfig, method: str, model_dir: Path, scenarios, seed
     from .episodes import run_episode
 
     episode_fn = functools.partial(
-        run_episode, env_id=config.env_id, env_kwargs={}, model_dirs={method: str(model_dir)}
+        run_episode, env_id=config.env_id, env_kwargs=dict(config.env_kwargs), model_dirs={method: str(model_dir)}
     )
     return run_evaluation(episode_fn, [method], scenarios, out, workers=1, progress=False, n_examples=0, seed_base=seed_base)
 
@@ -240,7 +244,9 @@ def run_baselines(config: StudyConfig, out_dir: Path, workers: int, constant: Se
     is the action the constant baseline plays."""
     from .episodes import run_episode
 
-    episode_fn = functools.partial(run_episode, env_id=config.env_id, constants={"constant": tuple(constant)})
+    episode_fn = functools.partial(
+        run_episode, env_id=config.env_id, env_kwargs=dict(config.env_kwargs), constants={"constant": tuple(constant)}
+    )
     measured = {}
     for name, scenarios, seed_base in (
         ("validation", validation_set(config), VALIDATION_SEED_BASE),
@@ -361,6 +367,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--hp", action="append", default=[], metavar="NAME=V1,V2",
         help="a PPO setting to sweep (repeatable; the grid is their product), e.g. --hp learning_rate=3e-4,1e-4",
     )
+    parser.add_argument(
+        "--env-kwarg", action="append", default=[], metavar="NAME=VALUE",
+        help="an env kwarg for every run and evaluation (repeatable), e.g. --env-kwarg stall_penalty=5",
+    )
     parser.add_argument("--backend", choices=BACKENDS, default="local")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local backend: runs in parallel (default: the CPUs)")
     parser.add_argument("--address", default=None, help="ray backend: the cluster's address (default: a local Ray)")
@@ -383,6 +393,17 @@ def hyperparameter_grid(options: Sequence[str]) -> tuple[tuple[tuple[str, Any], 
     return tuple(tuple(point) for point in itertools.product(*axes)) if axes else ((),)
 
 
+def env_kwargs_of(options: Sequence[str]) -> tuple[tuple[str, Any], ...]:
+    """``NAME=VALUE`` options as StudyConfig.env_kwargs (numbers parsed as such)."""
+    pairs = []
+    for option in options:
+        name, sep, value = option.partition("=")
+        if not sep or not name or not value:
+            raise ValueError(f"--env-kwarg takes NAME=VALUE, got {option!r}")
+        pairs.append((name, _number(value)))
+    return tuple(pairs)
+
+
 def _number(text: str) -> Any:
     for kind in (int, float):
         try:
@@ -400,6 +421,7 @@ def run(args: argparse.Namespace) -> int:
             methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
+            env_kwargs=env_kwargs_of(args.env_kwarg),
         )
         validation_set(config), evaluation_set(config)  # too few scenarios for the kinds is an error before any training
         out = Path(args.out_dir)

@@ -49,9 +49,10 @@ def test_policy_kwargs_are_what_rl_zoo3s_eval_of_the_string_gives(env_id):
     assert kwargs["activation_fn"] is torch.nn.Tanh
 
 
-def test_lipm_push_v1_starts_from_v0s_hyperparameters():
+def test_lipm_push_v1_is_v0s_hyperparameters_with_half_the_exploration_noise():
     v0 = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v0")
-    assert load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1") == v0.replace(env_id="LipmPush-v1", n_timesteps=400_000)
+    expected = v0.replace(env_id="LipmPush-v1", n_timesteps=400_000, log_std_init=-2.3)
+    assert load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1") == expected
 
 
 def test_the_shipped_policys_recorded_config_is_the_v0_entry():

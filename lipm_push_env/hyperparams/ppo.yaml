@@ -35,11 +35,16 @@ LipmPush-v0: &lipm_push
   env_kwargs: {}
   callback: lipm_push_env.training.ZeroInitActionHead
 
-# v0's hyperparameters for now (YAML's merge key: every key of the entry above, then these); not yet
-# sized for v1's task.
+# v1: v0's hyperparameters (YAML's merge key: every key of the entry above, then these) but half
+# the exploration noise (std exp(-2.3) ~= 0.1): on v1 a new action re-plans the step in progress,
+# and the task is sharp in l_stop (a constant a1 of -0.25, 1.25 cm shorter steps, cut success from
+# 78% to 16% on training seeds, results/v1-constant). Pilots of 50-100k steps, one seed each, on the
+# validation set: std 0.2 and 0.1 alike at ~69% after 75k steps. n_timesteps: lipm-push study's
+# budget per run (results/v1-study), ~13 min per run here.
 LipmPush-v1:
   <<: *lipm_push
   n_timesteps: 400000
+  policy_kwargs: "dict(log_std_init=-2.3, net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=True)"
 
 # A cheap standard env for the tests and the pipeline's smoke runs (rl-zoo's Pendulum-v1 entry,
 # with the residual-style initialisation of the entries above).
