@@ -203,7 +203,7 @@ def _rates(results: Sequence[EpisodeResult]) -> dict[str, Any]:
 def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike) -> dict[str, Any]:
     """Train one run (or resume it), evaluate its checkpoints on the validation set and its final
     model on the evaluation set; write and return its ``done.json``. A finished run is read back."""
-    from .training import RUN_FILE, train
+    from .training import CHECKPOINT_DIR, MODEL_FILE, RUN_FILE, latest_checkpoint, train
 
     run_dir = Path(out_dir) / "runs" / spec.name(config)
     done = run_dir / DONE_FILE
@@ -211,9 +211,12 @@ def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike) -> d
         return json.loads(done.read_text(encoding="utf-8"))
     started = time.perf_counter()
     record_path = run_dir / RUN_FILE
-    finished = record_path.is_file() and json.loads(record_path.read_text(encoding="utf-8")).get("finished", False)
-    if not finished:
-        train(_train_config(config, spec), run_dir, spec.seed, resume=record_path.is_file(), progress=False)
+    recorded = json.loads(record_path.read_text(encoding="utf-8")) if record_path.is_file() else None
+    if not (recorded and recorded.get("finished") and (run_dir / MODEL_FILE).is_file()):
+        resumable = recorded is not None and latest_checkpoint(run_dir / CHECKPOINT_DIR) is not None
+        if recorded is not None and not resumable:
+            record_path.unlink()  # a record with nothing left to resume from (a fresh clone of a study): train again
+        train(_train_config(config, spec), run_dir, spec.seed, resume=resumable, progress=False)
     validation = validation_set(config)
     curve = []
     for steps, model, stats in checkpoints(run_dir):

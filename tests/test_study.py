@@ -98,6 +98,14 @@ def test_a_tiny_study_writes_the_layout_and_resumes_without_redoing_runs(tmp_pat
     stamp = (out / "runs" / "residual-s0" / "done.json").stat().st_mtime_ns
     assert cli.main(argv) == 0
     assert (out / "runs" / "residual-s0" / "done.json").stat().st_mtime_ns == stamp
+    # A run recorded but left without checkpoints (a fresh clone of a committed study) trains again.
+    run_dir = out / "runs" / "direct-s0"
+    for name in ("done.json", "model.zip"):
+        (run_dir / name).unlink()
+    for path in (run_dir / "checkpoints").iterdir():
+        path.unlink()
+    assert cli.main(argv) == 0
+    assert json.loads((run_dir / "done.json").read_text())["train_timesteps"] >= 128
     # Other settings in the same folder are an error, not a silent mix of two studies.
     with pytest.raises(SystemExit, match="holds a study with other settings"):
         cli.main([*argv[:5], "1", *argv[6:]])
