@@ -1,8 +1,8 @@
 """Contact-aware humanoid stopping with arm force (LIPM push controller, MuJoCo biped, Gymnasium env).
 
-Importing the package registers the Gymnasium environment ``LipmPush-v0``
-(:class:`lipm_push_env.env.LipmPushEnv`); ``gymnasium.make("lipm_push_env:LipmPush-v0")`` imports
-it first, so it needs no import of its own.
+Importing the package registers the Gymnasium environments ``LipmPush-v0`` (frozen) and
+``LipmPush-v1`` (:class:`lipm_push_env.env.LipmPushEnv`, see :mod:`lipm_push_env.registration`);
+``gymnasium.make("lipm_push_env:LipmPush-v1")`` imports it first, so it needs no import of its own.
 """
 
 from .registration import register

@@ -1,12 +1,13 @@
 """``LipmPush-v0`` and ``LipmPush-v1``: the Gymnasium environment of residual learning on top of the analytic controller.
 
 One episode, in one direction: :meth:`LipmPushEnv.reset` draws a
-:class:`~lipm_push_env.scenarios.Scenario` (or pins it from ``options``), restores a cached
-snapshot of steady walking and places the obstacle where the hand will touch it at the scenario's
-contact phase; each :meth:`LipmPushEnv.step` turns the action into a
-:class:`~lipm_push_env.params.Residual` for the controller, runs a few control periods of the
-shared :class:`~lipm_push_env.simulation.Simulation` and turns what the robot measured into the
-observation, the reward terms and the outcome. The controller decides; the environment only
+:class:`~lipm_push_env.scenarios.Scenario` and (v1) a :class:`~lipm_push_env.randomize.Perturbation`
+(or pins them from ``options``), restores a cached snapshot of steady walking, places the obstacle
+where the hand will touch it at the scenario's contact phase and applies the perturbation; each
+:meth:`LipmPushEnv.step` turns the action into a :class:`~lipm_push_env.params.Residual` for the
+controller, runs a few control periods of the shared
+:class:`~lipm_push_env.simulation.Simulation` and turns what the robot measured (and, in v1, what
+it sensed) into the observation, the reward terms and the outcome (:mod:`lipm_push_env.outcomes`). The controller decides; the environment only
 observes and scores (the observation's orbital energies, eqs. 13, 24 and 26, come from
 :func:`lipm_push_env.controller.orbital_energies`, which knows the controller's decision).
 

@@ -44,6 +44,8 @@ import itertools
 import json
 import multiprocessing
 import os
+import shlex
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -200,7 +202,7 @@ def _rates(results: Sequence[EpisodeResult]) -> dict[str, Any]:
     }
 
 
-def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike) -> dict[str, Any]:
+def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike, command: str | None = None) -> dict[str, Any]:
     """Train one run (or resume it), evaluate its checkpoints on the validation set and its final
     model on the evaluation set; write and return its ``done.json``. A finished run is read back."""
     from .training import CHECKPOINT_DIR, MODEL_FILE, RUN_FILE, latest_checkpoint, train
@@ -216,7 +218,7 @@ def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike) -> d
         resumable = recorded is not None and latest_checkpoint(run_dir / CHECKPOINT_DIR) is not None
         if recorded is not None and not resumable:
             record_path.unlink()  # a record with nothing left to resume from (a fresh clone of a study): train again
-        train(_train_config(config, spec), run_dir, spec.seed, resume=resumable, progress=False)
+        train(_train_config(config, spec), run_dir, spec.seed, resume=resumable, progress=False, command=command)
     validation = validation_set(config)
     curve = []
     for steps, model, stats in checkpoints(run_dir):
@@ -279,11 +281,12 @@ def _check_study_file(config: StudyConfig, out: Path) -> None:
 def run_local(config: StudyConfig, out: Path, workers: int, log=print) -> list[dict[str, Any]]:
     """Every run in a pool of ``workers`` spawned processes (one run each); a run's failure stops the study."""
     specs = run_specs(config)
+    command = shlex.join(sys.orig_argv)
     if workers <= 1:
-        return [_logged(run_one(config, spec, out), log) for spec in specs]
+        return [_logged(run_one(config, spec, out, command), log) for spec in specs]
     context = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = [pool.submit(run_one, config, spec, out) for spec in specs]
+        futures = [pool.submit(run_one, config, spec, out, command) for spec in specs]
         for future in concurrent.futures.as_completed(futures):
             _logged(future.result(), log)
     return [run_one(config, spec, out) for spec in specs]  # each reads its done.json back, in order
@@ -308,8 +311,10 @@ def run_ray(config: StudyConfig, out: Path, address: str | None, log=print) -> l
     if not ray.is_initialized():
         ray.init(address=address, include_dashboard=False, log_to_driver=False)
 
+    command = shlex.join(sys.orig_argv)
+
     def trainable(params: Mapping[str, Any]) -> dict[str, Any]:
-        summary = run_one(config, RunSpec(params["method"], params["seed"], params["point"]), params["out"])
+        summary = run_one(config, RunSpec(params["method"], params["seed"], params["point"]), params["out"], command)
         return {"success": summary["final"]["success"], "safe": summary["final"]["safe"], "run": summary["run"]}
 
     tuner = tune.Tuner(

@@ -300,6 +300,7 @@ def train(
     resume: bool = False,
     quick: bool = False,
     progress: bool = True,
+    command: str | None = None,
 ) -> TrainResult:
     """Train PPO on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
 
@@ -308,7 +309,9 @@ def train(
     differ only in :data:`RESUME_MAY_CHANGE`, and the envs and torch are reseeded from
     (seed, timesteps) so the continued run meets new episodes. Without ``resume``, ``out_dir``
     must not hold a run already. ``quick``: use :meth:`TrainConfig.quick`. ``progress``: SB3's
-    progress bar. Sets torch to :data:`TORCH_THREADS` thread(s) for the process.
+    progress bar. ``command``: what ``run.json`` records as the command (default: this process's
+    own, which for a spawned worker is not the one typed). Sets torch to :data:`TORCH_THREADS`
+    thread(s) for the process.
     """
     started = time.perf_counter()
     if quick:
@@ -336,7 +339,7 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(TORCH_THREADS)
     segment: dict[str, Any] = {
-        "command": shlex.join(sys.orig_argv),
+        "command": command or shlex.join(sys.orig_argv),
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "machine": machine_info(),
         "quick": quick,
