@@ -48,3 +48,21 @@ def test_a_tiny_evaluation_reports_the_episodes_it_ran(tmp_path):
 def test_eval_without_a_model_says_so(tmp_path):
     with pytest.raises(SystemExit, match="no model.zip"):
         cli.main(["eval", "--episodes", "1", "--model-dir", str(tmp_path), "--out-dir", str(tmp_path / "e")])
+
+
+def test_the_v1_evaluation_runs_the_shipped_residual_and_constant_by_default(tmp_path):
+    from lipm_push_env.episodes import default_policies, shipped_constant
+
+    assert default_policies("LipmPush-v1") == ["analytic", "residual", "no_arm", "constant"]
+    with open(f"{shipped_policy_dir('LipmPush-v1')}/run.json") as stream:
+        recorded = json.load(stream)
+    assert recorded["env_id"] == "LipmPush-v1" and recorded["finished"] and recorded["config"]["env_kwargs"] == {}
+    assert shipped_constant("LipmPush-v1")["action"] == [0.0, 0.0]  # the grid's best is the analytic controller
+    out = tmp_path / "eval-v1"
+    assert cli.main(["eval", "--env-id", "LipmPush-v1", "--episodes", "4", "--workers", "1", "--examples", "0",
+                     "--out-dir", str(out), "--no-progress"]) == 0
+    with open(out / "episodes.csv") as stream:
+        rows = list(csv.DictReader(stream))
+    assert {r["policy"] for r in rows} == {"analytic", "residual", "no_arm", "constant"} and len(rows) == 16
+    assert {r["obstacle_kind"] for r in rows} == {"wall", "sliding", "viscous", "board"}
+    assert "safe (no collision, no fall)" in (out / "report.md").read_text()
