@@ -40,6 +40,7 @@ from .params import (
     ScenarioRanges,
     ServoParams,
     SimParams,
+    RangeParams,
     TrackingParams,
     bounded,
     params_from,
@@ -70,7 +71,7 @@ ACTION_MODES = ("residual", "direct")
 
 
 @dataclasses.dataclass(frozen=True)
-class ActionParams(Params):
+class ActionParams(RangeParams):
     """How the action in [-1, 1]^2 maps onto the residual (see ``Action Space``)."""
 
     k_arm_scale_max: float = bounded(2.0, gt=1, doc="a0 = +1 multiplies k_arm by this, a0 = -1 divides it by this (k_arm_scale = k_arm_scale_max ** a0)")
@@ -78,12 +79,6 @@ class ActionParams(Params):
     direct_k_arm_range_n_m: tuple[float, float] = bounded((15.0, 1500.0), gt=0, doc="action_mode='direct': (low, high) k_arm that a0 = -1 and +1 set, geometrically between: f_max reached after 1 m to 1 cm of COG travel [N/m]")
     direct_l_stop_range_m: tuple[float, float] = bounded((-0.05, 0.35), doc="action_mode='direct': (low, high) distance of each foothold after contact ahead of the COG at touch-down that a1 = -1 and +1 set, linearly between: from just behind the COG to a long step [m]")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for name in ("direct_k_arm_range_n_m", "direct_l_stop_range_m"):
-            value = getattr(self, name)
-            if not (isinstance(value, tuple) and len(value) == 2 and value[0] < value[1]):
-                raise ValueError(f"ActionParams.{name} must be a (low, high) tuple with low < high, got {value!r}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -81,6 +81,25 @@ def params_from(cls: type, value: Any, name: str) -> Params:
 
 
 @dataclasses.dataclass(frozen=True)
+class RangeParams(Params):
+    """A parameter set whose tuple-valued fields are (low, high) ranges: each must be a pair with
+    low <= high, besides its :func:`bounded` checks."""
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        ranges = [f.name for f in dataclasses.fields(self) if isinstance(f.default, tuple)]
+        for name in ranges:
+            value = getattr(self, name)
+            if not isinstance(value, tuple) or len(value) != 2:
+                raise ValueError(f"{owner}.{name} must be a (low, high) tuple, got {value!r}")
+        super().__post_init__()
+        for name in ranges:
+            low, high = getattr(self, name)
+            if low > high:
+                raise ValueError(f"{owner}.{name} must have low <= high, got {(low, high)!r}")
+
+
+@dataclasses.dataclass(frozen=True)
 class PushParams(Params):
     """The arm-force stopping controller of the paper's section 4, as run in its section 5."""
 
@@ -260,7 +279,7 @@ SCENARIO_KINDS = ("wall", "sliding", "viscous", "board")
 
 
 @dataclasses.dataclass(frozen=True)
-class ScenarioRanges(Params):
+class ScenarioRanges(RangeParams):
     """Where scenarios are drawn from: the obstacle kind's weights and (low, high) ranges.
 
     The robot weighs 35.6 kg and its arms push with at most f_max = 15 N: a sliding box gives
@@ -290,16 +309,7 @@ class ScenarioRanges(Params):
     stiffness_range_n_m: tuple[float, float] = bounded((300.0, 3000.0), gt=0, doc="(low, high) spring of a board [N/m]")
 
     def __post_init__(self) -> None:
-        ranges = [f.name for f in dataclasses.fields(self) if isinstance(f.default, tuple)]
-        for name in ranges:
-            value = getattr(self, name)
-            if not isinstance(value, tuple) or len(value) != 2:
-                raise ValueError(f"ScenarioRanges.{name} must be a (low, high) tuple, got {value!r}")
         super().__post_init__()
-        for name in ranges:
-            low, high = getattr(self, name)
-            if low > high:
-                raise ValueError(f"ScenarioRanges.{name} must have low <= high, got {(low, high)!r}")
         if sum(self.kind_weights.values()) == 0:
             raise ValueError("ScenarioRanges: at least one of wall_weight, sliding_weight, viscous_weight, board_weight must be > 0")
 

@@ -58,7 +58,7 @@ import numpy as np
 from .controller import RobotState
 from .model import Biped
 from .names import FLOOR_GEOM, LEG_ACTUATORS, SIDES, sole_geom
-from .params import Params, bounded
+from .params import Params, RangeParams, bounded
 
 
 @dataclasses.dataclass(frozen=True)
@@ -102,7 +102,7 @@ PERTURBATION_KEYS = tuple(f.name for f in dataclasses.fields(Perturbation))
 
 
 @dataclasses.dataclass(frozen=True)
-class RandomizationRanges(Params):
+class RandomizationRanges(RangeParams):
     """(low, high) of each :class:`Perturbation` field, drawn uniformly at every reset (see the module docstring)."""
 
     robot_mass_scale_range: tuple[float, float] = bounded((0.9, 1.1), gt=0, doc="factor on every robot link's mass and inertia")
@@ -113,17 +113,6 @@ class RandomizationRanges(Params):
     force_bias_range_n: tuple[float, float] = bounded((-0.1, 0.1), doc="offset of the force estimate [N]")
     com_noise_std_range_m: tuple[float, float] = bounded((0.0, 0.003), ge=0, doc="noise on the COM position estimate [m]")
     com_velocity_noise_std_range_m_s: tuple[float, float] = bounded((0.0, 0.02), ge=0, doc="noise on the COM velocity estimate [m/s]")
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not isinstance(value, tuple) or len(value) != 2:
-                raise ValueError(f"RandomizationRanges.{f.name} must be a (low, high) tuple, got {value!r}")
-        super().__post_init__()
-        for f in dataclasses.fields(self):
-            low, high = getattr(self, f.name)
-            if low > high:
-                raise ValueError(f"RandomizationRanges.{f.name} must have low <= high, got {(low, high)!r}")
 
 
 RANGE_FIELDS = {

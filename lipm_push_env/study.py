@@ -51,13 +51,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from .evaluation import EVAL_SEED_BASE, make_scenario_set, run_evaluation
 from .params import Params, bounded
 from .registration import ENV_ID_V1, VERSIONS
 from .results import EpisodeResult
-from .scenarios import OBSTACLE_KINDS
+from .stats import breakdown, safety_rates, success_rates
 from .study_stats import interval_over_seeds, rliable_statistics, score_matrices
 
 METHODS = {"residual": {}, "direct": {"action_mode": "direct"}}
@@ -189,16 +188,14 @@ def _evaluate(config: StudyConfig, method: str, model_dir: Path, scenarios, seed
 
 
 def _rates(results: Sequence[EpisodeResult]) -> dict[str, Any]:
-    """Success and safety of one policy's episodes, overall and per obstacle kind."""
-    def share(flag: str, mine) -> float | None:
-        return float(np.mean([getattr(r, flag) for r in mine])) if mine else None
-
-    by_kind = {kind: [r for r in results if r.obstacle_kind == kind] for kind in OBSTACLE_KINDS}
+    """Success and safety of one policy's episodes, overall and per obstacle kind (where it met one)."""
+    (policy, success), = success_rates(results).items()
+    by_kind = breakdown(results, "kind")[policy]
     return {
-        "success": share("is_success", results),
-        "safe": share("is_safe", results),
-        "n": len(results),
-        "success_by_kind": {kind: share("is_success", mine) for kind, mine in by_kind.items() if mine},
+        "success": success.rate,
+        "safe": safety_rates(results)[policy].rate,
+        "n": success.n,
+        "success_by_kind": {kind: rate.rate for kind, rate in by_kind.items() if rate is not None},
     }
 
 
