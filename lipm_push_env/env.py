@@ -763,11 +763,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             self._contact_com_x = m.com_x_m
         outcome = self._outcome(status, m, collided, fell)
         success = self._success(outcome)
-        # The task rules judge a walk-on at the time limit: it truncates the episode as a timeout does.
-        judged_at_limit = (TIMEOUT, outcomes.PUSHED_THROUGH) if self.success_rule == "task" else (TIMEOUT,)
-        truncated = outcome in judged_at_limit and self.steps >= self.episode.time_limit_steps
-        if self.success_rule == "contact" and outcome == TIMEOUT:
-            outcome = None  # the contact rules know no timeout of their own: the episode is cut, not ended
+        # Both come only at the time limit, which cuts the episode (the task rules judge a walk-on there).
+        truncated = outcome == TIMEOUT or (self.success_rule == "task" and outcome == outcomes.PUSHED_THROUGH)
         terms = reward_terms(outcome, success, margin, a, self.gap_m, self.rewards)
         obs = self._observation(m, status, margin)
         if self.render_mode == "human":

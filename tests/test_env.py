@@ -519,3 +519,14 @@ def test_model_data_and_frame_skip_follow_gymnasiums_mujoco_envs():
     pelvis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "lower_body")
     assert data.xpos[pelvis, 2] > 0.5 and data.qpos.shape == (model.nq,)
     environment.close()
+
+
+@pytest.mark.parametrize("rule", ["contact", "task"])
+def test_the_env_truncates_itself_at_its_time_limit_as_a_timeout(rule):
+    environment = LipmPushEnv(time_limit_steps=3, success_rule=rule)
+    environment.reset(seed=0, options=WALL)
+    rows = [environment.step(ZERO) for _ in range(3)]
+    assert [r[3] for r in rows] == [False, False, True] and not any(r[2] for r in rows)
+    assert rows[-1][4]["outcome"] == "timeout" and not rows[-1][4]["is_success"] and rows[-1][4]["is_safe"]
+    with pytest.raises(ValueError, match="time_limit_steps must be >= 1"):
+        LipmPushEnv(time_limit_steps=0)
