@@ -38,6 +38,16 @@ def test_wheel_ships_the_model_files(wheel):
     assert in_repo <= shipped
 
 
+def test_wheel_ships_every_policy_file(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    in_repo = {
+        f"lipm_push_env/{p.relative_to(ROOT / 'lipm_push_env').as_posix()}"
+        for p in (ROOT / "lipm_push_env" / "policies").rglob("*") if p.is_file()
+    }
+    assert {"lipm_push_env/policies/constant-v1.json", "lipm_push_env/policies/residual-v1/model.zip"} <= in_repo
+    assert in_repo <= names, sorted(in_repo - names)
+
+
 @pytest.fixture(scope="module")
 def installed(wheel, tmp_path_factory) -> Path:
     """The wheel installed alone (its dependencies come from this environment) into a folder of its own."""
