@@ -592,22 +592,19 @@ class BipedController:
     def _on_residual_change(self, state: RobotState, sample) -> None:
         """Every decision: a new residual while pushing re-plans what is in progress with it."""
         self._planned_residual = self.residual
-        if sample.support == DOUBLE or self.mode is Mode.STAND:
-            return  # the arm spring takes the new gain at once; the next landing plans with it
+        # In double support, standing, or on a decided stop on the stance foot (re-planning that at
+        # every new residual cut its rest segment short at each touch-down and the robot fell), the
+        # plan stays: the arm spring takes the new gain at once, the ankles the difference.
+        if sample.support == DOUBLE or self.mode is Mode.STAND or (self.mode is Mode.PUSH and self._stopping):
+            return
         stance_x = float(sample.stance_x)
         x, v = float(sample.cog_x) - stance_x, float(sample.cog_v)
-        step = self.plan.steps[sample.step_index]
-        remaining = step.t_end_s - self._t
-        if self.mode is Mode.PUSH_THROUGH:
-            if remaining >= MIN_RETARGET_S:
-                self._walk_on(state, sample, ConstantForceSegment(x, v, self.gait.cog_height_m, self._f_v, self.biped.robot_mass_kg), x, v, MIN_RETARGET_S)
-            return
-        if self._stopping:
-            # The stop on the stance foot is decided: its COG plan stays (re-planning it at every new
-            # residual cuts its rest segment short at each touch-down and the robot falls); the arm
-            # spring takes the new gain, the ankles the difference.
-            return
-        self._push_step(state, sample, x, v, remaining, retarget=remaining >= MIN_RETARGET_S)
+        remaining = self.plan.steps[sample.step_index].t_end_s - self._t
+        if self.mode is Mode.PUSH:
+            self._push_step(state, sample, x, v, remaining, retarget=remaining >= MIN_RETARGET_S)
+        elif remaining >= MIN_RETARGET_S:
+            segment = ConstantForceSegment(x, v, self.gait.cog_height_m, self._f_v, self.biped.robot_mass_kg)
+            self._walk_on(state, sample, segment, x, v, MIN_RETARGET_S)
 
     def _stop_here(self, state: RobotState, sample, segment) -> None:
         """The COG comes to rest on the stance foot; the swing foot lands beside it (feet together,
