@@ -238,7 +238,8 @@ class PhysicsRecorder:
     changes the model (the obstacle; the randomised robot in ``LipmPush-v1``) and nothing within
     an episode does (tests replay every call bit for bit). :attr:`calls` holds, for every
     ``mj_step`` call on the env's model while enabled, (index into :attr:`models`, the integration
-    state before it, its ``nstep``).
+    state before it, its ``nstep``, the model's ``opt.disableflags`` during it: the simulation
+    skips the sensors in all but a period's last timestep).
     """
 
     def __init__(self, env: gym.Env):
@@ -246,7 +247,7 @@ class PhysicsRecorder:
         self._model = self._env.model
         self._size = mujoco.mj_stateSize(self._model, STATE)
         self.models: list[mujoco.MjModel] = []
-        self.calls: list[tuple[int, np.ndarray, int]] = []
+        self.calls: list[tuple[int, np.ndarray, int, int]] = []
 
     def enable(self) -> None:
         if self._env.steps == 0:  # an episode's first step: its model as the reset left it
@@ -260,7 +261,7 @@ class PhysicsRecorder:
         if m is self._model:
             state = np.empty(self._size)
             mujoco.mj_getState(m, d, state, STATE)
-            self.calls.append((len(self.models) - 1, state, nstep))
+            self.calls.append((len(self.models) - 1, state, nstep, int(m.opt.disableflags)))
         _MJ_STEP(m, d, nstep=nstep)
 
 
@@ -276,12 +277,13 @@ def record_physics(env: gym.Env, seeds: range) -> PhysicsRecorder:
 
 def replay_physics(recording: PhysicsRecorder) -> float:
     """Wall time of the recorded mj_step calls, each from its recorded state in its episode's model
-    (state restores not timed)."""
+    with its recorded disable flags (state restores not timed)."""
     datas = [mujoco.MjData(model) for model in recording.models]
     wall = 0.0
-    for episode, state, nstep in recording.calls:
+    for episode, state, nstep, flags in recording.calls:
         model, data = recording.models[episode], datas[episode]
         mujoco.mj_setState(model, data, state, STATE)
+        model.opt.disableflags = flags
         tick = time.perf_counter()
         mujoco.mj_step(model, data, nstep=nstep)
         wall += time.perf_counter() - tick
@@ -368,7 +370,7 @@ def measure(
         for reference in references.values():
             reference.close()
     return BenchResult(
-        steps, sim_time, min(step for step, _ in passes), len(recording.calls), sum(n for _, _, n in recording.calls),
+        steps, sim_time, min(step for step, _ in passes), len(recording.calls), sum(call[2] for call in recording.calls),
         min(physics for _, physics in passes), tuple(passes), components, profile,
         {name: tuple(rates) for name, rates in reference_passes.items()}, env_id,
     )

@@ -112,8 +112,8 @@ class RobotState(NamedTuple):
     def read(cls, biped: Biped, data: mujoco.MjData, push_force_est_n: float = 0.0) -> RobotState:
         com_x, com_z = biped.com(data)
         return cls(
-            float(data.time), data.qpos.copy(), data.qvel.copy(), data.qfrc_bias.copy(), com_x, com_z,
-            float(data.sensordata[biped.com_velocity_adr]), float(push_force_est_n),
+            data.time, data.qpos.copy(), data.qvel.copy(), data.qfrc_bias.copy(), com_x, com_z,
+            data.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
         )
 
 
@@ -413,9 +413,11 @@ class BipedController:
         The controller keeps its own clock, ``reset``'s time plus whole control periods, within
         1 ns of the loop's: every update samples the plan at the times the previous one did.
         """
-        if self._legs_now is None or abs(state.time_s - self._clock()) > 1e-9:
+        clock = self._clock()
+        if self._legs_now is None or abs(state.time_s - clock) > 1e-9:
             self.reset(state.time_s)
-        self._t = self._clock()
+            clock = self._clock()
+        self._t = clock
         self._state = state
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
@@ -471,24 +473,23 @@ class BipedController:
         """World (x, z) of one arm tip, the Jacobian of eq. 6 in the base frame, the body pitch,
         and the tip (x, z) from the shoulder in the base frame (eq. 5); computed once per update."""
         if self._arms_of is not state:
-            self._arms_of, self._arms = state, [self._arm_kinematics(state, i) for i in range(len(SIDES))]
+            self._arms_of, self._arms = state, self._arm_kinematics(state)
         return self._arms[arm]
 
-    def _arm_kinematics(self, state: RobotState, arm: int):
+    def _arm_kinematics(self, state: RobotState) -> list:
+        """:meth:`_hand`'s tuple for each arm (the base pose read once for both)."""
         b = self.biped
         q = state.qpos
-        theta1, theta2 = q.item(b.arm_qpos[2 * arm]), q.item(b.arm_qpos[2 * arm + 1])
-        tx, tz, jac = arm_tip_and_jacobian(theta1, theta2, b.upper_arm_m, b.lower_arm_m)
         px, pz, pitch = q[b.slices.root_qpos].tolist()
-        bx, bz = b.shoulder_m[0] + tx, b.shoulder_m[1] + tz
         c, s_ = math.cos(pitch), math.sin(pitch)
-        return (
-            px + b.pelvis_offset_m[0] + c * bx - s_ * bz,
-            pz + b.pelvis_offset_m[1] + s_ * bx + c * bz,
-            jac,
-            pitch,
-            (tx, tz),
-        )
+        base_x, base_z = px + b.pelvis_offset_m[0], pz + b.pelvis_offset_m[1]
+        angles = q[b.slices.arm_qpos].tolist()
+        arms = []
+        for arm in range(len(SIDES)):
+            tx, tz, jac = arm_tip_and_jacobian(angles[2 * arm], angles[2 * arm + 1], b.upper_arm_m, b.lower_arm_m)
+            bx, bz = b.shoulder_m[0] + tx, b.shoulder_m[1] + tz
+            arms.append((base_x + c * bx - s_ * bz, base_z + s_ * bx + c * bz, jac, pitch, (tx, tz)))
+        return arms
 
     def _on_contact(self, state: RobotState, sample) -> None:
         b = self.biped
@@ -687,13 +688,15 @@ class BipedController:
         force = self._push_force(state)
         self._force_cmd = force
         torques = np.empty(2 * len(SIDES))
+        rates = state.qvel[ix.arm_dof].tolist()
+        # The push acts along the world's x; the arm's Jacobian is in the (pitched) base frame.
+        pitch = self._hand(state, 0)[3]
+        c, s_ = math.cos(pitch), math.sin(pitch)
+        fx_base = c * 0.5 * force
         for arm in range(len(SIDES)):
-            _, _, jac, pitch, (_, z_tip) = self._hand(state, arm)
-            z_dot = jac[2] * state.qvel.item(b.arm_dof[2 * arm]) + jac[3] * state.qvel.item(b.arm_dof[2 * arm + 1])
+            _, _, jac, _, (_, z_tip) = self._hand(state, arm)
+            z_dot = jac[2] * rates[2 * arm] + jac[3] * rates[2 * arm + 1]
             f_z = HAND_HEIGHT_KP_N_PER_M * (self._arm_nominal_tip[1] - z_tip) - HAND_HEIGHT_KV_N_S_PER_M * z_dot
-            # The push acts along the world's x; the arm's Jacobian is in the (pitched) base frame.
-            c, s_ = math.cos(pitch), math.sin(pitch)
-            fx_base = c * 0.5 * force
             fz_base = -s_ * 0.5 * force + f_z
             torques[2 * arm] = jac[0] * fx_base + jac[2] * fz_base
             torques[2 * arm + 1] = jac[1] * fx_base + jac[3] * fz_base

@@ -231,4 +231,5 @@ class Sensing:
         com_vx = old.com_vx_m_s + (rng.normal(0.0, p.com_velocity_noise_std_m_s) if p.com_velocity_noise_std_m_s > 0 else 0.0)
         force = old.push_force_est_n + p.force_bias_n + (rng.normal(0.0, p.force_noise_std_n) if p.force_noise_std_n > 0 else 0.0)
         bias = state.qfrc_bias / p.robot_mass_scale if p.robot_mass_scale != 1 else state.qfrc_bias
-        return state._replace(com_x_m=com_x, com_z_m=old.com_z_m, com_vx_m_s=com_vx, push_force_est_n=force, qfrc_bias=bias)
+        # The constructor, not _replace: this runs at every control update.
+        return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)

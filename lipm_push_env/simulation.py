@@ -31,6 +31,8 @@ from .gait import WalkPlan
 from .model import build_model, configure_obstacle, obstacle_face_x
 from .names import SIDES
 from .observer import ReactionForceObserver
+
+_SENSORS_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 from .params import ArmParams, GaitParams, ObstacleParams, PushParams, ServoParams, SimParams, TrackingParams
 from .randomize import NOMINAL, NominalModel, Perturbation, Sensing, apply_physics
 
@@ -294,17 +296,29 @@ class Simulation:
         tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data)
         tock = time.perf_counter()
-        first, *others = self.observers
+        observers = self.observers
+        first = observers[0]
         if self.nstep > 1:
-            mujoco.mj_step(model, data, nstep=self.nstep - 1)
+            # Sensors are read once a period, after its last timestep: the others skip computing
+            # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep).
+            # Sensors feed nothing back into the dynamics, so the motion is the same bit for bit.
+            opt = model.opt
+            flags = opt.disableflags
+            opt.disableflags = flags | _SENSORS_OFF
+            try:
+                mujoco.mj_step(model, data, nstep=self.nstep - 1)
+            finally:
+                opt.disableflags = flags
         # The observers differentiate over the last timestep; the others take the first one's M(q) qdd.
         first.sample_velocity(data)
         mujoco.mj_step(model, data)
         tack = time.perf_counter()
-        first.update(data, self.period_s)
+        period = self.period_s
+        first.update(data, period)
         push = first.push_x
-        for observer in others:
-            observer.update(data, self.period_s, first.inertial_force)
+        shared = first.inertial_force
+        for observer in observers[1:]:
+            observer.update(data, period, shared)
             push += observer.push_x
         self._push_est = push
         self.physics_wall_s += tack - tock

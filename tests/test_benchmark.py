@@ -60,13 +60,15 @@ def _episode_models_replay_every_call_exactly(recorder, models) -> list[bool]:
     """For each recorded call followed by another of its episode: does stepping its state in
     ``models(episode)`` give the next call's qpos and qvel bit for bit?"""
     exact, data, following = [], {}, {}
-    for (episode, state, nstep), (next_episode, next_state, _) in zip(recorder.calls, recorder.calls[1:]):
+    for (episode, state, nstep, flags), (next_episode, next_state, *_) in zip(recorder.calls, recorder.calls[1:]):
         if episode != next_episode:
             continue
         model = models(episode)
         d = data.setdefault(id(model), mujoco.MjData(model))
         mujoco.mj_setState(model, d, state, benchmark.STATE)
+        model.opt.disableflags = flags
         mujoco.mj_step(model, d, nstep=nstep)
+        model.opt.disableflags = 0
         n = following.setdefault(id(model), mujoco.MjData(model))
         mujoco.mj_setState(model, n, next_state, benchmark.STATE)
         exact.append(np.array_equal(d.qpos, n.qpos) and np.array_equal(d.qvel, n.qvel))

@@ -87,3 +87,29 @@ def test_period_log_needs_the_same_extra_values_in_every_row():
     with pytest.raises(ValueError, match=r"every row needs the extra values \['base_x_m'\]"):
         log.append(_measurement(), front_x_m=0.0)
     assert len(log) == 1 and not math.isnan(log.arrays()["base_x_m"][0])
+
+
+def test_skipping_the_sensors_inside_a_period_changes_no_bit_of_the_motion_or_the_readings(monkeypatch):
+    """The sensors are computed only in a period's last timestep: the state and every sensor
+    reading after each period are those of a run that computes them at every timestep."""
+    import lipm_push_env.simulation as simulation
+
+    wall_x = wall_position(Experiment(n_steps=6, touch_time_s=3.5))
+
+    def run():
+        sim = Simulation(6)
+        sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
+        sim.reset_standing()
+        readings = []
+        while sim.data.time < 5.0:
+            m = sim.advance()
+            assert sim.model.opt.disableflags == 0  # restored after the period's first timesteps
+            readings.append((m, sim.data.qpos.copy(), sim.data.qvel.copy(), sim.data.sensordata.copy()))
+        return readings
+
+    skipping = run()
+    monkeypatch.setattr(simulation, "_SENSORS_OFF", 0)
+    every_step = run()
+    assert any(m.push_force_est_n > 1.0 for m, *_ in skipping)  # the run reaches the wall and pushes
+    for (m1, q1, v1, s1), (m2, q2, v2, s2) in zip(skipping, every_step, strict=True):
+        assert m1 == m2 and np.array_equal(q1, q2) and np.array_equal(v1, v2) and np.array_equal(s1, s2)
