@@ -459,7 +459,7 @@ class BipedController:
             and (self.mode is Mode.PUSH_THROUGH or (self.mode is Mode.PUSH and not self._stopping))
         ):
             self._on_landing(state, sample)
-        elif self._every_decision and self.residual != self._planned_residual:
+        elif self._every_decision and self.residual is not self._planned_residual and self.residual != self._planned_residual:
             self._on_residual_change(state, sample)
         if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
             self.mode = Mode.STAND

@@ -225,6 +225,8 @@ def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
     """
     x_c, z_b, k, m, g = validated(x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
+    if type(w2) is np.float64:  # one state (the observation's case): the same arithmetic without arrays
+        return a_f**2 / (2.0 * w2) if w2 > 0 else np.float64(np.inf)
     saddle = w2 > 0
     return np.where(saddle, a_f**2 / (2.0 * np.where(saddle, w2, 1.0)), np.inf)
 

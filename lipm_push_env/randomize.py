@@ -221,15 +221,23 @@ class Sensing:
         self._delay = perturbation.delay_periods(period_s)
         self._rng = rng
         self._past: collections.deque[RobotState] = collections.deque(maxlen=self._delay + 1)
+        self._all_noisy = min(perturbation.com_noise_std_m, perturbation.com_velocity_noise_std_m_s, perturbation.force_noise_std_n) > 0
 
     def sense(self, state: RobotState) -> RobotState:
         p = self.perturbation
         self._past.append(state)
         old = self._past[0]  # the oldest kept: `delay` updates ago once the queue has filled
         rng = self._rng
-        com_x = old.com_x_m + (rng.normal(0.0, p.com_noise_std_m) if p.com_noise_std_m > 0 else 0.0)
-        com_vx = old.com_vx_m_s + (rng.normal(0.0, p.com_velocity_noise_std_m_s) if p.com_velocity_noise_std_m_s > 0 else 0.0)
-        force = old.push_force_est_n + p.force_bias_n + (rng.normal(0.0, p.force_noise_std_n) if p.force_noise_std_n > 0 else 0.0)
+        if self._all_noisy:
+            # One call for the three: the same numbers as three rng.normal(0, std) (= 0 + std z) in turn.
+            z_x, z_v, z_f = rng.standard_normal(3).tolist()
+            com_x = old.com_x_m + (0.0 + p.com_noise_std_m * z_x)
+            com_vx = old.com_vx_m_s + (0.0 + p.com_velocity_noise_std_m_s * z_v)
+            force = old.push_force_est_n + p.force_bias_n + (0.0 + p.force_noise_std_n * z_f)
+        else:
+            com_x = old.com_x_m + (rng.normal(0.0, p.com_noise_std_m) if p.com_noise_std_m > 0 else 0.0)
+            com_vx = old.com_vx_m_s + (rng.normal(0.0, p.com_velocity_noise_std_m_s) if p.com_velocity_noise_std_m_s > 0 else 0.0)
+            force = old.push_force_est_n + p.force_bias_n + (rng.normal(0.0, p.force_noise_std_n) if p.force_noise_std_n > 0 else 0.0)
         bias = state.qfrc_bias / p.robot_mass_scale if p.robot_mass_scale != 1 else state.qfrc_bias
         # The constructor, not _replace: this runs at every control update.
         return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)
