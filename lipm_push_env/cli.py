@@ -19,6 +19,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "study": ("lipm_push_env.study", "residual vs direct PPO vs the baselines over seeds on v1: learning curves, rliable statistics, report"),
     "robustness": ("lipm_push_env.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
     "constant": ("lipm_push_env.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
+    "oracle": ("lipm_push_env.oracle", "what knowing the obstacle kind is worth, before contact or from it: privileged per-kind constants vs the baselines on v1"),
 }
 
 

@@ -53,24 +53,42 @@ def grid_actions(points: int) -> dict[str, tuple[float, float]]:
     return {f"grid-{i * points + j}": (a0, a1) for i, a0 in enumerate(values) for j, a1 in enumerate(values)}
 
 
-def best_constant(results: Sequence[EpisodeResult], actions: dict[str, tuple[float, float]]) -> dict[str, Any]:
-    """Every grid point's success and safety, and the best point: most successes, then most safe
-    episodes, then the smallest action (the analytic controller wins a tie it is part of)."""
+def _grid_table(results: Sequence[EpisodeResult], actions: dict[str, tuple[float, float]]) -> list[dict[str, Any]]:
     success, safety = success_rates(results), safety_rates(results)
-    table = [
+    return [
         {"name": name, "action": list(action), "successes": success[name].successes, "safe": safety[name].successes, "n": success[name].n}
         for name, action in actions.items()
         if name in success
     ]
+
+
+def _best(table: list[dict[str, Any]]) -> dict[str, Any]:
+    """Most successes, then most safe episodes, then the smallest action."""
+    return max(table, key=lambda row: (row["successes"], row["safe"], -float(np.hypot(*row["action"]))))
+
+
+def best_constant(results: Sequence[EpisodeResult], actions: dict[str, tuple[float, float]]) -> dict[str, Any]:
+    """Every grid point's success and safety, and the best point: most successes, then most safe
+    episodes, then the smallest action (the analytic controller wins a tie it is part of).
+
+    ``by_kind`` holds the best point of each obstacle kind's episodes alone (the same order of
+    ties): what a policy told the kind would play, the oracle of :mod:`lipm_push_env.oracle`.
+    """
+    table = _grid_table(results, actions)
     if not table:
         raise ValueError("no episode of any grid point")
-    best = max(table, key=lambda row: (row["successes"], row["safe"], -float(np.hypot(*row["action"]))))
-    return {"best": best, "grid": table}
+    kinds = list(dict.fromkeys(r.obstacle_kind for r in results))
+    by_kind = {kind: _best(_grid_table([r for r in results if r.obstacle_kind == kind], actions)) for kind in kinds}
+    return {"best": _best(table), "grid": table, "by_kind": by_kind}
 
 
 def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, workers: int = 1,
-           resume: bool = True, progress: bool = True) -> dict[str, Any]:
-    """Run the grid search (see the module docstring) and return what ``constant.json`` holds."""
+           resume: bool = True, progress: bool = True, from_contact: bool = False) -> dict[str, Any]:
+    """Run the grid search (see the module docstring) and return what ``constant.json`` holds.
+
+    ``from_contact``: each grid action is played from the first observation that shows the
+    contact (zero before it; :func:`lipm_push_env.episodes.from_contact_policy`), not from the start.
+    """
     from .episodes import env_scenario_ranges, run_episode
 
     if env_id not in VERSIONS:
@@ -80,7 +98,8 @@ def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, 
     scenarios = make_scenario_set(ranges, episodes, SET_SEED)
     started = time.perf_counter()
     results = run_evaluation(
-        functools.partial(run_episode, env_id=env_id, constants=actions), list(actions), scenarios, out_dir,
+        functools.partial(run_episode, env_id=env_id, constants=actions, from_contact=tuple(actions) if from_contact else ()),
+        list(actions), scenarios, out_dir,
         workers=workers, resume=resume, progress=progress, n_examples=0, seed_base=TRAIN_SEED_BASE,
     )
     found = best_constant(results, actions)
@@ -88,6 +107,8 @@ def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, 
         "env_id": env_id,
         "action": found["best"]["action"],
         "best": found["best"],
+        "from_contact": from_contact,
+        "by_kind": found["by_kind"],
         "points": points,
         "episodes": episodes,
         "set_seed": SET_SEED,

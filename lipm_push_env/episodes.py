@@ -16,7 +16,13 @@ with the policies of :data:`POLICIES`:
               (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
 ``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
 
-and any name of the ``constants`` mapping (name -> action), which plays that action. Which
+and any name of the ``constants`` mapping (name -> action), which plays that action, or of the
+``kind_constants`` mapping (name -> {obstacle kind -> action}), which plays the action of the
+scenario's obstacle kind: a *privileged* policy, told what the robot cannot sense, for the
+oracle baselines of :mod:`lipm_push_env.oracle`. A name in ``from_contact`` plays the zero
+action until an observation shows the contact (its ``contact`` entry), and its action from that
+observation on: what a policy that reacts to the contact can do, where a constant played from
+the start already holds at the contact update. Which
 environment: ``env_id`` (``LipmPush-v0`` by default) with ``env_kwargs``, the keyword arguments of
 ``gymnasium.make`` for every policy, so all of them meet the same environment (``direct`` adds
 ``action_mode="direct"``); a trained policy must have been trained on the same (its
@@ -42,7 +48,7 @@ import functools
 import json
 import math
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -51,7 +57,7 @@ import gymnasium as gym
 import numpy as np
 
 from . import evaluation_cli
-from .env import ENV_ID, ENV_ID_V1, LipmPushEnv
+from .env import ENV_ID, ENV_ID_V1, OBSERVATIONS, LipmPushEnv
 from .params import PushParams, ScenarioRanges, params_from
 from .registration import VERSIONS, make
 from .results import EpisodeResult
@@ -125,9 +131,24 @@ def constant_policy(action: Sequence[float]) -> Callable[[np.ndarray], np.ndarra
     return lambda obs: played
 
 
-def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants) -> Callable[[np.ndarray], np.ndarray]:
+_CONTACT_ENTRY = [entry.name for entry in OBSERVATIONS].index("contact")
+"""Index of the ``contact`` entry in every observation set (v0's entries come first in v1's)."""
+
+
+def from_contact_policy(policy: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    """``policy`` from the first observation that shows the contact on; the zero action before it."""
+    zero = np.zeros(2, dtype=np.float32)
+    return lambda obs: policy(obs) if obs[_CONTACT_ENTRY] > 0.5 else zero
+
+
+def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario) -> Callable[[np.ndarray], np.ndarray]:
     if constants and policy_name in constants:
         return constant_policy(constants[policy_name])
+    if kind_constants and policy_name in kind_constants:
+        by_kind = kind_constants[policy_name]
+        if scenario.obstacle_kind not in by_kind:
+            raise ValueError(f"kind_constants[{policy_name!r}] has no action for obstacle kind {scenario.obstacle_kind!r} (has {sorted(by_kind)})")
+        return constant_policy(by_kind[scenario.obstacle_kind])
     if policy_name == "constant":
         return constant_policy(shipped_constant(env_id)["action"])
     if policy_name in LEARNED:
@@ -147,21 +168,25 @@ def run_episode(
     model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
     constants: Mapping[str, Sequence[float]] | None = None,
     reset_options: Mapping[str, Any] | None = None,
+    kind_constants: Mapping[str, Mapping[str, Sequence[float]]] | None = None,
+    from_contact: Collection[str] = (),
 ) -> EpisodeResult:
     """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring.
 
     ``reset_options`` are added to the scenario's options (e.g. a pinned perturbation of
     :mod:`lipm_push_env.randomize`, as the robustness sweeps do); they may not name a scenario key.
     """
-    if policy_name not in POLICIES and not (constants and policy_name in constants):
-        raise ValueError(f"policy_name must be one of {POLICIES} or a name of constants, got {policy_name!r}")
+    if policy_name not in POLICIES and not any(policy_name in (named or {}) for named in (constants, kind_constants)):
+        raise ValueError(f"policy_name must be one of {POLICIES} or a name of constants or kind_constants, got {policy_name!r}")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
     if env_id not in VERSIONS:
         raise ValueError(f"env_id must be one of {tuple(VERSIONS)}, got {env_id!r}")
     env_kwargs = dict(env_kwargs or {})
     env = _env(env_id, policy_name == "no_arm", "direct" if policy_name == "direct" else "residual", env_kwargs)
-    act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants)
+    act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario)
+    if policy_name in from_contact:
+        act = from_contact_policy(act)
     unwrapped: LipmPushEnv = env.unwrapped
     unwrapped.record_periods = True
     options = scenario.as_options()

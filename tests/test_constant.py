@@ -42,6 +42,26 @@ def test_the_best_point_has_the_most_successes_then_safety_then_the_smallest_act
     assert len(found["grid"]) == 4
 
 
+def test_each_kind_gets_the_best_point_of_its_own_episodes():
+    actions = {"zero": (0.0, 0.0), "soft": (-0.5, 0.25), "stiff": (0.25, 0.0)}
+    # Walls: zero and stiff tie (zero is smaller); boards favour soft; viscous boxes favour stiff.
+    wins = {("wall", "zero"): 2, ("wall", "soft"): 1, ("wall", "stiff"): 2, ("board", "zero"): 1, ("board", "soft"): 2,
+            ("board", "stiff"): 0, ("viscous", "zero"): 1, ("viscous", "soft"): 0, ("viscous", "stiff"): 2}
+    results = []
+    for (kind, name), won in wins.items():
+        for i in range(2):
+            scenario = Scenario(obstacle_kind=kind)
+            results.append(EpisodeResult.for_episode(
+                name, scenario, i, outcome="stopped" if i < won else "collided", is_success=i < won, episode_return=0.0,
+                episode_steps=1, sim_time_s=0.1, final_gap_m=0.05, max_push_force_n=1.0, min_zmp_margin_m=0.05,
+            ))
+    found = best_constant(results, actions)
+    assert {kind: row["name"] for kind, row in found["by_kind"].items()} == {"wall": "zero", "board": "soft", "viscous": "stiff"}
+    assert found["by_kind"]["board"]["successes"] == 2 and found["by_kind"]["board"]["n"] == 2
+    # Over all episodes: zero 4, soft 3, stiff 4 successes; zero and stiff tie on safety too, zero is smaller.
+    assert found["best"]["name"] == "zero"
+
+
 def test_a_tiny_search_writes_its_result_and_figure(tmp_path):
     out = tmp_path / "constant"
     assert cli.main(["constant", "--points", "2", "--episodes", "4", "--out-dir", str(out), "--workers", "1", "--no-progress"]) == 0
@@ -50,4 +70,5 @@ def test_a_tiny_search_writes_its_result_and_figure(tmp_path):
     assert all(row["n"] == 4 for row in found["grid"])
     assert found["action"] in [row["action"] for row in found["grid"]]
     assert found["seeds"] == [0, 3]  # training seeds, below the validation and evaluation ones
+    assert found["from_contact"] is False and set(found["by_kind"]) <= {"wall", "sliding", "viscous", "board"}
     assert (out / "grid.png").stat().st_size > 0

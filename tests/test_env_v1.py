@@ -215,6 +215,37 @@ def test_the_episode_function_runs_v1_baselines_and_named_constants():
         run_episode("analytic", scenario, 5, False, env_id="LipmPush-v9")
 
 
+def test_kind_constants_play_the_scenarios_kind_and_from_contact_waits_for_the_contact():
+    from lipm_push_env.episodes import run_episode
+    from lipm_push_env.registration import make
+    from lipm_push_env.scenarios import Scenario
+
+    board = Scenario("board", contact_phase=0.4, stiffness_n_m=1500.0)
+    soft, stiff = (-0.5, 0.25), (0.25, 0.0)
+    oracle = {"oracle": {"board": soft, "wall": stiff}}
+    told = run_episode("oracle", board, 7, False, env_id=ENV_ID_V1, kind_constants=oracle)
+    played = run_episode("soft", board, 7, False, env_id=ENV_ID_V1, constants={"soft": soft})
+    assert (told.outcome, told.episode_steps, told.episode_return) == (played.outcome, played.episode_steps, played.episode_return)
+    with pytest.raises(ValueError, match="has no action for obstacle kind 'board'"):
+        run_episode("oracle", board, 7, False, env_id=ENV_ID_V1, kind_constants={"oracle": {"wall": stiff}})
+
+    # From the contact on: the zero action until an observation shows the contact, by hand.
+    reacting = run_episode("soft", board, 7, False, env_id=ENV_ID_V1, constants={"soft": soft}, from_contact=("soft",))
+    env = make(ENV_ID_V1)
+    obs, info = env.reset(seed=7, options=board.as_options())
+    contact = [e.name for e in OBSERVATION_ENTRIES["v1"]].index("contact")
+    total, steps, done, zeros_before_contact = 0.0, 0, False, 0
+    while not done:
+        touching = obs[contact] > 0.5
+        zeros_before_contact += not touching
+        obs, reward, terminated, truncated, info = env.step(np.array(soft if touching else (0.0, 0.0), dtype=np.float32))
+        total, steps, done = total + float(reward), steps + 1, terminated or truncated
+    assert zeros_before_contact > 5 and (reacting.outcome, reacting.episode_steps) == (info["outcome"], steps)
+    assert reacting.episode_return == pytest.approx(total, abs=1e-12)
+    # Played from the start, the action already holds at the contact update: another episode.
+    assert (reacting.episode_steps, reacting.episode_return) != (played.episode_steps, played.episode_return)
+
+
 def test_a_residual_that_jitters_around_zero_does_not_upset_the_stop():
     """Every new action re-plans what is in progress: 1% jitter at every step must leave the
     analytic controller's stops as they are (re-planning a decided stop made the robot fall)."""
