@@ -18,12 +18,16 @@ can gain and show when the knowledge has to be there:
 
 Beside them, the same measurement for the policies the robot can have: the analytic controller
 and each grid's best single constant (``best_constant``, ``best_constant_from_contact``).
+:func:`noisy_analytic_successes` (``python eval/noise_sensitivity.py``) measures the other side of
+learning it: what PPO's exploration noise alone does to the analytic controller's outcomes.
 
 ``lipm-push oracle`` runs both grids on training seeds through :func:`lipm_push_env.constant.search`
 (resumable; the from-the-start grid is ``lipm-push constant``'s own, read from ``--grid-dir``),
 picks each grid's best action overall and per kind, then plays the six policies on the
 evaluation's held-out set (``lipm-push eval``'s scenarios and seeds). It writes ``oracle.json``
-and ``oracle.md`` (success and safety with 95% Wilson intervals, success by kind) to ``--out-dir``.
+(the table, and both grids as :func:`~lipm_push_env.constant.search` returns them: every point,
+the best, each kind's best) and ``oracle.md`` (success and safety with 95% Wilson intervals,
+success by kind) to ``--out-dir``.
 """
 
 from __future__ import annotations
@@ -35,9 +39,11 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from . import constant
 from .evaluation import make_scenario_set, run_evaluation
-from .registration import ENV_ID_V1, VERSIONS
+from .registration import ENV_ID_V1, VERSIONS, make
 from .stats import Rate, safety_rates, success_rates
 
 POLICIES = ("analytic", "best_constant", "best_constant_from_contact", "kind_oracle", "kind_oracle_from_contact")
@@ -136,6 +142,40 @@ def markdown(report: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+NOISE_ENTRIES = {"both": (1.0, 1.0), "k_arm": (1.0, 0.0), "l_stop": (0.0, 1.0)}
+"""Which action entries :func:`noisy_analytic_successes` perturbs: a0 (k_arm's scale), a1 (l_stop's shift) or both."""
+
+
+def noisy_analytic_successes(std: float, entry: str = "both", episodes: int = 120, env_id: str = ENV_ID_V1,
+                             noise_seed: int = 0) -> dict[str, tuple[int, int]]:
+    """kind -> (successes, episodes) of the analytic controller with Gaussian noise of ``std`` on
+    the ``entry`` of :data:`NOISE_ENTRIES` at every step (clipped to [-1, 1]): what a residual
+    policy whose mean is still zero meets in PPO's rollouts, on the constant grid's training
+    scenarios and seeds. ``std = 0`` is the analytic controller."""
+    from .episodes import env_scenario_ranges
+
+    if not std >= 0:
+        raise ValueError(f"std must be >= 0, got {std!r}")
+    if entry not in NOISE_ENTRIES:
+        raise ValueError(f"entry must be one of {tuple(NOISE_ENTRIES)}, got {entry!r}")
+    env = make(env_id)
+    scale = np.array(NOISE_ENTRIES[entry]) * std
+    rng = np.random.default_rng(noise_seed)
+    counts: dict[str, list[int]] = {}
+    for i, scenario in enumerate(make_scenario_set(env_scenario_ranges(env_id), episodes, constant.SET_SEED)):
+        env.reset(seed=constant.TRAIN_SEED_BASE + i, options=scenario.as_options())
+        done, info = False, {}
+        while not done:
+            action = np.clip(rng.normal(0.0, 1.0, 2) * scale, -1.0, 1.0).astype(np.float32)
+            _, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+        tally = counts.setdefault(scenario.obstacle_kind, [0, 0])
+        tally[0] += bool(info["is_success"])
+        tally[1] += 1
+    env.close()
+    return {kind: (won, n) for kind, (won, n) in counts.items()}
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env-id", default=ENV_ID_V1, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
     parser.add_argument("--points", type=int, default=9, help="grid points per action dimension (default 9)")
@@ -153,6 +193,7 @@ def run(args: argparse.Namespace) -> int:
     resume, progress = not args.no_resume, not args.no_progress
     found = grids(args.env_id, args.points, args.episodes, args.grid_dir, args.out_dir, args.workers, resume, progress)
     report = evaluate(args.env_id, found, args.eval_episodes, args.seed, args.out_dir, args.workers, resume, progress)
+    report["grids"] = {"start": found["start"], "contact": found["contact"]}
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "oracle.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from lipm_push_env import cli, constant
 from lipm_push_env.oracle import POLICIES
 
@@ -32,3 +34,23 @@ def test_a_tiny_oracle_run_plays_each_grids_choices_on_the_evaluation_set(tmp_pa
     assert rows["kind_oracle_from_contact"]["training_grid"]["successes"] >= rows["best_constant_from_contact"]["training_grid"]["successes"]
     text = (out / "oracle.md").read_text()
     assert all(f"| {policy} |" in text for policy in POLICIES)
+    assert report["grids"]["start"]["by_kind"] == start["by_kind"] and report["grids"]["contact"]["from_contact"] is True
+
+
+def test_without_noise_the_noisy_analytic_controller_is_the_analytic_one():
+    from lipm_push_env.constant import SET_SEED, TRAIN_SEED_BASE
+    from lipm_push_env.episodes import env_scenario_ranges, run_episode
+    from lipm_push_env.evaluation import make_scenario_set
+    from lipm_push_env.oracle import noisy_analytic_successes
+
+    scenarios = make_scenario_set(env_scenario_ranges("LipmPush-v1"), 4, SET_SEED)
+    analytic = [run_episode("analytic", s, TRAIN_SEED_BASE + i, False, env_id="LipmPush-v1") for i, s in enumerate(scenarios)]
+    expected = {}
+    for s, r in zip(scenarios, analytic):
+        won, n = expected.get(s.obstacle_kind, (0, 0))
+        expected[s.obstacle_kind] = (won + r.is_success, n + 1)
+    assert noisy_analytic_successes(0.0, episodes=4) == expected
+    with pytest.raises(ValueError, match="std must be >= 0"):
+        noisy_analytic_successes(-0.1, episodes=4)
+    with pytest.raises(ValueError, match="entry must be one of"):
+        noisy_analytic_successes(0.1, entry="a2", episodes=4)
