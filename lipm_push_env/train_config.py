@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import math
 import json
 import os
 from collections.abc import Callable, Mapping
@@ -66,6 +67,10 @@ _KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
         "a list of integers",
     ),
     "tuple[str, ...]": (lambda v: isinstance(v, tuple) and all(isinstance(i, str) for i in v), "a list of names"),
+    "tuple[float, ...]": (
+        lambda v: isinstance(v, tuple) and all(isinstance(i, (int, float)) and not isinstance(i, bool) and math.isfinite(i) for i in v),
+        "a list of finite numbers",
+    ),
     "dict[str, Any]": (lambda v: isinstance(v, dict) and all(isinstance(k, str) for k in v), "a mapping with string keys"),
 }
 
@@ -112,6 +117,11 @@ class TrainConfig(Params):
     callback: tuple[str, ...] = ()
     """Callback classes that run beside training, from :data:`CALLBACKS` (the file's ``callback``);
     :data:`ZERO_INIT_ACTION_HEAD` makes the untrained policy's mean action exactly 0."""
+    action_log_std: tuple[float, ...] = ()
+    """Initial log standard deviation of each action entry, which :data:`ZERO_INIT_ACTION_HEAD` sets
+    on a fresh model in place of ``log_std_init``'s one value for all (the file's
+    ``callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: [...]}}]``, rl-zoo3's form for
+    a callback's keyword arguments); empty: ``log_std_init`` for every entry."""
     policy: str = "MlpPolicy"
     """stable-baselines3 policy name: "MlpPolicy" or "MultiInputPolicy"."""
     learning_rate: float = bounded(3e-4, gt=0, doc="Adam step size")
@@ -147,6 +157,8 @@ class TrainConfig(Params):
             items = value if isinstance(value, tuple) else (value,)
             if f.name in _CHOICES and any(item not in _CHOICES[f.name] for item in items):
                 raise ValueError(f"TrainConfig.{f.name} must be one of {_CHOICES[f.name]}, got {value!r}")
+        if self.action_log_std and ZERO_INIT_ACTION_HEAD not in self.callback:
+            raise ValueError(f"TrainConfig.action_log_std needs the callback {ZERO_INIT_ACTION_HEAD}, which sets it")
         rollout = self.n_steps * self.n_envs
         if rollout < 2:
             raise ValueError("TrainConfig.n_steps * n_envs must be > 1: PPO needs two samples to normalise advantages")
@@ -338,10 +350,28 @@ def config_fields(entry: Any, where: str) -> dict[str, Any]:
     if "normalize" in entry:
         fields.update(_normalize(entry["normalize"], f"{where}.normalize"))
     if "callback" in entry:
-        # rl-zoo3 takes one class name or a list of them; TrainConfig checks the names (and refuses
-        # rl-zoo3's {name: keyword arguments} form: the package's callbacks take none).
-        callback = entry["callback"]
-        fields["callback"] = tuple(callback) if isinstance(callback, list) else (callback,)
+        fields.update(_callbacks(entry["callback"], f"{where}.callback"))
+    return fields
+
+
+def _callbacks(value: Any, where: str) -> dict[str, Any]:
+    """rl-zoo3's ``callback``: a class name, or a list of names and one-key {name: keyword arguments}
+    mappings. TrainConfig checks the names; the one keyword argument taken is
+    :data:`ZERO_INIT_ACTION_HEAD`'s ``log_std`` (:attr:`TrainConfig.action_log_std`)."""
+    names, fields = [], {}
+    for item in value if isinstance(value, list) else [value]:
+        if isinstance(item, dict):
+            if len(item) != 1:
+                raise ValueError(f"{where}: a callback with keyword arguments is one {{name: {{keyword: value}}}} mapping, got {item!r}")
+            (name, kwargs), = item.items()
+            if name != ZERO_INIT_ACTION_HEAD or not isinstance(kwargs, dict) or set(kwargs) - {"log_std"}:
+                raise ValueError(f"{where}: only {ZERO_INIT_ACTION_HEAD} takes a keyword argument, log_std; got {item!r}")
+            if "log_std" in kwargs:
+                log_std = kwargs["log_std"]
+                fields["action_log_std"] = tuple(log_std) if isinstance(log_std, list) else log_std
+            item = name
+        names.append(item)
+    fields["callback"] = tuple(names)
     return fields
 
 

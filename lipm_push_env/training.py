@@ -30,6 +30,7 @@ import datetime
 import functools
 import importlib.metadata
 import json
+import math
 import os
 import pickle
 import platform
@@ -37,7 +38,7 @@ import re
 import shlex
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -125,11 +126,22 @@ class ZeroInitActionHead(BaseCallback):
     unlike a zeroed hidden layer.
     """
 
+    def __init__(self, log_std: Sequence[float] | None = None, verbose: int = 0):
+        super().__init__(verbose)
+        self.log_std = None if log_std is None else [float(v) for v in log_std]
+        if self.log_std is not None and not all(math.isfinite(v) for v in self.log_std):
+            raise ValueError(f"log_std must be finite numbers, got {log_std!r}")
+
     def _on_training_start(self) -> None:
         if self.model.num_timesteps == 0 and self.model._n_updates == 0:
+            policy = self.model.policy
             with torch.no_grad():
-                self.model.policy.action_net.weight.zero_()
-                self.model.policy.action_net.bias.zero_()
+                policy.action_net.weight.zero_()
+                policy.action_net.bias.zero_()
+                if self.log_std is not None:
+                    if len(self.log_std) != policy.log_std.numel():
+                        raise ValueError(f"log_std has {len(self.log_std)} entries, the action {policy.log_std.numel()}")
+                    policy.log_std.copy_(torch.tensor(self.log_std))
 
     def _on_step(self) -> bool:
         return True
@@ -140,8 +152,10 @@ CALLBACK_CLASSES: dict[str, type[BaseCallback]] = {ZERO_INIT_ACTION_HEAD: ZeroIn
 
 
 def config_callbacks(config: TrainConfig) -> list[BaseCallback]:
-    """New instances of the callback classes of ``config.callback``, as rl-zoo3 makes them (no arguments)."""
-    return [CALLBACK_CLASSES[name]() for name in config.callback]
+    """New instances of the callback classes of ``config.callback``, as rl-zoo3 makes them (with
+    :attr:`~lipm_push_env.train_config.TrainConfig.action_log_std` as ZeroInitActionHead's ``log_std``)."""
+    kwargs = {ZERO_INIT_ACTION_HEAD: {"log_std": config.action_log_std}} if config.action_log_std else {}
+    return [CALLBACK_CLASSES[name](**kwargs.get(name, {})) for name in config.callback]
 
 
 def build_model(config: TrainConfig, env: VecNormalize, seed: int, tensorboard_log: Path | None) -> PPO:

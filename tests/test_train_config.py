@@ -49,10 +49,31 @@ def test_policy_kwargs_are_what_rl_zoo3s_eval_of_the_string_gives(env_id):
     assert kwargs["activation_fn"] is torch.nn.Tanh
 
 
-def test_lipm_push_v1_is_v0s_hyperparameters_with_half_the_exploration_noise():
+def test_lipm_push_v1_is_v0s_hyperparameters_with_less_exploration_noise_least_on_l_stop():
     v0 = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v0")
-    expected = v0.replace(env_id="LipmPush-v1", n_timesteps=400_000, log_std_init=-2.3)
+    expected = v0.replace(env_id="LipmPush-v1", n_timesteps=400_000, log_std_init=-2.3, action_log_std=(-2.3, -4.6))
     assert load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1") == expected
+
+
+def test_a_fresh_model_explores_with_the_entrys_log_std_per_action_entry():
+    from lipm_push_env import training
+
+    config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1").quick()
+    env = training.build_vec_env(config, seed=0)
+    try:
+        model = training.build_model(config, env, seed=0, tensorboard_log=None)
+    finally:
+        env.close()
+    assert model.policy.log_std.detach().numpy().tolist() == pytest.approx([-2.3, -4.6])
+    assert not model.policy.action_net.bias.detach().numpy().any()  # and the head still starts at zero
+    with pytest.raises(ValueError, match="log_std has 3 entries, the action 2"):
+        bad = training.ZeroInitActionHead(log_std=[-1.0, -1.0, -1.0])
+        bad.init_callback(model)
+        bad.on_training_start(locals_={}, globals_={})
+    with pytest.raises(ValueError, match="log_std must be finite"):
+        training.ZeroInitActionHead(log_std=[float("nan"), 0.0])
+    with pytest.raises(ValueError, match="action_log_std needs the callback"):
+        config.replace(callback=())
 
 
 def test_the_shipped_policys_recorded_config_is_the_v0_entry():
@@ -109,6 +130,10 @@ def test_normalize_reads_rl_zoo3s_forms_with_vecnormalizes_defaults(tmp_path, en
         ("policy_kwargs: \"{'log_std_init': -0.5, 'ortho_init': False}\"", {"log_std_init": -0.5, "ortho_init": False}),
         ("policy_kwargs: {net_arch: {pi: [8], vf: [16, 16]}}", {"net_arch_pi": (8,), "net_arch_vf": (16, 16)}),
         ("callback: [lipm_push_env.training.ZeroInitActionHead]", {"callback": (ZERO_INIT_ACTION_HEAD,)}),
+        (
+            "callback:\n    - lipm_push_env.training.ZeroInitActionHead:\n        log_std: [-1.0, -3.0]",
+            {"callback": (ZERO_INIT_ACTION_HEAD,), "action_log_std": (-1.0, -3.0)},
+        ),
         ("n_steps: 64", {"callback": ()}),
     ],
 )
@@ -146,7 +171,11 @@ def test_other_forms_rl_zoo3_accepts_read_as_it_reads_them(tmp_path, entry, fiel
         ('normalize: "dict(norm_obs=1)"', "normalize_obs must be true or false"),
         ("normalize: 1", "normalize must be true, false, a mapping or a string"),
         ("callback: os.system", "callback must be one of"),
-        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {verbose: 1}}]", "callback must be a list of names"),
+        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {verbose: 1}}]", "only lipm_push_env.training.ZeroInitActionHead takes a keyword argument, log_std"),
+        ("callback: [{os.system: {log_std: [1.0]}}]", "only lipm_push_env.training.ZeroInitActionHead takes a keyword argument"),
+        ("callback: [{a: {}, b: {}}]", "is one {name: {keyword: value}} mapping"),
+        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: [-1.0, .nan]}}]", "action_log_std must be a list of finite numbers"),
+        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: -1.0}}]", "action_log_std must be a list of finite numbers"),
         ("learning_rate: 3e-4", "learning_rate must be a number, got '3e-4'"),
         ("n_steps: 64.0", "n_steps must be an integer"),
         ("n_steps: 16\n  batch_size: 64", r"batch_size \(64\) must be <= n_steps \* n_envs \(16\)"),

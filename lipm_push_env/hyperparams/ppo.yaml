@@ -3,7 +3,9 @@
 # from it as is, and `lipm-push train` reads it (lipm_push_env.train_config.load_config) without
 # evaluating anything: the strings zoo evals (policy_kwargs, normalize) may hold only literals,
 # dict(...) and the names nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU; `callback` may name only
-# lipm_push_env.training.ZeroInitActionHead (the untrained policy's mean action is exactly 0).
+# lipm_push_env.training.ZeroInitActionHead (the untrained policy's mean action is exactly 0), with
+# one keyword argument in zoo's {name: {keyword: value}} form, log_std: the initial log standard
+# deviation of each action entry, in place of log_std_init's one value.
 # Other keys: n_envs, n_timesteps, policy, env_kwargs and PPO's arguments; a missing key takes
 # stable-baselines3's default, an unknown one is an error. Floats need a dot (YAML 1.1 reads 3e-4 as
 # text). The vector env and checkpoints are the command line's (--vec-env; --checkpoint-freq, zoo's
@@ -35,16 +37,22 @@ LipmPush-v0: &lipm_push
   env_kwargs: {}
   callback: lipm_push_env.training.ZeroInitActionHead
 
-# v1: v0's hyperparameters (YAML's merge key: every key of the entry above, then these) but half
-# the exploration noise (std exp(-2.3) ~= 0.1): on v1 a new action re-plans the step in progress,
-# and the task is sharp in l_stop (a constant a1 of -0.25, 1.25 cm shorter steps, cut success from
-# 78% to 16% on training seeds, results/v1-constant). Pilots of 50-100k steps, one seed each, on the
-# validation set: std 0.2 and 0.1 alike at ~69% after 75k steps. n_timesteps: lipm-push study's
-# budget per run (results/v1-study), ~13 min per run here.
+# v1: v0's hyperparameters (YAML's merge key: every key of the entry above, then these) but less
+# exploration noise: on v1 a new action re-plans the step in progress, and the task is sharp in
+# l_stop (a constant a1 of -0.25, 1.25 cm shorter steps, cut success from 78% to 16% on training
+# seeds, results/v1-constant). k_arm's scale (a0) explores with std exp(-2.3) ~= 0.1; the l_stop
+# shift (a1) with std exp(-4.6) ~= 0.01, set per entry by the callback: at std 0.1 the l_stop
+# jitter alone (5 mm a step) stalls the viscous boxes' walk-ons (16/30 -> 1/30 on training seeds,
+# eval/noise_sensitivity.py), so PPO never saw one succeed and learned to stop in front of them
+# (results/v1-study, std 0.1 on both: viscous 24/100). n_timesteps: lipm-push study's budget per
+# run, ~13 min per run here.
 LipmPush-v1:
   <<: *lipm_push
   n_timesteps: 400000
   policy_kwargs: "dict(log_std_init=-2.3, net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=True)"
+  callback:
+    - lipm_push_env.training.ZeroInitActionHead:
+        log_std: [-2.3, -4.6]
 
 # A cheap standard env for the tests and the pipeline's smoke runs (rl-zoo's Pendulum-v1 entry,
 # with the residual-style initialisation of the entries above).
