@@ -307,6 +307,32 @@ def add_arguments(parser) -> None:
     )
 
 
+def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
+                      constants: Mapping[str, Sequence[float]] | None = None) -> dict[str, str]:
+    """What each policy is, for an evaluation folder's resume (:func:`~lipm_push_env.evaluation.run_evaluation`'s
+    ``policy_ids``): a trained policy's model files (SHA-256 of model.zip and vecnormalize.pkl), a
+    constant's action, a baseline's name; all with the env id."""
+    import hashlib
+
+    from .training import MODEL_FILE, VECNORMALIZE_FILE
+
+    ids = {}
+    for policy in policies:
+        if constants and policy in constants:
+            what = f"constant {list(map(float, constants[policy]))}"
+        elif policy == "constant":
+            what = f"constant {shipped_constant(env_id)['action']}"
+        elif policy in LEARNED and model_dirs and policy in model_dirs:
+            digest = hashlib.sha256()
+            for name in (MODEL_FILE, VECNORMALIZE_FILE):
+                digest.update((Path(model_dirs[policy]) / name).read_bytes())
+            what = f"{policy} {digest.hexdigest()}"
+        else:
+            what = policy
+        ids[policy] = f"{env_id} {what}"
+    return ids
+
+
 def run(args) -> int:
     """``lipm-push eval``: the baselines and the shipped policies on one seeded scenario set."""
     env_id = args.env_id
@@ -320,6 +346,7 @@ def run(args) -> int:
             trained_policy(Path(model_dir), _env(env_id, False, "residual", {}), env_id, {})
         if "constant" in args.policies:
             shipped_constant(env_id)
+        identities = policy_identities(args.policies, env_id, {"residual": model_dir})
     except ValueError as error:
         raise SystemExit(f"lipm-push eval: {error}") from error
-    return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id))
+    return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id), identities)

@@ -47,7 +47,7 @@ import os
 import pickle
 import shutil
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -161,6 +161,19 @@ class _ResultStore:
                 f.truncate(end)
         return data[:end].decode().splitlines()
 
+    def drop(self, policies: set[str]) -> None:
+        """Delete the stored episodes (and trajectory files) of ``policies``, keeping the others."""
+        kept = []
+        for line in self._complete_lines():
+            record = json.loads(line)
+            if record["policy"] not in policies:
+                kept.append(line)
+            elif record.get("trajectory_file"):
+                (self.out_dir / record["trajectory_file"]).unlink(missing_ok=True)
+        partial = self.path.with_suffix(".partial")
+        partial.write_text("".join(line + "\n" for line in kept), encoding="utf-8")
+        partial.replace(self.path)
+
     def load(self) -> list[EpisodeResult]:
         results = []
         for number, line in enumerate(self._complete_lines(), start=1):
@@ -207,6 +220,25 @@ def _check_belongs(result: EpisodeResult, scenarios: Sequence[Scenario], seed_ba
         )
 
 
+POLICY_IDS_FILE = "policies.json"
+"""The identity of each policy whose episodes an evaluation folder stores (see :func:`run_evaluation`)."""
+
+
+def _reconcile_policy_ids(store: _ResultStore, path: Path, given: dict[str, str]) -> None:
+    """Drop the stored episodes of every given policy whose recorded identity is not ``given``'s;
+    record the identities."""
+    recorded = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+    if not given:
+        return
+    stored_policies = {r.policy for r in store.load()} if store.path.exists() else set()
+    changed = {p for p, identity in given.items() if p in stored_policies and recorded.get(p) != identity}
+    if changed:
+        store.drop(changed)
+    partial = path.with_suffix(".partial")
+    partial.write_text(json.dumps({**recorded, **given}, indent=1, sort_keys=True) + "\n", encoding="utf-8")
+    partial.replace(path)
+
+
 def _run_serial(episode_fn, tasks: Sequence[_Task], on_result: Callable[[EpisodeResult], None]) -> None:
     for task in tasks:
         on_result(_run_task(episode_fn, task))
@@ -238,6 +270,7 @@ def run_evaluation(
     progress: bool = True,
     n_examples: int = 3,
     seed_base: int = EVAL_SEED_BASE,
+    policy_ids: Mapping[str, str] | None = None,
 ) -> list[EpisodeResult]:
     """Every policy on every scenario, each finished episode stored at once; the results in set order.
 
@@ -247,6 +280,11 @@ def run_evaluation(
     episodes in that many spawned processes. With ``resume``, episodes already stored in
     ``out_dir`` are kept and not run again; without it the folder's results are deleted first.
     Returns the results of ``policies`` on ``scenarios``, ordered by scenario, then policy.
+    ``policy_ids`` names what each policy is (e.g. a hash of its model files, its constant action),
+    recorded in the folder's ``policies.json``: a resumed evaluation runs again, from scratch, every
+    policy whose identity differs from the one its stored episodes were made with (or that has
+    stored episodes but no recorded identity), rather than reporting the old policy's episodes
+    under the new one's name.
     """
     policies = list(policies)
     if not policies or len(set(policies)) != len(policies):
@@ -271,6 +309,7 @@ def run_evaluation(
     store = _ResultStore(out)
     if not resume:
         store.clear()
+    _reconcile_policy_ids(store, out / POLICY_IDS_FILE, dict(policy_ids or {}))
     stored = store.load()
     done: dict[tuple[str, int], EpisodeResult] = {}
     for result in stored:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from lipm_push_env.evaluation import DEFAULT_POLICIES, EVAL_SEED_BASE, make_scenario_set, run_evaluation
 from lipm_push_env.params import ScenarioRanges
@@ -57,9 +57,11 @@ def run(
     args: argparse.Namespace,
     episode_fn: Callable[[str, Scenario, int, bool], EpisodeResult],
     env_ranges: ScenarioRanges = ScenarioRanges(),
+    policy_ids: Mapping[str, str] | None = None,
 ) -> int:
     """Run the evaluation :func:`add_arguments` describes with ``episode_fn`` (on an environment
-    drawing from ``env_ranges``) and write its report."""
+    drawing from ``env_ranges``) and write its report; ``policy_ids`` as in
+    :func:`~lipm_push_env.evaluation.run_evaluation` (a changed policy's stored episodes run again)."""
     # Imported here, not at the top: the spawned episode workers import this module (through
     # lipm_push_env.episodes) and would each pay for matplotlib, which only the report draws with.
     from lipm_push_env.report import write_report
@@ -74,6 +76,7 @@ def run(
         resume=not args.no_resume,
         progress=not args.no_progress,
         n_examples=args.examples,
+        policy_ids=policy_ids,
     )
     paths = write_report(results, args.out_dir, binning=Binning.from_ranges(ranges, args.bins))
     safety = safety_rates(results)

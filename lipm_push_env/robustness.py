@@ -80,9 +80,10 @@ def sweep_all(
     workers: int = 1, model_dirs: Mapping[str, str] | None = None, progress: bool = True,
 ) -> dict[str, Any]:
     """Every cell of ``sweeps`` for every policy; what ``robustness.json`` holds."""
-    from .episodes import run_episode
+    from .episodes import policy_identities, run_episode
 
     out = Path(out_dir)
+    identities = policy_identities(policies, env_id, model_dirs)
     table: dict[str, Any] = {"env_id": env_id, "episodes": episodes, "policies": list(policies), "sweeps": {}}
     for sweep in sweeps:
         cells = []
@@ -92,7 +93,7 @@ def sweep_all(
             )
             results = run_evaluation(
                 episode_fn, list(policies), cell_scenarios(env_id, sweep, value, episodes), out / sweep / f"{value:g}",
-                workers=workers, progress=progress, n_examples=0, seed_base=EVAL_SEED_BASE,
+                workers=workers, progress=progress, n_examples=0, seed_base=EVAL_SEED_BASE, policy_ids=identities,
             )
             success, safety = success_rates(results), safety_rates(results)
             cells.append({

@@ -66,3 +66,19 @@ def test_the_v1_evaluation_runs_the_shipped_residual_and_constant_by_default(tmp
     assert {r["policy"] for r in rows} == {"analytic", "residual", "no_arm", "constant"} and len(rows) == 16
     assert {r["obstacle_kind"] for r in rows} == {"wall", "sliding", "viscous", "board"}
     assert "safe (no collision, no fall)" in (out / "report.md").read_text()
+
+
+def test_a_policys_identity_is_its_model_files_or_its_action(tmp_path):
+    from lipm_push_env.episodes import policy_identities
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    for where, content in ((a, b"one"), (b, b"two")):
+        where.mkdir()
+        (where / "model.zip").write_bytes(content)
+        (where / "vecnormalize.pkl").write_bytes(b"stats")
+    ids = policy_identities(["analytic", "residual", "grid-1"], "LipmPush-v1", {"residual": a}, {"grid-1": (0.25, 0.0)})
+    assert ids["analytic"] == "LipmPush-v1 analytic" and ids["grid-1"] == "LipmPush-v1 constant [0.25, 0.0]"
+    assert ids["residual"].startswith("LipmPush-v1 residual ") and len(ids["residual"].split()[-1]) == 64
+    assert policy_identities(["residual"], "LipmPush-v1", {"residual": a}) == {"residual": ids["residual"]}
+    assert policy_identities(["residual"], "LipmPush-v1", {"residual": b}) != {"residual": ids["residual"]}
+    assert policy_identities(["constant"], "LipmPush-v1")["constant"] == "LipmPush-v1 constant [0.0, 0.0]"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 
 import numpy as np
 import pytest
@@ -137,6 +138,28 @@ def test_resume_drops_a_line_cut_short_and_runs_that_episode_again(tmp_path, sce
     results = run_evaluation(again, POLICIES, scenarios[:2], tmp_path, progress=False)
     assert again.calls == [("residual", 1)]
     assert len(results) == 4 and len(path.read_text().splitlines()) == 4
+
+
+def test_a_policy_whose_identity_changed_runs_again_and_the_others_resume(tmp_path, scenarios):
+    first = Recorder()
+    run_evaluation(first, POLICIES, scenarios[:3], tmp_path, progress=False, n_examples=2,
+                   policy_ids={"analytic": "zero", "residual": "model-a"})
+    assert len(first.calls) == 6 and len(list((tmp_path / "trajectories").glob("residual*"))) == 2
+    same = Recorder()
+    run_evaluation(same, POLICIES, scenarios[:3], tmp_path, progress=False, policy_ids={"analytic": "zero", "residual": "model-a"})
+    assert same.calls == []
+    retrained = Recorder()
+    results = run_evaluation(retrained, POLICIES, scenarios[:3], tmp_path, progress=False, n_examples=2,
+                             policy_ids={"analytic": "zero", "residual": "model-b"})
+    assert retrained.calls == [("residual", i) for i in range(3)]  # the new model's episodes, not the old ones'
+    assert len((tmp_path / "episodes.jsonl").read_text().splitlines()) == 6 and len(results) == 6
+    assert json.loads((tmp_path / "policies.json").read_text()) == {"analytic": "zero", "residual": "model-b"}
+    # Episodes stored without a recorded identity are not taken for the named policy's either.
+    unnamed = tmp_path / "unnamed"
+    run_evaluation(synthetic_episode, ["analytic"], scenarios[:2], unnamed, progress=False)
+    named = Recorder()
+    run_evaluation(named, ["analytic"], scenarios[:2], unnamed, progress=False, policy_ids={"analytic": "zero"})
+    assert named.calls == [("analytic", 0), ("analytic", 1)]
 
 
 def test_more_policies_later_runs_only_the_new_policy(tmp_path, scenarios):
