@@ -97,9 +97,10 @@ def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, 
     ranges = env_scenario_ranges(env_id)
     scenarios = make_scenario_set(ranges, episodes, SET_SEED)
     started = time.perf_counter()
+    start = "contact" if from_contact else "start"
     results = run_evaluation(
         functools.partial(run_episode, env_id=env_id, constants=actions, from_contact=tuple(actions) if from_contact else ()),
-        list(actions), scenarios, out_dir,
+        list(actions), scenarios, out_dir, policy_ids={name: f"{env_id} constant {list(a)} from {start}" for name, a in actions.items()},
         workers=workers, resume=resume, progress=progress, n_examples=0, seed_base=TRAIN_SEED_BASE,
     )
     found = best_constant(results, actions)

@@ -77,6 +77,11 @@ def evaluate(env_id: str, found: dict[str, dict[str, Any]], episodes: int, seed:
     results = run_evaluation(
         functools.partial(run_episode, env_id=env_id, constants=constants, kind_constants=kind_constants, from_contact=FROM_CONTACT),
         list(POLICIES), scenarios, Path(out_dir) / "eval", workers=workers, resume=resume, progress=progress, n_examples=0,
+        policy_ids={
+            policy: f"{env_id} {json.dumps(kind_constants.get(policy, constants.get(policy, [0.0, 0.0])), sort_keys=True)}"
+            f" from {'contact' if policy in FROM_CONTACT else 'start'}"
+            for policy in POLICIES
+        },
     )
     success, safety = success_rates(results), safety_rates(results)
     grid_rows = {

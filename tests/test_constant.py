@@ -72,3 +72,15 @@ def test_a_tiny_search_writes_its_result_and_figure(tmp_path):
     assert found["seeds"] == [0, 3]  # training seeds, below the validation and evaluation ones
     assert found["from_contact"] is False and set(found["by_kind"]) <= {"wall", "sliding", "viscous", "board"}
     assert (out / "grid.png").stat().st_size > 0
+
+
+def test_a_grid_folder_reruns_when_its_actions_start_elsewhere(tmp_path):
+    from lipm_push_env.constant import search
+
+    search("LipmPush-v1", 2, 4, tmp_path, progress=False)
+    ids = json.loads((tmp_path / "policies.json").read_text())
+    assert ids["grid-0"] == "LipmPush-v1 constant [-1.0, -1.0] from start"
+    search("LipmPush-v1", 2, 4, tmp_path, progress=False, from_contact=True)  # the same names, other policies
+    ids = json.loads((tmp_path / "policies.json").read_text())
+    assert set(ids.values()) == {f"LipmPush-v1 constant {list(a)} from contact" for a in grid_actions(2).values()}
+    assert len((tmp_path / "episodes.jsonl").read_text().splitlines()) == 16  # the old episodes replaced, not kept
