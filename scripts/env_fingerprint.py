@@ -7,7 +7,10 @@ difference, even in the last bit of one float, changes the hash, and the shipped
 trained on the environment as it was. A changed hash is not a bug in itself (the closed loop
 amplifies rounding differences), but then the policy should be retrained and re-evaluated.
 
-    python scripts/env_fingerprint.py [--episodes 12] [--check]
+    python scripts/env_fingerprint.py [--episodes 12] [--check] [--env-id LipmPush-v1]
+
+``--env-id LipmPush-v1`` hashes v1's episodes the same way (no hash is recorded for it: v1 may
+change; compare before and after a change that should not change it).
 
 The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits):
 :data:`KNOWN` holds the 12-episode hash of the frozen v0 for each release it was checked on, and
@@ -34,8 +37,8 @@ KNOWN = {
 """MuJoCo release -> the frozen LipmPush-v0's 12-episode hash (the default run of this script)."""
 
 
-def fingerprint(episodes: int = 12) -> str:
-    env = make("LipmPush-v0")
+def fingerprint(episodes: int = 12, env_id: str = "LipmPush-v0") -> str:
+    env = make(env_id)
     digest = hashlib.sha256()
     rng = np.random.default_rng(0)
     for episode in range(episodes):
@@ -58,9 +61,12 @@ def fingerprint(episodes: int = 12) -> str:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=12, help="seeded episodes (default 12)")
-    parser.add_argument("--check", action="store_true", help="compare with the hash recorded for this MuJoCo release")
+    parser.add_argument("--check", action="store_true", help="compare with the hash recorded for this MuJoCo release (v0 only)")
+    parser.add_argument("--env-id", default="LipmPush-v0", choices=("LipmPush-v0", "LipmPush-v1"), help="the env to hash")
     args = parser.parse_args()
-    digest = fingerprint(args.episodes)
+    if args.check and args.env_id != "LipmPush-v0":
+        parser.error("--check compares LipmPush-v0's hash only (none is recorded for v1)")
+    digest = fingerprint(args.episodes, args.env_id)
     print(digest)
     if not args.check:
         return 0
