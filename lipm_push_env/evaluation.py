@@ -161,6 +161,10 @@ class _ResultStore:
                 f.truncate(end)
         return data[:end].decode().splitlines()
 
+    def policies(self) -> set[str]:
+        """The policies with stored episodes (the records only: no trajectory file is read)."""
+        return {json.loads(line)["policy"] for line in self._complete_lines()}
+
     def drop(self, policies: set[str]) -> None:
         """Delete the stored episodes (and trajectory files) of ``policies``, keeping the others."""
         kept = []
@@ -227,10 +231,10 @@ POLICY_IDS_FILE = "policies.json"
 def _reconcile_policy_ids(store: _ResultStore, path: Path, given: dict[str, str]) -> None:
     """Drop the stored episodes of every given policy whose recorded identity is not ``given``'s;
     record the identities."""
-    recorded = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
     if not given:
         return
-    stored_policies = {r.policy for r in store.load()} if store.path.exists() else set()
+    recorded = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else {}
+    stored_policies = store.policies()
     changed = {p for p, identity in given.items() if p in stored_policies and recorded.get(p) != identity}
     if changed:
         store.drop(changed)

@@ -221,23 +221,24 @@ class Sensing:
         self._delay = perturbation.delay_periods(period_s)
         self._rng = rng
         self._past: collections.deque[RobotState] = collections.deque(maxlen=self._delay + 1)
-        self._all_noisy = min(perturbation.com_noise_std_m, perturbation.com_velocity_noise_std_m_s, perturbation.force_noise_std_n) > 0
+        self._stds = (perturbation.com_noise_std_m, perturbation.com_velocity_noise_std_m_s, perturbation.force_noise_std_n)
+        """The noise of the COM position, COM velocity and force estimates, in the order they are drawn."""
+        self._all_noisy = min(self._stds) > 0
 
     def sense(self, state: RobotState) -> RobotState:
         p = self.perturbation
         self._past.append(state)
         old = self._past[0]  # the oldest kept: `delay` updates ago once the queue has filled
         rng = self._rng
+        stds = self._stds
         if self._all_noisy:
             # One call for the three: the same numbers as three rng.normal(0, std) (= 0 + std z) in turn.
-            z_x, z_v, z_f = rng.standard_normal(3).tolist()
-            com_x = old.com_x_m + (0.0 + p.com_noise_std_m * z_x)
-            com_vx = old.com_vx_m_s + (0.0 + p.com_velocity_noise_std_m_s * z_v)
-            force = old.push_force_est_n + p.force_bias_n + (0.0 + p.force_noise_std_n * z_f)
+            noise_x, noise_v, noise_f = (0.0 + std * z for std, z in zip(stds, rng.standard_normal(3).tolist()))
         else:
-            com_x = old.com_x_m + (rng.normal(0.0, p.com_noise_std_m) if p.com_noise_std_m > 0 else 0.0)
-            com_vx = old.com_vx_m_s + (rng.normal(0.0, p.com_velocity_noise_std_m_s) if p.com_velocity_noise_std_m_s > 0 else 0.0)
-            force = old.push_force_est_n + p.force_bias_n + (rng.normal(0.0, p.force_noise_std_n) if p.force_noise_std_n > 0 else 0.0)
+            noise_x, noise_v, noise_f = (rng.normal(0.0, std) if std > 0 else 0.0 for std in stds)
+        com_x = old.com_x_m + noise_x
+        com_vx = old.com_vx_m_s + noise_v
+        force = old.push_force_est_n + p.force_bias_n + noise_f
         bias = state.qfrc_bias / p.robot_mass_scale if p.robot_mass_scale != 1 else state.qfrc_bias
         # The constructor, not _replace: this runs at every control update.
         return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)
