@@ -12,9 +12,14 @@ amplifies rounding differences), but then the policy should be retrained and re-
 ``--env-id LipmPush-v1`` hashes v1's episodes the same way (no hash is recorded for it: v1 may
 change; compare before and after a change that should not change it).
 
-The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits):
-:data:`KNOWN` holds the 12-episode hash of the frozen v0 for each release it was checked on, and
-``--check`` exits 1 when the installed release's hash differs (or 2 when none is recorded).
+The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits)
+and on the CPU: with the same code and packages, an Intel Xeon and an AMD EPYC without AVX-512
+(numpy ``X86_V3``) hash v0 differently (most likely numpy's AVX-512 float64 kernels for exp,
+sinh, cosh and the like, which differ from libm's in the last bit; :func:`simd_level` names the
+level a failed check ran at). :data:`KNOWN` holds, for each release, the 12-episode hash of the
+frozen v0 on each CPU kind it was checked on; ``--check`` exits 0 when the hash is one of the
+installed release's, 1 when it is none of them (or other than 12 episodes are hashed), 2 when
+no hash is recorded for the release.
 """
 
 from __future__ import annotations
@@ -29,12 +34,34 @@ import numpy as np
 from lipm_push_env.registration import make
 
 
+_XEON_AVX512 = "Intel Xeon (2 cores, KVM), where the shipped policies were trained"
+_EPYC_AVX2 = "AMD EPYC (2 cores, KVM), numpy X86_V3: AVX2, no AVX-512"
+
 KNOWN = {
-    "4.0.0": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
-    "4.0.1": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
-    "4.1.0": "50127b0c1b4324832e0d5368ff1c93ba867c6ccc2b1ce0ad507aad26e4482da5",
+    "4.0.0": {
+        "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11": _XEON_AVX512,
+        "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f": _EPYC_AVX2,
+    },
+    "4.0.1": {
+        "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11": _XEON_AVX512,
+        "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f": _EPYC_AVX2,
+    },
+    "4.1.0": {
+        "50127b0c1b4324832e0d5368ff1c93ba867c6ccc2b1ce0ad507aad26e4482da5": _XEON_AVX512,
+        "b6fa8c7793c7d914acd5eabfd1c9b1e6a8a2a03bbd1b90a440e7531b792a83dd": _EPYC_AVX2,
+    },
 }
-"""MuJoCo release -> the frozen LipmPush-v0's 12-episode hash (the default run of this script)."""
+"""MuJoCo release -> {the frozen LipmPush-v0's 12-episode hash: the CPU kind it was recorded on}."""
+
+
+def simd_level() -> str:
+    """The highest of numpy's x86-64 dispatch levels this CPU has (``X86_V4`` = AVX-512), or ``?``."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:
+        return "?"
+    found = [level for level in ("X86_V2", "X86_V3", "X86_V4") if features.get(level)]
+    return found[-1] if found else "?"
 
 
 def fingerprint(episodes: int = 12, env_id: str = "LipmPush-v0") -> str:
@@ -74,8 +101,13 @@ def main() -> int:
     if expected is None:
         print(f"no hash recorded for MuJoCo {mujoco.__version__} (known: {sorted(KNOWN)})", file=sys.stderr)
         return 2
-    if args.episodes != 12 or digest != expected:
-        print(f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} recorded {expected}", file=sys.stderr)
+    if args.episodes != 12 or digest not in expected:
+        recorded = "; ".join(f"{value} on {cpu}" for value, cpu in expected.items())
+        print(
+            f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} recorded {recorded} "
+            f"(this CPU: numpy {simd_level()})",
+            file=sys.stderr,
+        )
         return 1
     return 0
 
