@@ -10,7 +10,8 @@ most successes (ties: more safe episodes, then the smaller action). It writes to
 
 ==================  ==========================================================================
 ``episodes.jsonl``  every episode of every grid point (the runner's store, resumable)
-``constant.json``   env id, set, grid, the success and safety of every point, the best action
+``constant.json``   env id, set, grid, the success and safety of every point, the best action,
+                    the scenarios some point solves (:func:`hindsight`)
 ``grid.png``        the success rate over the grid, the best point marked
 ==================  ==========================================================================
 
@@ -67,19 +68,46 @@ def _best(table: list[dict[str, Any]]) -> dict[str, Any]:
     return max(table, key=lambda row: (row["successes"], row["safe"], -float(np.hypot(*row["action"]))))
 
 
+def hindsight(results: Sequence[EpisodeResult]) -> dict[str, Any]:
+    """The scenarios where *some* grid action succeeds: per scenario, the best action in hindsight.
+
+    No policy of the grid's kind (one constant per episode, played from the grid's start) can
+    succeed on more scenarios, whatever it knows: the ceiling of the kind oracles and of any
+    per-scenario choice among the grid's actions (not of actions that change within an episode or
+    lie between the grid's points). ``by_kind``: the same count among each obstacle kind's scenarios.
+    """
+    solved: dict[tuple, list] = {}
+    for r in results:
+        # One scenario of the set: its index (set by the runner), reset seed and obstacle.
+        scenario = (r.scenario_id, r.seed, r.obstacle_kind, r.obstacle_mass_kg, r.friction, r.damping_n_s_m,
+                    r.contact_phase, r.stiffness_n_m)
+        entry = solved.setdefault(scenario, [r.obstacle_kind, False])
+        entry[1] = entry[1] or bool(r.is_success)
+    kinds = list(dict.fromkeys(kind for kind, _ in solved.values()))
+    return {
+        "successes": sum(ok for _, ok in solved.values()),
+        "n": len(solved),
+        "by_kind": {
+            kind: {"successes": sum(ok for k, ok in solved.values() if k == kind), "n": sum(k == kind for k, _ in solved.values())}
+            for kind in kinds
+        },
+    }
+
+
 def best_constant(results: Sequence[EpisodeResult], actions: dict[str, tuple[float, float]]) -> dict[str, Any]:
     """Every grid point's success and safety, and the best point: most successes, then most safe
     episodes, then the smallest action (the analytic controller wins a tie it is part of).
 
     ``by_kind`` holds the best point of each obstacle kind's episodes alone (the same order of
-    ties): what a policy told the kind would play, the oracle of :mod:`lipm_push_env.oracle`.
+    ties): what a policy told the kind would play, the oracle of :mod:`lipm_push_env.oracle`;
+    ``hindsight`` the scenarios some point solves (:func:`hindsight`).
     """
     table = _grid_table(results, actions)
     if not table:
         raise ValueError("no episode of any grid point")
     kinds = list(dict.fromkeys(r.obstacle_kind for r in results))
     by_kind = {kind: _best(_grid_table([r for r in results if r.obstacle_kind == kind], actions)) for kind in kinds}
-    return {"best": _best(table), "grid": table, "by_kind": by_kind}
+    return {"best": _best(table), "grid": table, "by_kind": by_kind, "hindsight": hindsight(results)}
 
 
 def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, workers: int = 1,
@@ -110,6 +138,7 @@ def search(env_id: str, points: int, episodes: int, out_dir: str | os.PathLike, 
         "best": found["best"],
         "from_contact": from_contact,
         "by_kind": found["by_kind"],
+        "hindsight": found["hindsight"],
         "points": points,
         "episodes": episodes,
         "set_seed": SET_SEED,
@@ -170,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
     analytic = next(row for row in found["grid"] if row["action"] == [0.0, 0.0]) if args.points % 2 else None
     if analytic:
         print(f"the analytic controller (0, 0) on the same episodes: success {analytic['successes']}/{analytic['n']}")
+    ceiling = found["hindsight"]
+    print(f"scenarios some grid point solves (the best point per scenario, in hindsight): {ceiling['successes']}/{ceiling['n']}")
     if args.ship:
         path = shipped_path(args.env_id)
         path.write_text(text, encoding="utf-8")

@@ -26,8 +26,9 @@ learning it: what PPO's exploration noise alone does to the analytic controller'
 picks each grid's best action overall and per kind, then plays the six policies on the
 evaluation's held-out set (``lipm-push eval``'s scenarios and seeds). It writes ``oracle.json``
 (the table, and both grids as :func:`~lipm_push_env.constant.search` returns them: every point,
-the best, each kind's best) and ``oracle.md`` (success and safety with 95% Wilson intervals,
-success by kind) to ``--out-dir``.
+the best, each kind's best, the scenarios some point solves) and ``oracle.md`` (success and
+safety with 95% Wilson intervals, success by kind; each grid's ceiling, the scenarios where some
+of its actions succeeds: :func:`lipm_push_env.constant.hindsight`) to ``--out-dir``.
 """
 
 from __future__ import annotations
@@ -144,6 +145,24 @@ def markdown(report: dict[str, Any]) -> str:
             + " | ".join(_cell(row["by_kind"][kind]) if kind in row["by_kind"] else "-" for kind in KINDS)
             + " |"
         )
+    ceilings = {start: grid["hindsight"] for start, grid in report.get("grids", {}).items() if "hindsight" in grid}
+    if ceilings:
+        lines += [
+            "",
+            "The ceiling of one constant per scenario, on the training grids: the scenarios where *some* grid action "
+            "succeeds (the best action per scenario, in hindsight; no policy playing one grid action per episode, "
+            "whatever it is told, solves more):",
+            "",
+            "| grid, actions played from | scenarios solved | " + " | ".join(KINDS) + " |",
+            "|" + "---|" * (2 + len(KINDS)),
+        ]
+        for start, ceiling in ceilings.items():
+            kinds = ceiling["by_kind"]
+            lines.append(
+                f"| {start} | {ceiling['successes']}/{ceiling['n']} | "
+                + " | ".join(f"{kinds[k]['successes']}/{kinds[k]['n']}" if k in kinds else "-" for k in KINDS)
+                + " |"
+            )
     return "\n".join(lines)
 
 

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.constant import best_constant, grid_actions
+from lipm_push_env.constant import best_constant, grid_actions, hindsight
 from lipm_push_env.results import EpisodeResult
 from lipm_push_env.scenarios import Scenario
 
@@ -60,6 +60,21 @@ def test_each_kind_gets_the_best_point_of_its_own_episodes():
     assert found["by_kind"]["board"]["successes"] == 2 and found["by_kind"]["board"]["n"] == 2
     # Over all episodes: zero 4, soft 3, stiff 4 successes; zero and stiff tie on safety too, zero is smaller.
     assert found["best"]["name"] == "zero"
+    # In hindsight each scenario (kind, seed) is solved by its kind's best point: 2 + 2 + 2 of 6.
+    assert found["hindsight"] == {
+        "successes": 6, "n": 6, "by_kind": {kind: {"successes": 2, "n": 2} for kind in ("wall", "board", "viscous")}
+    }
+
+
+def test_hindsight_counts_the_scenarios_some_action_solves():
+    # Scenario 0: a solves it; 1: only b; 2: none; 3: both.
+    wins = {"a": (True, False, False, True), "b": (False, True, False, True)}
+    results = [_result(name, ok, "stopped" if ok else "collided", i) for name, oks in wins.items() for i, ok in enumerate(oks)]
+    ceiling = hindsight(results)
+    assert ceiling["successes"] == 3 and ceiling["n"] == 4
+    assert ceiling["by_kind"] == {Scenario().obstacle_kind: {"successes": 3, "n": 4}}
+    # Never below the best single action (2 of 4 here).
+    assert ceiling["successes"] >= max(best_constant(results, {"a": (0.0, 0.0), "b": (1.0, 0.0)})["best"]["successes"], 2)
 
 
 def test_a_tiny_search_writes_its_result_and_figure(tmp_path):

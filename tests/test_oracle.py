@@ -34,6 +34,12 @@ def test_a_tiny_oracle_run_plays_each_grids_choices_on_the_evaluation_set(tmp_pa
     assert rows["kind_oracle_from_contact"]["training_grid"]["successes"] >= rows["best_constant_from_contact"]["training_grid"]["successes"]
     text = (out / "oracle.md").read_text()
     assert all(f"| {policy} |" in text for policy in POLICIES)
+    # One constant per scenario in hindsight bounds the kind oracles on the same training grid.
+    for grid_name, oracle_name in (("start", "kind_oracle"), ("contact", "kind_oracle_from_contact")):
+        ceiling = report["grids"][grid_name]["hindsight"]
+        assert ceiling["n"] == 8 and sum(k["n"] for k in ceiling["by_kind"].values()) == 8
+        assert ceiling["successes"] >= rows[oracle_name]["training_grid"]["successes"]
+        assert f"| {grid_name} | {ceiling['successes']}/8 |" in text
     assert report["grids"]["start"]["by_kind"] == start["by_kind"] and report["grids"]["contact"]["from_contact"] is True
 
 
