@@ -218,16 +218,24 @@ def run(args: argparse.Namespace) -> int:
     found = grids(args.env_id, args.points, args.episodes, args.grid_dir, args.out_dir, args.workers, resume, progress)
     report = evaluate(args.env_id, found, args.eval_episodes, args.seed, args.out_dir, args.workers, resume, progress)
     report["grids"] = {"start": found["start"], "contact": found["contact"]}
-    out = Path(args.out_dir)
+    text = write(report, args.out_dir)
+    print(text)
+    print(f"report: {Path(args.out_dir) / 'oracle.md'}")
+    return 0
+
+
+def write(report: dict[str, Any], out_dir: str | os.PathLike) -> str:
+    """Write ``oracle.json`` and ``oracle.md`` of a report (its ``grids`` included) to ``out_dir``;
+    return the markdown's tables."""
+    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "oracle.json").write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")
     text = markdown(report)
+    start = report["grids"]["start"]
     (out / "oracle.md").write_text(
-        f"# What knowing the obstacle kind is worth on {args.env_id}\n\n"
-        f"Training grids: {args.points}x{args.points} constant actions on {args.episodes} training scenarios each; "
-        f"evaluation: {args.eval_episodes} held-out scenarios (seed {args.seed}). Intervals: 95% Wilson.\n\n{text}\n",
+        f"# What knowing the obstacle kind is worth on {report['env_id']}\n\n"
+        f"Training grids: {start['points']}x{start['points']} constant actions on {start['episodes']} training scenarios "
+        f"each; evaluation: {report['episodes']} held-out scenarios (seed {report['seed']}). Intervals: 95% Wilson.\n\n{text}\n",
         encoding="utf-8",
     )
-    print(text)
-    print(f"report: {out / 'oracle.md'}")
-    return 0
+    return text
