@@ -46,7 +46,9 @@ import cProfile
 import dataclasses
 import json
 import os
+import platform
 import pstats
+import re
 import statistics
 import time
 from collections import defaultdict
@@ -107,6 +109,8 @@ class BenchResult:
     pass's env.step and physics (absent where Gymnasium's MuJoCo envs do not import)."""
     env_id: str = ENV_ID
     """The env benchmarked, one of :data:`TARGETS`."""
+    machine: str = ""
+    """The CPU and its numpy dispatch level (:func:`machine`): the ratios depend on them (README, Speed)."""
 
     @property
     def targets(self) -> Targets:
@@ -372,8 +376,29 @@ def measure(
     return BenchResult(
         steps, sim_time, min(step for step, _ in passes), len(recording.calls), sum(call[2] for call in recording.calls),
         min(physics for _, physics in passes), tuple(passes), components, profile,
-        {name: tuple(rates) for name, rates in reference_passes.items()}, env_id,
+        {name: tuple(rates) for name, rates in reference_passes.items()}, env_id, machine(),
     )
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo``; elsewhere what :func:`platform.processor` says)."""
+    try:
+        cpuinfo = Path("/proc/cpuinfo").read_text(encoding="utf-8")
+    except OSError:
+        return platform.processor() or "unknown"
+    match = re.search(r"^model name\s*:\s*(.+)$", cpuinfo, re.MULTILINE)
+    return match.group(1).strip() if match else platform.processor() or "unknown"
+
+
+def machine() -> str:
+    """``<CPU model>, <n> CPUs, numpy <dispatch level>``: what decides how the Python and the
+    physics share a step (an AVX-512 Xeon and an AVX2 EPYC trade the two speed targets)."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:
+        features = {}
+    levels = [level for level in ("X86_V2", "X86_V3", "X86_V4") if features.get(level)]
+    return f"{cpu_model()}, {os.cpu_count()} CPUs, numpy {levels[-1] if levels else 'baseline'}"
 
 
 def report(result: BenchResult, top: int = 12) -> str:
@@ -382,7 +407,8 @@ def report(result: BenchResult, top: int = 12) -> str:
     met = lambda ok: "met" if ok else "MISSED"  # noqa: E731
     absolute = targets.real_time_factor_min
     lines = [
-        f"{r.env_id}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated",
+        f"{r.env_id}, zero actions: {r.env_steps} env steps, {r.sim_time_s:.1f} s simulated"
+        + (f" (machine: {r.machine})" if r.machine else ""),
         f"  env.step:          {r.steps_per_s:8.0f} steps/s, real-time factor {r.real_time_factor:6.1f}"
         + ("" if absolute is None else f" (target >= {absolute:g}: {met(r.real_time_factor >= absolute)})"),
         f"  raw mj_step:       {r.physics_real_time_factor:8.0f}x real time "

@@ -51,6 +51,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import check_for_correct_spaces, set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize
 
+from lipm_push_env.benchmark import cpu_model
 from lipm_push_env.registration import ENV_ID
 from lipm_push_env.train_config import (
     DEFAULT_CONFIG_PATH,
@@ -257,21 +258,12 @@ def machine_info() -> dict[str, Any]:
 
     return {
         "platform": platform.platform(),
-        "cpu": _cpu_model(),
+        "cpu": cpu_model(),
         "cpu_count": os.cpu_count(),
         "torch_threads": torch.get_num_threads(),
         "python": platform.python_version(),
         **{name: version(name) for name in ("numpy", "torch", "stable-baselines3", "gymnasium", "mujoco")},
     }
-
-
-def _cpu_model() -> str:
-    try:
-        cpuinfo = Path("/proc/cpuinfo").read_text(encoding="utf-8")
-    except OSError:
-        return platform.processor() or "unknown"
-    match = re.search(r"^model name\s*:\s*(.+)$", cpuinfo, re.MULTILINE)
-    return match.group(1).strip() if match else platform.processor() or "unknown"
 
 
 def _resume_seed(seed: int, timesteps: int) -> int:

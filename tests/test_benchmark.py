@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 
 import mujoco
 import numpy as np
@@ -51,6 +52,9 @@ def test_v1_is_benchmarked_against_its_own_targets(result_v1):
     assert r.components["  of which Sensing.sense: delay, noise, bias (v1)"] > 0
     text = benchmark.report(r)
     assert text.startswith(f"{ENV_ID_V1}, zero actions") and f"{ENV_ID_V1} is " in text
+    # The machine the figures were measured on: its CPU and numpy's dispatch level, in the JSON too.
+    assert r.machine == benchmark.machine() and f"{os.cpu_count()} CPUs, numpy " in r.machine
+    assert f"(machine: {r.machine})" in text.splitlines()[0] and r.as_json()["machine"] == r.machine
     assert "target >= 80" not in text.splitlines()[1]  # no absolute target for v1
     assert f"over Walker2d-v5 in the same pass (median over passes): {r.over_scale_env:5.2f}x (target >= 1.2x" in text
     assert "(target >= 96: " in text  # 1.2 x Walker2d-v5 at 80x
