@@ -390,15 +390,21 @@ def cpu_model() -> str:
     return match.group(1).strip() if match else platform.processor() or "unknown"
 
 
-def machine() -> str:
-    """``<CPU model>, <n> CPUs, numpy <dispatch level>``: what decides how the Python and the
-    physics share a step (an AVX-512 Xeon and an AVX2 EPYC trade the two speed targets)."""
+def numpy_dispatch_level() -> str:
+    """The highest of numpy's x86-64 dispatch levels this CPU has (``X86_V4``: AVX-512), or
+    ``baseline`` (another architecture, or a numpy that does not say)."""
     try:
         from numpy._core._multiarray_umath import __cpu_features__ as features
     except ImportError:
-        features = {}
+        return "baseline"
     levels = [level for level in ("X86_V2", "X86_V3", "X86_V4") if features.get(level)]
-    return f"{cpu_model()}, {os.cpu_count()} CPUs, numpy {levels[-1] if levels else 'baseline'}"
+    return levels[-1] if levels else "baseline"
+
+
+def machine() -> str:
+    """``<CPU model>, <n> CPUs, numpy <dispatch level>``: what decides how the Python and the
+    physics share a step (an AVX-512 Xeon and an AVX2 EPYC trade the two speed targets)."""
+    return f"{cpu_model()}, {os.cpu_count()} CPUs, numpy {numpy_dispatch_level()}"
 
 
 def report(result: BenchResult, top: int = 12) -> str:

@@ -15,8 +15,8 @@ change; compare before and after a change that should not change it).
 The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits)
 and on the CPU: with the same code and packages, an Intel Xeon and an AMD EPYC without AVX-512
 (numpy ``X86_V3``) hash v0 differently (most likely numpy's AVX-512 float64 kernels for exp,
-sinh, cosh and the like, which differ from libm's in the last bit; :func:`simd_level` names the
-level a failed check ran at). :data:`KNOWN` holds, for each release, the 12-episode hash of the
+sinh, cosh and the like, which differ from libm's in the last bit; a failed check names the
+CPU's numpy dispatch level). :data:`KNOWN` holds, for each release, the 12-episode hash of the
 frozen v0 on each CPU kind it was checked on; ``--check`` exits 0 when the hash is one of the
 installed release's, 1 when it is none of them (or other than 12 episodes are hashed), 2 when
 no hash is recorded for the release.
@@ -31,6 +31,7 @@ import sys
 import mujoco
 import numpy as np
 
+from lipm_push_env.benchmark import numpy_dispatch_level
 from lipm_push_env.registration import make
 
 
@@ -52,16 +53,6 @@ KNOWN = {
     },
 }
 """MuJoCo release -> {the frozen LipmPush-v0's 12-episode hash: the CPU kind it was recorded on}."""
-
-
-def simd_level() -> str:
-    """The highest of numpy's x86-64 dispatch levels this CPU has (``X86_V4`` = AVX-512), or ``?``."""
-    try:
-        from numpy._core._multiarray_umath import __cpu_features__ as features
-    except ImportError:
-        return "?"
-    found = [level for level in ("X86_V2", "X86_V3", "X86_V4") if features.get(level)]
-    return found[-1] if found else "?"
 
 
 def fingerprint(episodes: int = 12, env_id: str = "LipmPush-v0") -> str:
@@ -105,7 +96,7 @@ def main() -> int:
         recorded = "; ".join(f"{value} on {cpu}" for value, cpu in expected.items())
         print(
             f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} recorded {recorded} "
-            f"(this CPU: numpy {simd_level()})",
+            f"(this CPU: numpy {numpy_dispatch_level()})",
             file=sys.stderr,
         )
         return 1

@@ -53,7 +53,8 @@ def test_v1_is_benchmarked_against_its_own_targets(result_v1):
     text = benchmark.report(r)
     assert text.startswith(f"{ENV_ID_V1}, zero actions") and f"{ENV_ID_V1} is " in text
     # The machine the figures were measured on: its CPU and numpy's dispatch level, in the JSON too.
-    assert r.machine == benchmark.machine() and f"{os.cpu_count()} CPUs, numpy " in r.machine
+    assert r.machine == benchmark.machine() and r.machine.endswith(f"{os.cpu_count()} CPUs, numpy {benchmark.numpy_dispatch_level()}")
+    assert benchmark.numpy_dispatch_level() in ("X86_V2", "X86_V3", "X86_V4", "baseline")
     assert f"(machine: {r.machine})" in text.splitlines()[0] and r.as_json()["machine"] == r.machine
     assert "target >= 80" not in text.splitlines()[1]  # no absolute target for v1
     assert f"over Walker2d-v5 in the same pass (median over passes): {r.over_scale_env:5.2f}x (target >= 1.2x" in text

@@ -26,7 +26,7 @@ def test_v0_trajectories_hash_as_recorded_for_this_mujoco_release():
         pytest.skip(f"no LipmPush-v0 hash recorded for MuJoCo {mujoco.__version__} (known: {sorted(script.KNOWN)})")
     digest = script.fingerprint(12)
     assert digest in expected, (
-        f"LipmPush-v0's hash {digest} on this CPU (numpy {script.simd_level()}) is none of those recorded "
+        f"LipmPush-v0's hash {digest} on this CPU (numpy {script.numpy_dispatch_level()}) is none of those recorded "
         f"for MuJoCo {mujoco.__version__}: {expected}"
     )
 
