@@ -242,3 +242,14 @@ def verdict(results: Sequence[EpisodeResult], candidate: str = "residual", basel
         if kinds[candidate][kind] is not None and kinds[baseline][kind] is not None
     }
     return Verdict(candidate, baseline, rates[candidate], rates[baseline], by_kind)
+
+
+def sign_test_p(wins: int, losses: int) -> float:
+    """Exact two-sided binomial sign test of ``wins`` against ``losses``: the p-value of a paired
+    comparison's discordant pairs (scenarios one policy solves and the other does not) under
+    "neither is better"; 1 with no discordant pair."""
+    if min(wins, losses) < 0:
+        raise ValueError(f"wins and losses must be >= 0, got {wins!r} and {losses!r}")
+    n = wins + losses
+    tail = sum(math.comb(n, i) for i in range(min(wins, losses) + 1)) / 2**n
+    return min(1.0, 2.0 * tail)

@@ -1,0 +1,59 @@
+"""eval/paired_table.py: the sign test's arithmetic and a table from hand-made episode files."""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+from lipm_push_env.stats import sign_test_p
+
+SCRIPT = Path(__file__).resolve().parent.parent / "eval" / "paired_table.py"
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("paired_table", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_sign_test_is_the_exact_binomial_one():
+    # 9 wins against 4 losses: 2 P(X <= 4), X ~ Binomial(13, 1/2).
+    assert sign_test_p(9, 4) == pytest.approx(2 * sum(math.comb(13, i) for i in range(5)) / 2**13)
+    assert sign_test_p(4, 9) == sign_test_p(9, 4)
+    assert sign_test_p(0, 0) == 1.0 and sign_test_p(5, 5) == 1.0
+    assert sign_test_p(10, 0) == pytest.approx(2 / 2**10)
+    with pytest.raises(ValueError, match="wins and losses must be >= 0"):
+        sign_test_p(-1, 3)
+
+
+def _write(path: Path, policy: str, rows: list[tuple[int, str, bool, str]]) -> str:
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["policy", "seed", "obstacle_kind", "outcome", "is_success"])
+        for seed, kind, ok, outcome in rows:
+            writer.writerow([policy, seed, kind, outcome, ok])
+    return f"{path}:{policy}"
+
+
+def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
+    script = _script()
+    base = _write(tmp_path / "base.csv", "analytic", [(1, "wall", True, "stopped"), (2, "board", False, "collided"),
+                                                     (3, "viscous", True, "pushed_through"), (4, "board", False, "stalled")])
+    # Wins scenario 2, loses 3 (collides), ties 1 and 4; rows in another order.
+    other = _write(tmp_path / "other.csv", "residual", [(4, "board", False, "stalled"), (3, "viscous", False, "collided"),
+                                                       (2, "board", True, "stopped"), (1, "wall", True, "stopped")])
+    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"mine={other}"])
+    assert script.main() == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[2].startswith("| base: analytic | 50.0% ") and lines[2].endswith("| 0 / 0 | 1.00 |")
+    assert lines[3].startswith("| mine | 50.0% ") and "| 75.0% | 1 | 0 | 0 | 1 | 1 / 1 | 1.00 |" in lines[3]
+    short = _write(tmp_path / "short.csv", "residual", [(1, "wall", True, "stopped")])
+    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"short={short}"])
+    with pytest.raises(SystemExit, match="other scenarios than the base"):
+        script.main()
