@@ -15,9 +15,8 @@ import argparse
 import csv
 
 from lipm_push_env.outcomes import COLLIDED, FELL
+from lipm_push_env.params import SCENARIO_KINDS as KINDS
 from lipm_push_env.stats import sign_test_p, wilson_interval
-
-KINDS = ("wall", "sliding", "viscous", "board")
 
 
 def load(spec: str) -> dict[int, dict[str, str]]:

@@ -44,13 +44,14 @@ import numpy as np
 
 from . import constant
 from .evaluation import make_scenario_set, run_evaluation
+from .params import SCENARIO_KINDS
 from .registration import ENV_ID_V1, VERSIONS, make
 from .stats import Rate, safety_rates, success_rates
 
 POLICIES = ("analytic", "best_constant", "best_constant_from_contact", "kind_oracle", "kind_oracle_from_contact")
 """The policies played on the evaluation set, in the report's order."""
 FROM_CONTACT = ("best_constant_from_contact", "kind_oracle_from_contact")
-KINDS = ("wall", "sliding", "viscous", "board")
+KINDS = SCENARIO_KINDS
 
 
 def grids(env_id: str, points: int, episodes: int, grid_dir: str | os.PathLike, out_dir: str | os.PathLike,

@@ -3,23 +3,18 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import math
 import sys
 from pathlib import Path
 
 import pytest
+from repo_scripts import load_script
 
 from lipm_push_env.stats import sign_test_p
 
-SCRIPT = Path(__file__).resolve().parent.parent / "eval" / "paired_table.py"
-
 
 def _script():
-    spec = importlib.util.spec_from_file_location("paired_table", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("eval/paired_table.py")
 
 
 def test_the_sign_test_is_the_exact_binomial_one():

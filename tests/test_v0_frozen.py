@@ -2,21 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
-from pathlib import Path
 
 import mujoco
 import pytest
-
-SCRIPT = Path(__file__).resolve().parent.parent / "scripts" / "env_fingerprint.py"
+from repo_scripts import load_script
 
 
 def _script():
-    spec = importlib.util.spec_from_file_location("env_fingerprint", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("scripts/env_fingerprint.py")
 
 
 def test_v0_trajectories_hash_as_recorded_for_this_mujoco_release():
