@@ -390,10 +390,11 @@ class BipedController:
     def ankles_x(self, qpos: np.ndarray) -> tuple[float, float]:
         """World x of the (left, right) ankle axes from the measured joint angles (forward kinematics)."""
         b = self.biped
-        px, pz, pitch = qpos[b.slices.root_qpos].tolist()
+        q = qpos.tolist()  # one conversion, then list slices: cheaper than two numpy slices
+        px, pz, pitch = q[b.slices.root_qpos]
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
         hip_z = pz + b.pelvis_offset_m[1] + b.hip_offset_m[1]
-        legs = qpos[b.slices.leg_qpos].tolist()
+        legs = q[b.slices.leg_qpos]
         left = leg_ankle_position(hip_x, hip_z, legs[0:3], b.thigh_m, b.shin_m, pitch)
         right = leg_ankle_position(hip_x, hip_z, legs[3:6], b.thigh_m, b.shin_m, pitch)
         return left[0], right[0]
@@ -680,8 +681,8 @@ class BipedController:
             return np.array([
                 bias + kp * (reference - q) - kv * qd
                 for bias, reference, q, qd in zip(
-                    state.qfrc_bias[ix.arm_dof].tolist(), self.arm_reference.tolist(), state.qpos[ix.arm_qpos].tolist(),
-                    state.qvel[ix.arm_dof].tolist(),
+                    state.qfrc_bias.tolist()[ix.arm_dof], self.arm_reference.tolist(), state.qpos.tolist()[ix.arm_qpos],
+                    state.qvel.tolist()[ix.arm_dof],
                 )
             ])
         bias = state.qfrc_bias[ix.arm_dof]

@@ -109,7 +109,9 @@ class ReactionForceObserver:
         """``M(q) qdd`` of the last update, for all degrees of freedom (a view: do not modify)."""
         return self._m_qdd
 
-    def update(self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None) -> None:
+    def update(
+        self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None, resample: bool = True
+    ) -> None:
         """Advance the estimate over one control period of ``dt`` seconds; read it from
         :attr:`force` (or :attr:`push_x`).
 
@@ -121,6 +123,8 @@ class ReactionForceObserver:
         Observers of one robot updated together may share ``M(q) qdd``: pass another one's
         :attr:`inertial_force` of this same update, and this one skips computing it, and sampling
         the velocities (it does not differentiate them).
+        ``resample=False`` leaves the sampled velocities as they were, for a caller that samples
+        them itself (:meth:`sample_velocity`) before the physics advances again.
         """
         if not dt > 0 or dt == math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
@@ -136,7 +140,8 @@ class ReactionForceObserver:
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
-            self.sample_velocity(data)
+            if resample:
+                self.sample_velocity(data)
         bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
         scale = self.dynamics_scale
         if scale == 1.0:

@@ -227,18 +227,21 @@ class Sensing:
 
     def sense(self, state: RobotState) -> RobotState:
         p = self.perturbation
-        self._past.append(state)
-        old = self._past[0]  # the oldest kept: `delay` updates ago once the queue has filled
-        rng = self._rng
-        stds = self._stds
+        past = self._past
+        past.append(state)
+        old = past[0]  # the oldest kept: `delay` updates ago once the queue has filled
+        std_x, std_v, std_f = self._stds
         if self._all_noisy:
             # One call for the three: the same numbers as three rng.normal(0, std) (= 0 + std z) in turn.
-            noise_x, noise_v, noise_f = (0.0 + std * z for std, z in zip(stds, rng.standard_normal(3).tolist()))
+            z_x, z_v, z_f = self._rng.standard_normal(3).tolist()
+            noise_x, noise_v, noise_f = 0.0 + std_x * z_x, 0.0 + std_v * z_v, 0.0 + std_f * z_f
         else:
-            noise_x, noise_v, noise_f = (rng.normal(0.0, std) if std > 0 else 0.0 for std in stds)
+            rng = self._rng
+            noise_x, noise_v, noise_f = (rng.normal(0.0, std) if std > 0 else 0.0 for std in self._stds)
         com_x = old.com_x_m + noise_x
         com_vx = old.com_vx_m_s + noise_v
         force = old.push_force_est_n + p.force_bias_n + noise_f
-        bias = state.qfrc_bias / p.robot_mass_scale if p.robot_mass_scale != 1 else state.qfrc_bias
+        scale = p.robot_mass_scale
+        bias = state.qfrc_bias / scale if scale != 1 else state.qfrc_bias
         # The constructor, not _replace: this runs at every control update.
         return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)

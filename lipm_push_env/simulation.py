@@ -314,7 +314,8 @@ class Simulation:
         mujoco.mj_step(model, data)
         tack = time.perf_counter()
         period = self.period_s
-        first.update(data, period)
+        # The next period samples the velocities again before its last timestep.
+        first.update(data, period, resample=False)
         push = first.push_x
         shared = first.inertial_force
         for observer in observers[1:]:
