@@ -16,11 +16,16 @@ instruction is not a nanosecond (the physics runs more instructions per cycle th
 interpreter, and cache misses count for nothing), so the ratio is not the bench's: use it to
 compare versions, the bench for the targets. Needs valgrind (``apt install valgrind``);
 ~1 min per episode.
+
+``--bytecodes`` counts instead the Python bytecodes an env step executes, by module and by
+function (``sys.settrace``'s opcode events; no valgrind, a few seconds): where the interpreter's
+share goes.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
 import os
 import re
 import shutil
@@ -50,6 +55,53 @@ def workload(env_id: str, episodes: int, resets_only: bool) -> int:
             done = terminated or truncated
     env.close()
     return steps
+
+
+def bytecodes(env_id: str, episodes: int, top: int) -> str:
+    """Python bytecodes executed per env step (``sys.settrace`` with opcode events), by module and
+    by function: where the interpreter's share of the instructions goes, without valgrind."""
+    import numpy as np
+
+    from lipm_push_env.registration import make
+
+    env = make(env_id)
+    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    per_function: collections.Counter = collections.Counter()
+    calls: collections.Counter = collections.Counter()
+
+    def trace(frame, event, arg):
+        code = frame.f_code
+        key = (os.path.basename(code.co_filename), code.co_name)
+        if event == "call":
+            frame.f_trace_opcodes = True
+            calls[key] += 1
+        elif event == "opcode":
+            per_function[key] += 1
+        return trace
+
+    steps = 0
+    for seed in range(episodes):
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            sys.settrace(trace)
+            _, _, terminated, truncated, _ = env.step(action)
+            sys.settrace(None)
+            steps += 1
+            done = terminated or truncated
+    env.close()
+    total = sum(per_function.values())
+    per_module: collections.Counter = collections.Counter()
+    for (module, _), count in per_function.items():
+        per_module[module] += count
+    lines = [f"{env_id}, {episodes} zero-action episodes, {steps} env steps: {total / steps:,.0f} bytecodes per env step"]
+    lines += [f"  {100 * count / total:5.1f}%  {module}" for module, count in per_module.most_common(top)]
+    lines.append("  by function (bytecodes per env step, calls per env step):")
+    lines += [
+        f"  {100 * count / total:5.1f}%  {module}:{name} ({count / steps:,.0f}, {calls[(module, name)] / steps:.1f} calls)"
+        for (module, name), count in per_function.most_common(top)
+    ]
+    return "\n".join(lines)
 
 
 def _count(annotated: str) -> tuple[int, int]:
@@ -91,11 +143,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env-id", default="LipmPush-v1")
     parser.add_argument("--episodes", type=int, default=2, help="zero-action episodes, seeds 0.. (default 2)")
+    parser.add_argument(
+        "--bytecodes", action="store_true",
+        help="count Python bytecodes per env step by module and function instead (no valgrind)",
+    )
+    parser.add_argument("--top", type=int, default=15, help="modules and functions --bytecodes lists (default 15)")
     parser.add_argument("--workload", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--resets-only", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.episodes < 1:
         parser.error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.bytecodes:
+        print(bytecodes(args.env_id, args.episodes, args.top))
+        return 0
     if args.workload:
         print(workload(args.env_id, args.episodes, args.resets_only))
         return 0

@@ -53,3 +53,14 @@ def test_a_bad_episode_count_is_refused_by_name(script, capsys):
     with pytest.raises(SystemExit):
         script.main(["--episodes", "0"])
     assert "--episodes" in capsys.readouterr().err
+
+
+def test_the_bytecode_count_names_the_modules_of_the_control_loop(script):
+    report = script.bytecodes("LipmPush-v1", 1, top=40)
+    first, *rest = report.splitlines()
+    assert "bytecodes per env step" in first and int(first.split(": ")[1].split()[0].replace(",", "")) > 1000
+    listed = "\n".join(rest)
+    for module in ("controller.py", "kinematics.py", "gait.py", "observer.py", "simulation.py", "env.py"):
+        assert module in listed
+    shares = [float(line.split("%")[0]) for line in rest[: rest.index("  by function (bytecodes per env step, calls per env step):")]]
+    assert shares == sorted(shares, reverse=True) and 99.0 <= sum(shares) <= 100.1
