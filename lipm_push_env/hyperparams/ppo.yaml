@@ -44,7 +44,8 @@ LipmPush-v0: &lipm_push
 # shift (a1) with std exp(-4.6) ~= 0.01, set per entry by the callback: at std 0.1 the l_stop
 # jitter alone (5 mm a step) stalls the viscous boxes' walk-ons (16/30 -> 1/30 on training seeds,
 # eval/noise_sensitivity.py), so PPO never saw one succeed and learned to stop in front of them
-# (results/v1-study, std 0.1 on both: viscous 24/100). n_timesteps: lipm-push study's budget per
+# (results/v1-study, std 0.1 on both: viscous 24/100); std 0.03 found no board correction and lost
+# viscous walk-ons on one of two seeds (results/v1-lstop-std-0.03). n_timesteps: lipm-push study's budget per
 # run, ~13 min per run here.
 LipmPush-v1:
   <<: *lipm_push
