@@ -88,6 +88,21 @@ TARGETS = {
 
 
 @dataclasses.dataclass(frozen=True)
+class LoopSplit:
+    """env.step's wall time inside the loop, split as :class:`~lipm_push_env.simulation.Simulation`
+    clocks it (its ``physics_wall_s`` and ``control_wall_s``) [s]. The physics here is the
+    episodes' own ``mj_step`` calls, between which the Python runs; the replay of the same calls
+    back to back (:attr:`BenchResult.physics_wall_s`, the targets' measure) runs with warmer caches."""
+
+    physics_s: float
+    """In ``mj_step`` (and the few lines between a period's two calls)."""
+    control_periods_s: float
+    """The rest of each control period: sensing, controller, commands, observers, checks."""
+    env_s: float
+    """The rest of env.step: action, outcome, reward, observation, info, Gymnasium's wrappers."""
+
+
+@dataclasses.dataclass(frozen=True)
 class BenchResult:
     env_steps: int
     sim_time_s: float
@@ -111,6 +126,8 @@ class BenchResult:
     """The env benchmarked, one of :data:`TARGETS`."""
     machine: str = ""
     """The CPU and its numpy dispatch level (:func:`machine`): the ratios depend on them (README, Speed)."""
+    loop_split: LoopSplit | None = None
+    """The fastest pass's env.step time, split inside the loop (None: not measured)."""
 
     @property
     def targets(self) -> Targets:
@@ -179,14 +196,19 @@ def pin_to_one_core() -> int | None:
     return core
 
 
-def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | PhysicsRecorder | None = None) -> tuple[int, float, float]:
-    """Zero-action episodes; (env steps, simulated time, wall time inside step). ``profiler``
-    (a cProfile profiler or a :class:`PhysicsRecorder`) is enabled around the steps only, as the
-    timing is."""
+def _episodes(
+    env: gym.Env, seeds: range, profiler: cProfile.Profile | PhysicsRecorder | None = None
+) -> tuple[int, float, float, LoopSplit]:
+    """Zero-action episodes; (env steps, simulated time, wall time inside step, that time's
+    :class:`LoopSplit`). ``profiler`` (a cProfile profiler or a :class:`PhysicsRecorder`) is
+    enabled around the steps only, as the timing is."""
     action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     steps, wall = 0, 0.0
+    physics = control = 0.0
     for seed in seeds:
         env.reset(seed=seed)
+        simulation = env.unwrapped.simulation
+        physics_0, control_0 = simulation.physics_wall_s, simulation.control_wall_s
         done = False
         while not done:
             if profiler is not None:
@@ -198,7 +220,9 @@ def _episodes(env: gym.Env, seeds: range, profiler: cProfile.Profile | PhysicsRe
                 profiler.disable()
             steps += 1
             done = terminated or truncated
-    return steps, steps * env.unwrapped.dt, wall
+        physics += simulation.physics_wall_s - physics_0
+        control += simulation.control_wall_s - control_0
+    return steps, steps * env.unwrapped.dt, wall, LoopSplit(physics, control, wall - physics - control)
 
 
 def reference_real_time_factor(env: gym.Env, steps: int = 2000) -> float:
@@ -362,9 +386,11 @@ def measure(
         _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
         recording = record_physics(env, seeds)
         passes = []
+        splits = []
         reference_passes: dict[str, list[float]] = {reference: [] for reference in references}
         for _ in range(repeats):
-            steps, sim_time, step_wall = _episodes(env, seeds)
+            steps, sim_time, step_wall, split = _episodes(env, seeds)
+            splits.append(split)
             passes.append((step_wall, replay_physics(recording)))
             for name, reference in references.items():
                 reference_passes[name].append(reference_real_time_factor(reference, reference_steps))
@@ -377,6 +403,7 @@ def measure(
         steps, sim_time, min(step for step, _ in passes), len(recording.calls), sum(call[2] for call in recording.calls),
         min(physics for _, physics in passes), tuple(passes), components, profile,
         {name: tuple(rates) for name, rates in reference_passes.items()}, env_id, machine(),
+        splits[min(range(repeats), key=lambda i: passes[i][0])],
     )
 
 
@@ -435,6 +462,14 @@ def report(result: BenchResult, top: int = 12) -> str:
             f"  scaled to {SCALE_ENV} at {TARGET_REAL_TIME_FACTOR:g}x (the target's machine): real-time factor "
             f"{r.scaled_real_time_factor:6.1f} (target >= {TARGET_REAL_TIME_FACTOR * targets.over_scale_env_min:g}: {met(ok)})",
         ]
+    split = r.loop_split
+    if split is not None:
+        per_step = 1e6 / r.env_steps
+        lines.append(
+            f"  inside the loop, fastest pass, per env step: physics {split.physics_s * per_step:.0f} us "
+            f"({split.physics_s / r.physics_wall_s:.2f}x its replay), control periods' Python "
+            f"{split.control_periods_s * per_step:.0f} us, the env's own {split.env_s * per_step:.0f} us"
+        )
     lines += [
         "  where env.step's time goes (cProfile, which inflates Python's share), by part, callees included:",
     ]

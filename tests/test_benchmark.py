@@ -44,6 +44,19 @@ def test_figures_are_consistent(result):
     assert result.scaled_real_time_factor > 0
 
 
+def test_the_fastest_pass_is_split_inside_the_loop(result):
+    split = result.loop_split
+    # Simulation's own clocks: its physics and the rest of its periods; the env's work is what is left.
+    assert split.physics_s > 0 and split.control_periods_s > 0 and split.env_s > 0
+    assert split.physics_s + split.control_periods_s + split.env_s == pytest.approx(result.step_wall_s)
+    assert result.as_json()["loop_split"] == {
+        "physics_s": split.physics_s, "control_periods_s": split.control_periods_s, "env_s": split.env_s,
+    }
+    line = next(line for line in benchmark.report(result).splitlines() if "inside the loop" in line)
+    assert f"physics {split.physics_s * 1e6 / result.env_steps:.0f} us" in line
+    assert f"({split.physics_s / result.physics_wall_s:.2f}x its replay)" in line
+
+
 def test_v1_is_benchmarked_against_its_own_targets(result_v1):
     r = result_v1
     assert r.env_id == ENV_ID_V1 and r.targets == benchmark.Targets(2.0, 1.2, None)
@@ -117,6 +130,7 @@ def test_scaled_real_time_factor_is_the_median_ratio_to_walker2d_times_80():
     assert scaled_line.endswith("real-time factor   66.7 (target >= 80: MISSED)")
     assert _result(((0.1, 0.05),), {}).scaled_real_time_factor is None
     assert "scaled to" not in benchmark.report(_result(((0.1, 0.05),), {}))
+    assert "inside the loop" not in benchmark.report(_result(((0.1, 0.05),), {}))  # no split measured
 
 
 def test_v1_needs_1_2_times_walker2d_in_the_same_pass():
