@@ -3,7 +3,7 @@
 Wall-clock timings on these machines drift by 2x within an hour, so a change that saves 3% of
 the Python around the physics cannot be seen by ``lipm-push bench``. Instruction counts under
 valgrind's callgrind are the same from run to run (to ~0.2%), so two versions of the code
-compare exactly, in the same or in different sessions:
+compare closely, in the same or in different sessions:
 
     python scripts/instruction_count.py [--env-id LipmPush-v1] [--episodes 2]
 
