@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import csv
 
-from lipm_push_env.outcomes import COLLIDED, FELL
+from lipm_push_env.outcomes import is_safe
 from lipm_push_env.params import SCENARIO_KINDS as KINDS
 from lipm_push_env.stats import sign_test_p, wilson_interval
 
@@ -37,7 +37,7 @@ def row(label: str, episodes: dict[int, dict[str, str]], base: dict[int, dict[st
     ok = {seed: r["is_success"] == "True" for seed, r in episodes.items()}
     base_ok = {seed: r["is_success"] == "True" for seed, r in base.items()}
     n, successes = len(ok), sum(ok.values())
-    safe = sum(r["outcome"] not in (COLLIDED, FELL) for r in episodes.values())
+    safe = sum(is_safe(r["outcome"]) for r in episodes.values())
     low, high = wilson_interval(successes, n)
     kinds = [sum(ok[s] for s, r in episodes.items() if r["obstacle_kind"] == kind) for kind in KINDS]
     wins = sum(ok[s] and not base_ok[s] for s in ok)
