@@ -196,11 +196,12 @@ def pin_to_one_core() -> int | None:
     return core
 
 
-def _episodes(
+def zero_action_episodes(
     env: gym.Env, seeds: range, profiler: cProfile.Profile | PhysicsRecorder | None = None
 ) -> tuple[int, float, float, LoopSplit]:
     """Zero-action episodes; (env steps, simulated time, wall time inside step, that time's
-    :class:`LoopSplit`). ``profiler`` (a cProfile profiler or a :class:`PhysicsRecorder`) is
+    :class:`LoopSplit`). ``profiler`` (anything with ``enable()`` and ``disable()``: a cProfile
+    profiler, a :class:`PhysicsRecorder`, scripts/instruction_count.py's bytecode counter) is
     enabled around the steps only, as the timing is."""
     action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     steps, wall = 0, 0.0
@@ -297,7 +298,7 @@ def record_physics(env: gym.Env, seeds: range) -> PhysicsRecorder:
     """The physics of ``env.step`` over the episodes of ``seeds``, recorded."""
     recorder = PhysicsRecorder(env)
     try:
-        _episodes(env, seeds, recorder)
+        zero_action_episodes(env, seeds, recorder)
     finally:
         recorder.disable()
     return recorder
@@ -354,7 +355,7 @@ def profile_episodes(env: gym.Env, seeds: range) -> tuple[dict[str, float], dict
     """Where env.step's time goes: (share of each of :data:`COMPONENTS` with its callees, the rest
     named "the rest", then each of :data:`WITHIN`; share of each group's own time, largest first)."""
     profiler = cProfile.Profile()
-    _episodes(env, seeds, profiler)
+    zero_action_episodes(env, seeds, profiler)
     stats = pstats.Stats(profiler).stats
     groups: dict[str, float] = defaultdict(float)
     inclusive: dict[str, float] = defaultdict(float)
@@ -383,13 +384,13 @@ def measure(
     references = _reference_envs(reference_steps)
     try:
         seeds = range(seed, seed + episodes)
-        _episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
+        zero_action_episodes(env, range(seed, seed + 1))  # warm-up: the cached start, first-call costs
         recording = record_physics(env, seeds)
         passes = []
         splits = []
         reference_passes: dict[str, list[float]] = {reference: [] for reference in references}
         for _ in range(repeats):
-            steps, sim_time, step_wall, split = _episodes(env, seeds)
+            steps, sim_time, step_wall, split = zero_action_episodes(env, seeds)
             splits.append(split)
             passes.append((step_wall, replay_physics(recording)))
             for name, reference in references.items():

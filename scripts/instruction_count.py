@@ -39,57 +39,59 @@ _MJ_STEP = re.compile(r"^\s*([\d,]+)\s.*:mj_step\s")
 
 def workload(env_id: str, episodes: int, resets_only: bool) -> int:
     """Run the episodes (or only their resets); return the env steps taken."""
-    import numpy as np
-
+    from lipm_push_env.benchmark import zero_action_episodes
     from lipm_push_env.registration import make
 
     env = make(env_id)
-    steps = 0
-    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-    for seed in range(episodes):
-        env.reset(seed=seed)
-        done = resets_only
-        while not done:
-            _, _, terminated, truncated, _ = env.step(action)
-            steps += 1
-            done = terminated or truncated
+    if resets_only:
+        for seed in range(episodes):
+            env.reset(seed=seed)
+        steps = 0
+    else:
+        steps = zero_action_episodes(env, range(episodes))[0]
     env.close()
     return steps
+
+
+class _BytecodeCounter:
+    """Counts the Python bytecodes of the frames called while enabled (``sys.settrace``'s opcode
+    events), by (module file, function); :func:`~lipm_push_env.benchmark.zero_action_episodes`
+    enables it around each env step."""
+
+    def __init__(self):
+        self.per_function: collections.Counter = collections.Counter()
+        self.calls: collections.Counter = collections.Counter()
+
+    def _trace(self, frame, event, arg):
+        code = frame.f_code
+        if code is _BytecodeCounter.disable.__code__:  # the counter's own exit, not the step's
+            return None
+        key = (os.path.basename(code.co_filename), code.co_name)
+        if event == "call":
+            frame.f_trace_opcodes = True
+            self.calls[key] += 1
+        elif event == "opcode":
+            self.per_function[key] += 1
+        return self._trace
+
+    def enable(self) -> None:
+        sys.settrace(self._trace)
+
+    def disable(self) -> None:
+        sys.settrace(None)
 
 
 def bytecodes(env_id: str, episodes: int, top: int) -> str:
     """Python bytecodes executed per env step (``sys.settrace`` with opcode events), by module and
     by function: where the interpreter's share of the instructions goes, without valgrind."""
-    import numpy as np
-
+    from lipm_push_env.benchmark import zero_action_episodes
     from lipm_push_env.registration import make
 
     env = make(env_id)
-    action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-    per_function: collections.Counter = collections.Counter()
-    calls: collections.Counter = collections.Counter()
-
-    def trace(frame, event, arg):
-        code = frame.f_code
-        key = (os.path.basename(code.co_filename), code.co_name)
-        if event == "call":
-            frame.f_trace_opcodes = True
-            calls[key] += 1
-        elif event == "opcode":
-            per_function[key] += 1
-        return trace
-
-    steps = 0
-    for seed in range(episodes):
-        env.reset(seed=seed)
-        done = False
-        while not done:
-            sys.settrace(trace)
-            _, _, terminated, truncated, _ = env.step(action)
-            sys.settrace(None)
-            steps += 1
-            done = terminated or truncated
+    counter = _BytecodeCounter()
+    steps = zero_action_episodes(env, range(episodes), counter)[0]
     env.close()
+    per_function, calls = counter.per_function, counter.calls
     total = sum(per_function.values())
     per_module: collections.Counter = collections.Counter()
     for (module, _), count in per_function.items():
