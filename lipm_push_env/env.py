@@ -118,9 +118,14 @@ class RewardParams(Params):
     gap_weight: float = bounded(10.0, ge=0, doc="weight of the terminal gap term of a stop, per metre off the target gap [1/m]")
     gap_target_m: float = bounded(0.05, ge=0, doc="target distance from the front surface to the obstacle at a stop [m]")
     stall_penalty: float = bounded(0.0, ge=0, doc="terminal penalty of a stall (stopped where that is no success: a task failure, if a safe one)")
+    timeout_penalty: float = bounded(
+        0.0, ge=0, doc="penalty on the step that reaches the time limit with no other outcome (no success: a task failure, if a safe one)"
+    )
 
 
-REWARD_TERMS = ("reward_success", "reward_collision", "reward_fall", "reward_zmp", "reward_ctrl", "reward_gap", "reward_stall")
+REWARD_TERMS = (
+    "reward_success", "reward_collision", "reward_fall", "reward_zmp", "reward_ctrl", "reward_gap", "reward_stall", "reward_timeout",
+)
 """The reward's terms, each in ``info``; the reward is their sum."""
 
 
@@ -266,6 +271,7 @@ def reward_terms(
         "reward_ctrl": -weights.ctrl_cost_weight * float(np.dot(action, action)),
         "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == STOPPED else 0.0,
         "reward_stall": -weights.stall_penalty if outcome == outcomes.STALLED else 0.0,
+        "reward_timeout": -weights.timeout_penalty if outcome == TIMEOUT else 0.0,
     }
 
 
@@ -367,6 +373,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
       where it does not help;
     - ``reward_stall``: ``-stall_penalty`` on a "stalled" step (v1's rules; 0 by default, 5 in v1:
       stopping where the task asked to walk on, or out of reach, fails the task, if safely);
+    - ``reward_timeout``: ``-timeout_penalty`` on the step that reaches the time limit with no
+      other outcome ("timeout"; 0 by default and in v1);
     - ``reward_gap``: ``-gap_weight * |gap - gap_target_m|`` on a "stopped" step, ``gap`` the
       distance from the robot's front surface to the obstacle: stop short of it, not far away.
 
@@ -491,6 +499,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         gap_weight: float = RewardParams.gap_weight,
         gap_target_m: float = RewardParams.gap_target_m,
         stall_penalty: float = RewardParams.stall_penalty,
+        timeout_penalty: float = RewardParams.timeout_penalty,
         scenario_ranges: ScenarioRanges | Mapping[str, Any] | None = None,
         gait: GaitParams | Mapping[str, Any] | None = None,
         servo: ServoParams | Mapping[str, Any] | None = None,
@@ -547,6 +556,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             success_reward=success_reward, collision_penalty=collision_penalty, fall_penalty=fall_penalty,
             zmp_margin_weight=zmp_margin_weight, zmp_margin_scale_m=zmp_margin_scale_m, ctrl_cost_weight=ctrl_cost_weight,
             gap_weight=gap_weight, gap_target_m=gap_target_m, stall_penalty=stall_penalty,
+            timeout_penalty=timeout_penalty,
         )
         self.scenario_ranges = params_from(ScenarioRanges, scenario_ranges, "scenario_ranges")
         self.gait = params_from(GaitParams, gait, "gait")

@@ -94,6 +94,8 @@ PPO_ARGS = (
     "ent_coef",
     "vf_coef",
     "max_grad_norm",
+    "use_sde",
+    "sde_sample_freq",
 )
 
 # How run.json files recorded the config before the file took rl-zoo3's syntax.
@@ -121,7 +123,10 @@ class TrainConfig(Params):
     """Initial log standard deviation of each action entry, which :data:`ZERO_INIT_ACTION_HEAD` sets
     on a fresh model in place of ``log_std_init``'s one value for all (the file's
     ``callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: [...]}}]``, rl-zoo3's form for
-    a callback's keyword arguments); empty: ``log_std_init`` for every entry."""
+    a callback's keyword arguments); empty: ``log_std_init`` for every entry. With :attr:`use_sde`
+    an entry is the log of the action's standard deviation where the policy's features have unit
+    root mean square (each entry of the action's column of gSDE's matrix gets ``log_std -
+    log(sqrt(features))``)."""
     policy: str = "MlpPolicy"
     """stable-baselines3 policy name: "MlpPolicy" or "MultiInputPolicy"."""
     learning_rate: float = bounded(3e-4, gt=0, doc="Adam step size")
@@ -134,6 +139,14 @@ class TrainConfig(Params):
     ent_coef: float = bounded(0.0, ge=0, doc="entropy bonus weight")
     vf_coef: float = bounded(0.5, ge=0, doc="value-loss weight")
     max_grad_norm: float = bounded(0.5, gt=0, doc="gradient-norm clip")
+    use_sde: bool = False
+    """Generalized state-dependent exploration (gSDE): the exploration noise is a linear function of
+    the policy's last hidden features, its matrix drawn anew every ``sde_sample_freq`` steps, in
+    place of white Gaussian noise at every step. Its log-std is then a (features, actions) matrix
+    (``log_std_init`` sets every entry; :attr:`action_log_std` each action's column)."""
+    sde_sample_freq: int = bounded(
+        -1, ge=-1, doc="env steps (per env) between draws of gSDE's noise matrix; -1: only at the start of each rollout"
+    )
     log_std_init: float = bounded(0.0, doc="initial log standard deviation of the Gaussian policy (log of action units)")
     net_arch_pi: tuple[int, ...] = bounded((64, 64), ge=1, doc="hidden layer widths of the policy network")
     net_arch_vf: tuple[int, ...] = bounded((64, 64), ge=1, doc="hidden layer widths of the value network")
@@ -157,6 +170,10 @@ class TrainConfig(Params):
             items = value if isinstance(value, tuple) else (value,)
             if f.name in _CHOICES and any(item not in _CHOICES[f.name] for item in items):
                 raise ValueError(f"TrainConfig.{f.name} must be one of {_CHOICES[f.name]}, got {value!r}")
+        if self.sde_sample_freq == 0:
+            raise ValueError("TrainConfig.sde_sample_freq must be -1 (a draw per rollout) or >= 1, got 0")
+        if self.sde_sample_freq != -1 and not self.use_sde:
+            raise ValueError(f"TrainConfig.sde_sample_freq ({self.sde_sample_freq}) needs use_sde: true")
         if self.action_log_std and ZERO_INIT_ACTION_HEAD not in self.callback:
             raise ValueError(f"TrainConfig.action_log_std needs the callback {ZERO_INIT_ACTION_HEAD}, which sets it")
         rollout = self.n_steps * self.n_envs

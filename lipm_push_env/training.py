@@ -125,6 +125,10 @@ class ZeroInitActionHead(BaseCallback):
     run keeps its weights; the update count is checked too because rl-zoo3's ``--trained-agent``
     restarts the timestep count at 0. The head still learns (its gradient is latent x dL/da),
     unlike a zeroed hidden layer.
+
+    ``log_std`` sets each action entry's initial log standard deviation. Under gSDE
+    (``use_sde``), whose log-std is a (features, actions) matrix, it is the log std at features of
+    unit root mean square: each entry of action j's column becomes ``log_std[j] - log(sqrt(F))``.
     """
 
     def __init__(self, log_std: Sequence[float] | None = None, verbose: int = 0):
@@ -140,9 +144,15 @@ class ZeroInitActionHead(BaseCallback):
                 policy.action_net.weight.zero_()
                 policy.action_net.bias.zero_()
                 if self.log_std is not None:
-                    if len(self.log_std) != policy.log_std.numel():
-                        raise ValueError(f"log_std has {len(self.log_std)} entries, the action {policy.log_std.numel()}")
-                    policy.log_std.copy_(torch.tensor(self.log_std))
+                    actions = policy.log_std.shape[-1]
+                    if len(self.log_std) != actions:
+                        raise ValueError(f"log_std has {len(self.log_std)} entries, the action {actions}")
+                    log_std = torch.tensor(self.log_std, dtype=policy.log_std.dtype)
+                    if policy.log_std.dim() == 2:
+                        # gSDE: action j's std is sqrt(sum_i f_i^2 exp(2 log_std[i, j])) for features f; a
+                        # column at log_std[j] - log(sqrt(F)) gives exp(log_std[j]) at features of unit RMS.
+                        log_std = log_std - 0.5 * math.log(policy.log_std.shape[0])
+                    policy.log_std.copy_(log_std.expand_as(policy.log_std))
 
     def _on_step(self) -> bool:
         return True

@@ -403,6 +403,10 @@ def test_reward_terms_follow_their_documented_formulas():
     assert crash["reward_success"] == crash["reward_gap"] == 0.0
     assert reward_terms("fell", False, 1.0, np.zeros(2), 0.0, w)["reward_fall"] == -w.fall_penalty
     assert reward_terms(None, False, 1.0, np.zeros(2), 0.0, w)["reward_zmp"] == w.zmp_margin_weight
+    paying = RewardParams(stall_penalty=5.0, timeout_penalty=3.0)
+    for outcome, stall, timeout in (("stalled", -5.0, 0.0), ("timeout", 0.0, -3.0), ("stopped", 0.0, 0.0), (None, 0.0, 0.0)):
+        terms = reward_terms(outcome, False, 1.0, np.zeros(2), 0.05, paying)
+        assert (terms["reward_stall"], terms["reward_timeout"]) == (stall, timeout), outcome
 
 
 # --- construction, pickling and vector envs -------------------------------------------------------------
@@ -528,5 +532,14 @@ def test_the_env_truncates_itself_at_its_time_limit_as_a_timeout(rule):
     rows = [environment.step(ZERO) for _ in range(3)]
     assert [r[3] for r in rows] == [False, False, True] and not any(r[2] for r in rows)
     assert rows[-1][4]["outcome"] == "timeout" and not rows[-1][4]["is_success"] and rows[-1][4]["is_safe"]
+    assert [r[4]["reward_timeout"] for r in rows] == [0.0, 0.0, 0.0]
     with pytest.raises(ValueError, match="time_limit_steps must be >= 1"):
         LipmPushEnv(time_limit_steps=0)
+    # A timeout penalty is paid once, on the step that reaches the limit.
+    penalised = LipmPushEnv(time_limit_steps=3, success_rule=rule, timeout_penalty=4.0)
+    penalised.reset(seed=0, options=WALL)
+    again = [penalised.step(ZERO) for _ in range(3)]
+    assert [r[4]["reward_timeout"] for r in again] == [0.0, 0.0, -4.0]
+    assert [r[1] for r in again] == pytest.approx([rows[0][1], rows[1][1], rows[2][1] - 4.0], abs=1e-12)
+    with pytest.raises(ValueError, match="timeout_penalty must be >= 0"):
+        LipmPushEnv(timeout_penalty=-1.0)

@@ -7,6 +7,7 @@ import inspect
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 import yaml
@@ -76,6 +77,31 @@ def test_a_fresh_model_explores_with_the_entrys_log_std_per_action_entry():
         config.replace(callback=())
 
 
+def test_under_gsde_each_entrys_log_std_is_the_std_at_features_of_unit_rms():
+    from lipm_push_env import training
+
+    config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1").quick().replace(use_sde=True, sde_sample_freq=4)
+    env = training.build_vec_env(config, seed=0)
+    try:
+        model = training.build_model(config, env, seed=0, tensorboard_log=None)
+        obs = env.reset()
+    finally:
+        env.close()
+    policy = model.policy
+    assert model.use_sde and model.sde_sample_freq == 4 and policy.log_std.shape == (64, 2)
+    np.testing.assert_allclose(policy.log_std.detach().numpy(), np.tile([-2.3, -4.6], (64, 1)) - 0.5 * np.log(64), rtol=1e-6)
+    assert not policy.action_net.weight.detach().numpy().any()
+    with torch.no_grad():
+        observation = torch.as_tensor(obs, dtype=torch.float32)
+        std = policy.get_distribution(observation).distribution.stddev.numpy()
+        features = policy.mlp_extractor.forward_actor(policy.extract_features(observation, policy.pi_features_extractor)).numpy()
+    # Independently: sqrt(sum_i f_i^2 sigma_ij^2 + eps) with sigma_ij = exp(log_std[j]) / sqrt(F), i.e.
+    # exp(log_std[j]) * RMS(f) under SB3's variance floor eps (1e-6).
+    rms = np.sqrt(np.mean(features**2, axis=1, keepdims=True))
+    np.testing.assert_allclose(std, np.sqrt((rms * np.exp([-2.3, -4.6])) ** 2 + policy.action_dist.epsilon), rtol=1e-5)
+    np.testing.assert_array_equal(model.predict(obs, deterministic=True)[0], 0.0)
+
+
 def test_the_shipped_policys_recorded_config_is_the_v0_entry():
     # run.json predates rl-zoo3's syntax (zero_init_action: true, activation "tanh"); it still reads,
     # as what the file's v0 entry gives today, so the shipped policy is reproducible from the file.
@@ -134,7 +160,8 @@ def test_normalize_reads_rl_zoo3s_forms_with_vecnormalizes_defaults(tmp_path, en
             "callback:\n    - lipm_push_env.training.ZeroInitActionHead:\n        log_std: [-1.0, -3.0]",
             {"callback": (ZERO_INIT_ACTION_HEAD,), "action_log_std": (-1.0, -3.0)},
         ),
-        ("n_steps: 64", {"callback": ()}),
+        ("n_steps: 64", {"callback": (), "use_sde": False, "sde_sample_freq": -1}),
+        ("use_sde: true\n  sde_sample_freq: 8", {"use_sde": True, "sde_sample_freq": 8}),
     ],
 )
 def test_other_forms_rl_zoo3_accepts_read_as_it_reads_them(tmp_path, entry, fields):
@@ -181,6 +208,10 @@ def test_other_forms_rl_zoo3_accepts_read_as_it_reads_them(tmp_path, entry, fiel
         ("n_steps: 16\n  batch_size: 64", r"batch_size \(64\) must be <= n_steps \* n_envs \(16\)"),
         ("gamma: 1.5", "gamma must be <= 1"),
         ("env_kwargs: [1]", "env_kwargs must be a mapping"),
+        ("sde_sample_freq: 8", r"sde_sample_freq \(8\) needs use_sde: true"),
+        ("use_sde: true\n  sde_sample_freq: 0", "sde_sample_freq must be -1 .* or >= 1, got 0"),
+        ("use_sde: true\n  sde_sample_freq: -2", "sde_sample_freq must be >= -1"),
+        ("use_sde: 1", "use_sde must be true or false"),
     ],
 )
 def test_bad_entries_name_the_key_and_the_file(tmp_path, entry, message):
