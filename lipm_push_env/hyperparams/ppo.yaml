@@ -6,7 +6,8 @@
 # lipm_push_env.training.ZeroInitActionHead (the untrained policy's mean action is exactly 0), with
 # one keyword argument in zoo's {name: {keyword: value}} form, log_std: the initial log standard
 # deviation of each action entry, in place of log_std_init's one value.
-# Other keys: n_envs, n_timesteps, policy, env_kwargs and PPO's arguments; a missing key takes
+# Other keys: n_envs, n_timesteps, policy, env_kwargs and PPO's arguments (use_sde and
+# sde_sample_freq among them: gSDE, where each log_std entry is the std at features of unit RMS); a missing key takes
 # stable-baselines3's default, an unknown one is an error. Floats need a dot (YAML 1.1 reads 3e-4 as
 # text). The vector env and checkpoints are the command line's (--vec-env; --checkpoint-freq, zoo's
 # --save-freq).
