@@ -89,6 +89,11 @@ class StudyConfig(Params):
     hyperparameters: tuple[tuple[tuple[str, Any], ...], ...] = ((),)
     """The grid of PPO settings to train each method and seed with: one tuple of (name, value) per
     point, each overriding the config file's entry; ``((),)`` is the file's entry alone."""
+    config_file: str = ""
+    """The hyperparameter file whose ``env_id`` entry every run trains with (rl-zoo3's syntax, see
+    :mod:`lipm_push_env.train_config`); empty: the package's ``hyperparams/ppo.yaml``. Its
+    ``env_kwargs`` shape training only: every evaluation plays the env id as registered, with
+    :attr:`env_kwargs` and the method's own."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -103,12 +108,23 @@ class StudyConfig(Params):
             raise ValueError(f"StudyConfig.seeds must be distinct, got {self.seeds!r}")
         if not self.hyperparameters:
             raise ValueError("StudyConfig.hyperparameters must hold at least one point (() for the file's entry)")
+        if self.config_file and not Path(self.config_file).is_file():
+            raise ValueError(f"StudyConfig.config_file {self.config_file!r} is not a file")
 
     def as_json(self) -> dict[str, Any]:
         record = dataclasses.asdict(self)
         record["hyperparameters"] = [dict(point) for point in self.hyperparameters]
         record["env_kwargs"] = dict(self.env_kwargs)
+        if not self.config_file:
+            del record["config_file"]  # as studies recorded their settings before the field existed
         return json.loads(json.dumps(record))
+
+    @property
+    def config_path(self) -> Path:
+        """:attr:`config_file`, or the package's hyperparameter file where it is empty."""
+        from .train_config import DEFAULT_CONFIG_PATH
+
+        return Path(self.config_file) if self.config_file else DEFAULT_CONFIG_PATH
 
 
 @dataclasses.dataclass(frozen=True)
@@ -143,13 +159,13 @@ def evaluation_set(config: StudyConfig):
 
 
 def _train_config(config: StudyConfig, spec: RunSpec):
-    from .train_config import DEFAULT_CONFIG_PATH, load_config
+    from .train_config import load_config
 
     point = dict(config.hyperparameters[spec.point])
-    entry = load_config(DEFAULT_CONFIG_PATH, config.env_id)
+    entry = load_config(config.config_path, config.env_id)
     env_kwargs = {**entry.env_kwargs, **dict(config.env_kwargs), **METHODS[spec.method]}
     return load_config(
-        DEFAULT_CONFIG_PATH, config.env_id, n_timesteps=config.timesteps, checkpoint_freq=config.checkpoint_freq,
+        config.config_path, config.env_id, n_timesteps=config.timesteps, checkpoint_freq=config.checkpoint_freq,
         env_kwargs=env_kwargs, **point,
     )
 
@@ -376,6 +392,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--env-kwarg", action="append", default=[], metavar="NAME=VALUE",
         help="an env kwarg for every run and evaluation (repeatable), e.g. --env-kwarg stall_penalty=5",
     )
+    parser.add_argument(
+        "--config", default="", metavar="FILE",
+        help="hyperparameter YAML whose v1 entry every run trains with (default: the package's hyperparams/ppo.yaml)",
+    )
     parser.add_argument("--backend", choices=BACKENDS, default="local")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local backend: runs in parallel (default: the CPUs)")
     parser.add_argument("--address", default=None, help="ray backend: the cluster's address (default: a local Ray)")
@@ -426,7 +446,7 @@ def run(args: argparse.Namespace) -> int:
             methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
-            env_kwargs=env_kwargs_of(args.env_kwarg),
+            env_kwargs=env_kwargs_of(args.env_kwarg), config_file=args.config,
         )
         validation_set(config), evaluation_set(config)  # too few scenarios for the kinds is an error before any training
         out = Path(args.out_dir)

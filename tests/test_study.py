@@ -34,6 +34,25 @@ def test_bad_settings_raise_naming_them(changes, message):
         StudyConfig(**changes)
 
 
+def test_a_config_file_trains_every_run_with_its_entry_and_is_recorded_only_when_given(tmp_path):
+    from lipm_push_env.study import _train_config
+
+    assert "config_file" not in StudyConfig().as_json()  # studies recorded before the field resume as they were
+    path = tmp_path / "ppo.yaml"
+    path.write_text(
+        "LipmPush-v1:\n  n_steps: 64\n  batch_size: 32\n  use_sde: true\n  sde_sample_freq: 8\n"
+        "  env_kwargs: {stall_penalty: 10.0}\n"
+    )
+    config = StudyConfig(config_file=str(path), env_kwargs=(("timeout_penalty", 2.0),))
+    assert config.as_json()["config_file"] == str(path)
+    train = _train_config(config, RunSpec("direct", 0, 0))
+    assert (train.n_steps, train.use_sde, train.sde_sample_freq) == (64, True, 8)
+    assert train.env_kwargs == {"stall_penalty": 10.0, "timeout_penalty": 2.0, "action_mode": "direct"}
+    assert _train_config(StudyConfig(), RunSpec("residual", 0, 0)).n_steps == 1024  # the package's entry
+    with pytest.raises(ValueError, match="config_file 'nowhere.yaml' is not a file"):
+        StudyConfig(config_file="nowhere.yaml")
+
+
 def test_a_set_too_small_for_the_obstacle_kinds_fails_before_any_training(tmp_path):
     with pytest.raises(SystemExit, match="n must be an integer >= 4"):
         cli.main(["study", "--out-dir", str(tmp_path / "s"), "--validation-episodes", "2"])
