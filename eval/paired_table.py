@@ -2,7 +2,8 @@
 
     python eval/paired_table.py BASE.csv:POLICY LABEL=RUN.csv:POLICY [LABEL=RUN.csv:POLICY ...]
 
-Each argument names an ``episodes.csv`` of ``lipm-push eval`` and the policy to read from it.
+Each argument names an ``episodes.csv`` of ``lipm-push eval`` (or an ``episodes.jsonl`` store, as
+``lipm-push study`` keeps its evaluations in) and the policy to read from it.
 Per row: task success with its 95% Wilson interval, safety, successes by obstacle kind, and the
 scenarios (matched by reset seed) it wins and loses against the base, with the exact two-sided
 sign test's p-value of those discordant pairs (ties, both succeeding or both failing, carry no
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 
 from lipm_push_env.outcomes import is_safe
 from lipm_push_env.params import SCENARIO_KINDS as KINDS
@@ -25,7 +27,12 @@ def load(spec: str) -> dict[int, dict[str, str]]:
     if not path:
         raise SystemExit(f"paired_table: expected PATH:POLICY, got {spec!r}")
     with open(path, newline="", encoding="utf-8") as handle:
-        rows = {int(r["seed"]): r for r in csv.DictReader(handle) if r["policy"] == policy}
+        if path.endswith(".jsonl"):
+            # The store's records, their values as the CSV spells them (True, not true).
+            records = [{key: str(value) for key, value in json.loads(line).items()} for line in handle if line.strip()]
+        else:
+            records = list(csv.DictReader(handle))
+    rows = {int(r["seed"]): r for r in records if r["policy"] == policy}
     if not rows:
         raise SystemExit(f"paired_table: no episode of policy {policy!r} in {path}")
     return rows

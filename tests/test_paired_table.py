@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import math
 import sys
 from pathlib import Path
@@ -48,6 +49,14 @@ def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[2].startswith("| base: analytic | 50.0% ") and lines[2].endswith("| 0 / 0 | 1.00 |")
     assert lines[3].startswith("| mine | 50.0% ") and "| 75.0% | 1 | 0 | 0 | 1 | 1 / 1 | 1.00 |" in lines[3]
+    # The same episodes from a study's JSON-lines store read the same.
+    store = tmp_path / "episodes.jsonl"
+    with open(tmp_path / "other.csv", newline="", encoding="utf-8") as handle:
+        records = [{**r, "seed": int(r["seed"]), "is_success": r["is_success"] == "True"} for r in csv.DictReader(handle)]
+    store.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
+    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"mine={store}:residual"])
+    assert script.main() == 0
+    assert capsys.readouterr().out.splitlines()[3] == lines[3]
     short = _write(tmp_path / "short.csv", "residual", [(1, "wall", True, "stopped")])
     monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"short={short}"])
     with pytest.raises(SystemExit, match="other scenarios than the base"):
