@@ -123,6 +123,11 @@ class RewardParams(Params):
     )
 
 
+REWARD_KWARGS = tuple(f.name for f in dataclasses.fields(RewardParams))
+"""The env kwargs that weigh the reward's terms and nothing else: the dynamics, the observation and
+the outcome (success, safety) do not depend on them, so a policy trained under other weights plays
+the same task."""
+
 REWARD_TERMS = (
     "reward_success", "reward_collision", "reward_fall", "reward_zmp", "reward_ctrl", "reward_gap", "reward_stall", "reward_timeout",
 )

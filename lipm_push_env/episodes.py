@@ -102,15 +102,22 @@ def _model_dir(policy_name: str, model_dir, model_dirs: Mapping[str, Any] | None
 
 
 def trained_policy(model_dir: Path, env: gym.Env, env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
-    """The trained policy in ``model_dir`` (its deterministic action), checked against the env it is evaluated on."""
+    """The trained policy in ``model_dir`` (its deterministic action), checked against the env it is
+    evaluated on: the env id and kwargs its run recorded must be ``env_id`` and ``env_kwargs``, except
+    the reward's weights (:data:`~lipm_push_env.env.REWARD_KWARGS`), which change neither what the
+    policy sees nor what counts as success."""
+    from .env import REWARD_KWARGS
     from .training import RUN_FILE, load_policy
+
+    def task_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        return {name: value for name, value in json.loads(json.dumps(dict(kwargs))).items() if name not in REWARD_KWARGS}
 
     key = str(model_dir.resolve())
     if key not in _policies:
         run_file = model_dir / RUN_FILE
         if run_file.is_file():
             trained = json.loads(run_file.read_text(encoding="utf-8"))["config"]
-            if trained["env_id"] != env_id or trained["env_kwargs"] != json.loads(json.dumps(dict(env_kwargs))):
+            if trained["env_id"] != env_id or task_kwargs(trained["env_kwargs"]) != task_kwargs(env_kwargs):
                 raise ValueError(
                     f"{model_dir} was trained on {trained['env_id']} with env_kwargs {trained['env_kwargs']}, "
                     f"not on {env_id} with {dict(env_kwargs)}"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -82,3 +83,30 @@ def test_a_policys_identity_is_its_model_files_or_its_action(tmp_path):
     assert policy_identities(["residual"], "LipmPush-v1", {"residual": a}) == {"residual": ids["residual"]}
     assert policy_identities(["residual"], "LipmPush-v1", {"residual": b}) != {"residual": ids["residual"]}
     assert policy_identities(["constant"], "LipmPush-v1")["constant"] == "LipmPush-v1 constant [0.0, 0.0]"
+
+
+def test_a_policy_trained_under_other_reward_weights_plays_the_same_task_but_not_another_env(tmp_path):
+    import shutil
+
+    from lipm_push_env import episodes
+    from lipm_push_env.env import REWARD_KWARGS
+
+    assert {"stall_penalty", "timeout_penalty", "collision_penalty", "success_reward"} <= set(REWARD_KWARGS)
+    source = Path(shipped_policy_dir("LipmPush-v1"))
+    env = episodes.make("LipmPush-v1")
+    for name, kwargs, plays in (
+        ("reward", {"stall_penalty": 10.0, "timeout_penalty": 10.0}, True),
+        ("direct", {"action_mode": "direct"}, False),
+    ):
+        where = tmp_path / name
+        shutil.copytree(source, where)
+        record = json.loads((where / "run.json").read_text())
+        record["config"]["env_kwargs"] = kwargs
+        (where / "run.json").write_text(json.dumps(record))
+        if plays:
+            act = episodes.trained_policy(where, env, "LipmPush-v1", {})
+            assert act(env.reset(seed=0)[0]).shape == (2,)
+        else:
+            with pytest.raises(ValueError, match=r"was trained on LipmPush-v1 with env_kwargs \{'action_mode': 'direct'\}"):
+                episodes.trained_policy(where, env, "LipmPush-v1", {})
+    env.close()
