@@ -18,14 +18,12 @@ import collections
 import numpy as np
 
 from lipm_push_env.controller import Mode
-from lipm_push_env.evaluation import EVAL_SEED_BASE, make_scenario_set
-from lipm_push_env.episodes import env_scenario_ranges
+from lipm_push_env.evaluation import EVAL_SEED_BASE
 from lipm_push_env.registration import ENV_ID_V1, make
+from lipm_push_env.study import StudyConfig, evaluation_set
 from lipm_push_env.training import load_policy
 
 KINDS = ("board", "viscous")
-EVAL_SET_SEED = 0
-EVAL_EPISODES = 400
 
 
 def play(env, act, seed: int, options: dict) -> tuple[bool, str]:
@@ -50,7 +48,7 @@ def main() -> int:
         if not sep:
             parser.error(f"expected LABEL=MODEL_DIR, got {spec!r}")
         players[label] = load_policy(where, env).predict
-    scenarios = make_scenario_set(env_scenario_ranges(ENV_ID_V1), EVAL_EPISODES, EVAL_SET_SEED)
+    scenarios = evaluation_set(StudyConfig())  # lipm-push eval's v1 set, as the study's
     counts: collections.Counter = collections.Counter()
     for index, scenario in enumerate(scenarios):
         if scenario.obstacle_kind not in KINDS:

@@ -20,12 +20,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-from lipm_push_env.episodes import env_scenario_ranges, run_episode
-from lipm_push_env.evaluation import EVAL_SEED_BASE, make_scenario_set, run_evaluation
+from lipm_push_env.episodes import run_episode
+from lipm_push_env.evaluation import EVAL_SEED_BASE, run_evaluation
 from lipm_push_env.registration import ENV_ID_V1
+from lipm_push_env.study import StudyConfig, evaluation_set
 
-EVAL_SET_SEED = 0
-EVAL_EPISODES = 400
 
 
 def main() -> int:
@@ -35,7 +34,7 @@ def main() -> int:
     parser.add_argument("--base", required=True, help="episodes of the default analytic controller (csv or jsonl)")
     parser.add_argument("--workers", type=int, default=1)
     args = parser.parse_args()
-    scenarios = make_scenario_set(env_scenario_ranges(ENV_ID_V1), EVAL_EPISODES, EVAL_SET_SEED)
+    scenarios = evaluation_set(StudyConfig())  # lipm-push eval's v1 set, as the study's
     rows = []
     for threshold in args.thresholds:
         out = args.out / f"{threshold:g}"
