@@ -9,7 +9,7 @@ LipmPush-v1``, into ``OUT/<threshold>/episodes.jsonl`` (resumable), and prints
 ``eval/paired_table.py``'s table against the default controller's episodes in BASE.
 
     python results/v1-gsde-task-reward/give_way_threshold.py --out runs/give-way-threshold \\
-        --base results/v1-gsde-task-reward/study/baselines/evaluation/episodes.jsonl 0.01 0.02 0.04
+        --base results/v1-gsde-task-reward/episodes/baselines.csv 0.01 0.02 0.04
 """
 
 from __future__ import annotations
