@@ -89,6 +89,38 @@ class Mode(enum.Enum):
     """Stopped after contact: standing, the arms still pushing."""
 
 
+class LoopArrays(NamedTuple):
+    """Views of the MjData arrays a control update reads and writes, taken once per MjData.
+
+    Reading ``data.qpos`` builds a new numpy view at every access (~0.2 us, ten times a cached
+    view's); these arrays have a fixed size for the data's lifetime (``mj_copyData`` writes into
+    them), so a loop that steps one MjData keeps one ``LoopArrays`` of it.
+    """
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qfrc_bias: np.ndarray
+    sensordata: np.ndarray
+    subtree_com: np.ndarray
+    leg_act: np.ndarray
+    """The leg servos' activations (their set-points), ``biped.slices.leg_act`` of ``data.act``."""
+    leg_ctrl: np.ndarray
+    """The leg servos' ctrl (their set-point rates)."""
+    arm_ctrl: np.ndarray
+    """The arm motors' ctrl (their torques)."""
+
+    @classmethod
+    def of(cls, biped: Biped, data: mujoco.MjData) -> LoopArrays:
+        ix = biped.slices
+        for name in ("leg_act", "leg_actuators", "arm_actuators"):
+            if not isinstance(getattr(ix, name), slice):
+                raise ValueError(f"the biped's {name} are not consecutive: their entries of data.act/ctrl have no view")
+        return cls(
+            data.qpos, data.qvel, data.qfrc_bias, data.sensordata, data.subtree_com,
+            data.act[ix.leg_act], data.ctrl[ix.leg_actuators], data.ctrl[ix.arm_actuators],
+        )
+
+
 class RobotState(NamedTuple):
     """What the controller measures at one update: joint state, bias forces and the COM.
 
@@ -109,11 +141,16 @@ class RobotState(NamedTuple):
     """Push force of both hands together as the reaction-force observer estimates it (+x forward) [N]."""
 
     @classmethod
-    def read(cls, biped: Biped, data: mujoco.MjData, push_force_est_n: float = 0.0) -> RobotState:
-        com_x, com_z = biped.com(data)
+    def read(
+        cls, biped: Biped, data: mujoco.MjData, push_force_est_n: float = 0.0, arrays: LoopArrays | None = None
+    ) -> RobotState:
+        """The state in ``data`` now; ``arrays``, :class:`LoopArrays` of this same ``data``, saves
+        taking the views again."""
+        a = LoopArrays.of(biped, data) if arrays is None else arrays
+        com, root = a.subtree_com, biped.root_body
         return cls(
-            data.time, data.qpos.copy(), data.qvel.copy(), data.qfrc_bias.copy(), com_x, com_z,
-            data.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
+            data.time, a.qpos.copy(), a.qvel.copy(), a.qfrc_bias.copy(), com.item(root, 0), com.item(root, 2),
+            a.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
         )
 
 
@@ -190,12 +227,13 @@ class ActuatorCommand(NamedTuple):
     arm_torque: np.ndarray
     """Arm motor torques [N m]; MuJoCo clips them to the motors' limits."""
 
-    def apply(self, biped: Biped, data: mujoco.MjData) -> None:
-        """Write the commands into ``data`` (before stepping the physics)."""
-        ix = biped.slices
-        data.act[ix.leg_act] = self.leg_setpoint
-        data.ctrl[ix.leg_actuators] = self.leg_setpoint_rate
-        data.ctrl[ix.arm_actuators] = self.arm_torque
+    def apply(self, biped: Biped, data: mujoco.MjData, arrays: LoopArrays | None = None) -> None:
+        """Write the commands into ``data`` (before stepping the physics); ``arrays`` as in
+        :meth:`RobotState.read`."""
+        a = LoopArrays.of(biped, data) if arrays is None else arrays
+        a.leg_act[:] = self.leg_setpoint
+        a.leg_ctrl[:] = self.leg_setpoint_rate
+        a.arm_ctrl[:] = self.arm_torque
 
 
 class BipedController:
@@ -331,7 +369,7 @@ class BipedController:
     @property
     def status(self) -> ControllerStatus:
         """The controller's state and decisions at its last update."""
-        sample = self.plan.sample(self._t)
+        sample = self.plan.pose(self._t)
         contact = self.stop_plan is not None
         analytic = self.analytic_plan
         return ControllerStatus(
@@ -372,14 +410,14 @@ class BipedController:
         the floor is taken where it is, not where it was planned, so that foot placement errors
         (the servos yield a little) do not accumulate into the COG over the steps.
         """
-        sample = self.plan.sample(t_s)
-        left, right = sample.feet[SIDES[0]], sample.feet[SIDES[1]]
+        pose = self.plan.pose(t_s)
+        (left_x, left_z, left_down), (right_x, right_z, right_down) = pose.feet  # gait.FEET is SIDES
         measured = ankles_x is not None
         feet = (
-            (ankles_x[0] if measured and left.in_contact else left.x, left.z),
-            (ankles_x[1] if measured and right.in_contact else right.x, right.z),
+            (ankles_x[0] if measured and left_down else left_x, left_z),
+            (ankles_x[1] if measured and right_down else right_x, right_z),
         )
-        return np.array(self.solver.solve(sample.cog_x, self.cog_z_m, feet, clamp=True)[2])
+        return np.array(self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2])
 
     def initial_qpos(self, t_s: float = 0.0) -> np.ndarray:
         """Full qpos of the planned posture at t_s (standing at the start), arms in the contact posture."""
@@ -436,7 +474,7 @@ class BipedController:
 
     def _update_mode(self, state: RobotState) -> None:
         t = self._t
-        sample = self.plan.sample(t)
+        sample = self.plan.pose(t)
         single = sample.support != DOUBLE
         self._push_average_n += min(self.period_s / PUSH_AVERAGE_S, 1.0) * (state.push_force_est_n - self._push_average_n)
         if self.mode is Mode.WALK:

@@ -45,10 +45,20 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
-from .lipm import G, affine_flow, constant_force_state, lipm_state, orbit_velocity, push_flow_coefficients, push_state
+from .lipm import (
+    G,
+    affine_flow,
+    constant_force_state,
+    lipm_state,
+    orbit_velocity,
+    push_flow_coefficients,
+    push_state,
+)
+from .names import SIDES
 from .params import GaitParams
 
-FEET = ("left", "right")
+FEET = SIDES
+"""The feet, in the order of the biped's sides."""
 DOUBLE = "double"
 """``GaitSample.support`` when both soles are on the floor."""
 
@@ -70,6 +80,15 @@ def _horner(coefficients, u):
         d1 = d1 * u + p
         p = p * u + c
     return p, d1, 2.0 * d2
+
+
+def _horner_value(coefficients, u: float) -> float:
+    """The polynomial ``sum c_k u^k`` at u alone: the first value of :func:`_horner`, bit for bit
+    (the same recurrence), without the derivatives' arithmetic."""
+    p = coefficients[-1]
+    for c in coefficients[-2::-1]:
+        p = p * u + c
+    return p
 
 
 def quintic_coefficients(start, end, duration):
@@ -307,6 +326,10 @@ class _Path:
         p, dp, ddp = _horner(self.coefficients, (t - self.t_ref) / self.duration)
         return p, dp / self.duration, ddp / self.duration**2
 
+    def value(self, t: float) -> float:
+        """The position alone at a float t: ``eval(t)[0]``, bit for bit."""
+        return _horner_value(self.coefficients, (t - self.t_ref) / self.duration)
+
 
 class FootSample(NamedTuple):
     """Planned ankle joint of one foot: x, its height z above the floor, their rates; world frame."""
@@ -341,6 +364,23 @@ class GaitSample(NamedTuple):
     support: str
     stance_x: float
     feet: dict[str, FootSample]
+
+
+class GaitPose(NamedTuple):
+    """The plan at one time t as the controller reads it at every update (:meth:`WalkPlan.pose`):
+    :class:`GaitSample`'s fields of the same names, bit for bit, without the rates and the ZMP,
+    which the controller never reads, so they are not computed. Floats, world frame."""
+
+    t: float
+    cog_x: float
+    cog_v: float
+    phase: float
+    step_index: int
+    support: str
+    stance_x: float
+    feet: tuple[tuple[float, float, bool], tuple[float, float, bool]]
+    """(x, z, in_contact) of each foot's ankle, in :data:`FEET` order (``GaitSample.feet``'s ``x``,
+    ``z`` and ``in_contact``)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -406,6 +446,7 @@ class WalkPlan:
         self._steps: list[StepRecord] = []
         self._last = 0
         self._samples: dict[float, GaitSample] = {}
+        self._poses: dict[float, GaitPose] = {}
         self._stop_response: np.ndarray | None = None
         self.orbit_velocity_m_s = float(orbit_velocity(gait.stride_m, gait.step_period_s, gait.cog_height_m))
         """COG velocity at each step change of the periodic orbit."""
@@ -422,12 +463,12 @@ class WalkPlan:
         self._spans = spans
         self._starts = [span.t0 for span in spans]
         self._last = 0
-        self._samples = {}
+        self._samples, self._poses = {}, {}
 
     def _append(self, span: _Span) -> None:
         self._spans.append(span)
         self._starts.append(span.t0)
-        self._samples = {}
+        self._samples, self._poses = {}, {}
 
     def _append_double(self, t0: float, t1: float, x: float, cog, zmp, step_index: int) -> None:
         feet = tuple((name, self._foot_down(x)) for name in FEET)
@@ -530,7 +571,7 @@ class WalkPlan:
         """
         other = copy.copy(self)
         other._spans, other._starts, other._steps = list(self._spans), list(self._starts), list(self._steps)
-        other._samples = {}
+        other._samples, other._poses = {}, {}
         return other
 
     # -- queries -----------------------------------------------------------------------------
@@ -569,6 +610,33 @@ class WalkPlan:
             self._samples = {}
         self._samples[t] = sample = self._sample_scalar(t)
         return sample
+
+    def pose(self, t: float) -> GaitPose:
+        """The plan's :class:`GaitPose` at a float time t >= 0 (s); kept like :meth:`sample`'s."""
+        cached = self._poses.get(t)
+        if cached is not None:
+            return cached
+        if len(self._poses) >= _CACHED_SAMPLES:
+            self._poses = {}
+        self._poses[t] = pose = self._pose_scalar(float(t))
+        return pose
+
+    def _pose_scalar(self, t: float) -> GaitPose:
+        if not 0.0 <= t < math.inf:
+            raise ValueError(f"t must be >= 0 and finite, got {t!r}")
+        span = self._spans[self._span_index(t)]
+        x, v, _ = span.cog.eval(t - span.t0)
+        standing = dict(span.standing)
+        swing = None
+        if span.swing_x is not None:
+            swing = (span.swing_x.value(t), self.gait.ankle_height_m + span.swing_z.value(t), False)
+        feet = tuple(
+            swing if (foot := standing.get(name)) is None else (foot.x, foot.z, foot.in_contact) for name in FEET
+        )
+        return GaitPose(
+            t, span.origin_x + x, v, (t - span.step_t0) / span.step_duration, span.step_index, span.support,
+            span.origin_x, feet,
+        )
 
     def _sample_scalar(self, t: float) -> GaitSample:
         if not 0.0 <= t < math.inf:

@@ -30,6 +30,7 @@ its joint positions, velocities and torques. Contact forces are never read.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -49,6 +50,11 @@ class ReactionForceObserver:
         site_id: the site at the arm tip where the force acts.
         time_constant_s: time constant of the first-order low-pass filter [s].
     """
+
+    STATE = ("_qvel_prev", "_time_prev", "_raw", "_force", "_alpha_dt", "dynamics_scale")
+    """The attributes that change from update to update (and the perturbation's
+    :attr:`dynamics_scale`): what :meth:`snapshot` saves. The others are the configuration, scratch
+    arrays each update overwrites before reading, and the views of the last MjData updated from."""
 
     def __init__(self, model: mujoco.MjModel, dof_ids: Sequence[int], site_id: int, time_constant_s: float):
         dofs = np.asarray(dof_ids, dtype=int)
@@ -73,10 +79,29 @@ class ReactionForceObserver:
         self._force = (0.0, 0.0)
         self._alpha_dt = (math.nan, math.nan)
         """(dt, filter gain) of the last update: the gain's exponential is computed once per dt."""
+        self._data: mujoco.MjData | None = None
+        self._views: tuple[np.ndarray, ...] = ()
+        """(qvel, qfrc_bias, qfrc_actuator, qfrc_passive) of ``_data``: an MjData attribute builds a
+        new numpy view at each access, and one loop updates from the same data at every period."""
         self.dynamics_scale = 1.0
         """Factor from the simulated robot's ``M(q) qdd + c`` to the observer's model of it: 1 when
         the observer's model is the robot; ``1 / s`` when every link of the robot weighs ``s`` times
         its model (the observer keeps the nominal model)."""
+
+    def snapshot(self) -> dict:
+        """A copy of the estimate's state (:data:`STATE`): :meth:`restore` continues exactly from it."""
+        return {name: copy.deepcopy(getattr(self, name)) for name in self.STATE}
+
+    def restore(self, snapshot: dict) -> None:
+        """Continue from a :meth:`snapshot` of this observer (the snapshot stays reusable)."""
+        for name in self.STATE:
+            setattr(self, name, copy.deepcopy(snapshot[name]))
+
+    def _arrays(self, data: mujoco.MjData) -> tuple[np.ndarray, ...]:
+        if data is not self._data:
+            self._data = data
+            self._views = (data.qvel, data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive)
+        return self._views
 
     def reset(self, data: mujoco.MjData) -> None:
         """Start a new estimate from the current state, with zero force."""
@@ -86,7 +111,7 @@ class ReactionForceObserver:
 
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
-        self._qvel_prev[:] = data.qvel
+        self._qvel_prev[:] = self._arrays(data)[0]
         self._time_prev = data.time
 
     @property
@@ -129,6 +154,7 @@ class ReactionForceObserver:
         if not dt > 0 or dt == math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
+        qvel, bias, actuator, passive = self._views if data is self._data else self._arrays(data)
         if inertial_force is None:
             elapsed = data.time - self._time_prev
             if not elapsed > 0:
@@ -136,13 +162,12 @@ class ReactionForceObserver:
                     f"no time has passed since the velocities were sampled (at {self._time_prev!r} s, now "
                     f"{float(data.time)!r} s): call reset() first, and update() after the physics has advanced"
                 )
-            np.subtract(data.qvel, self._qvel_prev, out=self._qdd)
+            np.subtract(qvel, self._qvel_prev, out=self._qdd)
             self._qdd /= elapsed
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
             if resample:
                 self.sample_velocity(data)
-        bias, actuator, passive = data.qfrc_bias, data.qfrc_actuator, data.qfrc_passive
         scale = self.dynamics_scale
         if scale == 1.0:
             r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)

@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 import mujoco
 import numpy as np
 
-from .controller import ActuatorCommand, BipedController, ControllerStatus, RobotState
+from .controller import ActuatorCommand, BipedController, ControllerStatus, LoopArrays, RobotState
 from .gait import WalkPlan
 from .model import build_model, configure_obstacle, obstacle_face_x
 from .names import SIDES
@@ -178,6 +178,9 @@ class Simulation:
         self._pitch_qpos = int(b.root_qpos[2])
         self._feet = tuple((b.foot_contact_adr[side], b.sole_geoms[side]) for side in SIDES)
         self._hand_site = int(b.hand_sites[SIDES[0]])
+        # self.data stays the same object for good (restore copies into it): its views are taken once.
+        self._arrays = LoopArrays.of(b, self.data)
+        self._geom_xpos = self.data.geom_xpos
         self._nominal = NominalModel.of(self.model, b)
         self.perturbation = NOMINAL
         """The robot's physics and sensing perturbations (:meth:`perturb`); nominal by default."""
@@ -219,7 +222,7 @@ class Simulation:
         return {
             "data": copy.deepcopy(self.data),
             "controller": self.controller.snapshot(),
-            "observers": copy.deepcopy([o.__dict__ for o in self.observers], memo={id(self.model): self.model}),
+            "observers": [o.snapshot() for o in self.observers],
             "push_est": self._push_est,
             "sensed": self.sensed,
         }
@@ -234,7 +237,7 @@ class Simulation:
         self.controller.restore(snapshot["controller"])
         self.plan = self.controller.plan
         for observer, saved in zip(self.observers, snapshot["observers"]):
-            observer.__dict__.update(copy.deepcopy(saved, memo={id(self.model): self.model}))
+            observer.restore(saved)
         self._push_est = snapshot["push_est"]
         self.sensed = snapshot["sensed"]
 
@@ -255,7 +258,7 @@ class Simulation:
     def sense(self) -> RobotState:
         """What the robot measures now (the observers' estimate from the last period included),
         through the perturbation's sensing; kept in :attr:`sensed`."""
-        state = RobotState.read(self.biped, self.data, self._push_est)
+        state = RobotState.read(self.biped, self.data, self._push_est, self._arrays)
         if self._sensing is not None:
             state = self._sensing.sense(state)
         self.sensed = state
@@ -286,7 +289,8 @@ class Simulation:
 
     def _check(self) -> tuple[float, bool, bool]:
         margin = self._zmp()[2]
-        fell = self._fell(self.biped.com(self.data)[1], self.data.qpos.item(self._pitch_qpos))
+        arrays = self._arrays
+        fell = self._fell(arrays.subtree_com.item(self.biped.root_body, 2), arrays.qpos.item(self._pitch_qpos))
         return margin, self._obstacle_contacts(with_push=False)[0], fell
 
     def _run_period(self) -> float:
@@ -294,7 +298,7 @@ class Simulation:
         return the time (perf_counter) from which the rest of the update is timed."""
         model, data = self.model, self.data
         tick = time.perf_counter()
-        self.controller.step(self.sense()).apply(self.biped, data)
+        self.controller.step(self.sense()).apply(self.biped, data, self._arrays)
         tock = time.perf_counter()
         observers = self.observers
         first = observers[0]
@@ -362,11 +366,11 @@ class Simulation:
 
     def _zmp(self) -> tuple[float, tuple[float, float], float]:
         """ZMP, support interval and margin from the feet's contact sensors (net force, centre of pressure)."""
-        data, b = self.data, self.biped
+        b = self.biped
         half = 0.5 * b.sole_length_m
         total = moment = 0.0
         lo, hi = math.inf, -math.inf
-        sensors = data.sensordata
+        sensors, geom_xpos = self._arrays.sensordata, self._geom_xpos
         for adr, sole in self._feet:
             if sensors.item(adr) <= 0.0:
                 continue
@@ -375,7 +379,7 @@ class Simulation:
                 continue
             total += fz
             moment += fz * sensors.item(adr + 4)
-            centre = data.geom_xpos.item(sole, 0)
+            centre = geom_xpos.item(sole, 0)
             lo, hi = min(lo, centre - half), max(hi, centre + half)
         if total <= 0.0:
             return math.nan, (math.nan, math.nan), -math.inf

@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from lipm_push_env.gait import (
+    FEET,
     ConstantForceSegment,
     LipmSegment,
     MovingZmpSegment,
@@ -316,6 +317,33 @@ def test_swing_foot_is_c2_with_its_lift_and_landing(paper_plan):
         _swing_checks(paper_plan, step, step.landing_x)
     # Second differences across lift-off and touch-down too: the feet are C2 everywhere.
     _foot_rates_match_finite_differences(paper_plan, _times(paper_plan, dt=0.0031)[1:])
+
+
+def _pose_is_the_sample(plan, times):
+    """Every time: :meth:`WalkPlan.pose` holds :meth:`WalkPlan.sample`'s values, bit for bit."""
+    for t in times:
+        t = float(t)
+        pose, sample = plan.pose(t), plan.sample(t)
+        for field in ("t", "cog_x", "cog_v", "phase", "step_index", "support", "stance_x"):
+            assert getattr(pose, field) == getattr(sample, field), (t, field)
+        assert pose.feet == tuple((sample.feet[f].x, sample.feet[f].z, sample.feet[f].in_contact) for f in FEET), t
+
+
+def test_pose_is_the_sample_without_the_rates_before_and_after_replans():
+    plan = WalkPlan(PAPER, 6)
+    _pose_is_the_sample(plan, np.arange(0.0, plan.end_time_s + 1.0, 0.01))
+    assert plan.pose(3.0) is plan.pose(3.0)  # kept like the samples
+    step = plan.steps[2]
+    t_s = step.t_start_s + 0.4
+    before = plan.pose(t_s + 0.1)
+    plan.replan(t_s, _contact_segment(plan, t_s, k=150.0, m=35.6), step.stance_x + 0.07)
+    after = plan.pose(t_s + 0.1)
+    assert after is not before and after.cog_x != before.cog_x  # the replan dropped the kept poses
+    _pose_is_the_sample(plan, np.arange(t_s - 0.2, plan.end_time_s + 1.0, 0.01))
+    copy = plan.copy()
+    _pose_is_the_sample(copy, np.arange(0.0, copy.end_time_s + 1.0, 0.05))
+    with pytest.raises(ValueError, match="t must be >= 0"):
+        plan.pose(-0.1)
 
 
 # --- replanning ----------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -153,3 +154,59 @@ def test_shared_inertial_force_gives_the_same_estimate():
         own.update(data, CONTROL_DT)
         shared.update(data, CONTROL_DT, own.inertial_force)
         np.testing.assert_array_equal(own.force, shared.force)
+
+
+def _driven(model, data, site, observer, steps, start=0):
+    """Update ``observer`` over ``steps`` control periods of the arm driven by a varying torque and
+    a force on its tip; the estimates."""
+    jacp = np.zeros((3, model.nv))
+    estimates = []
+    for i in range(start, start + steps):
+        data.ctrl[:] = 0.3 * np.sin(0.1 * i)
+        mujoco.mj_jacSite(model, data, jacp, None, site)
+        data.qfrc_applied[:] = jacp.T @ np.array([-5.0, 0.0, 1.0])
+        mujoco.mj_step(model, data, nstep=SUBSTEPS)
+        observer.update(data, CONTROL_DT)
+        estimates.append((observer.force.tolist(), observer.raw_force.tolist()))
+    return estimates
+
+
+def test_snapshot_restore_continues_identically():
+    model, data, dofs, site = _arm(True)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.02)
+    observer.reset(data)
+    _driven(model, data, site, observer, 30)
+    saved, saved_data = observer.snapshot(), copy.deepcopy(data)
+    first = _driven(model, data, site, observer, 40, start=30)
+    for _ in range(2):  # the snapshot stays reusable
+        mujoco.mj_copyData(data, model, saved_data)
+        observer.restore(saved)
+        assert _driven(model, data, site, observer, 40, start=30) == first
+
+
+def test_every_observer_attribute_is_either_snapshot_state_or_declared_not_to_be():
+    """A new attribute must join STATE or this list, so it is snapshotted (or not) on purpose."""
+    model, data, dofs, site = _arm(True)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.02)
+    observer.reset(data)
+    _driven(model, data, site, observer, 5)
+    configuration = {"_model", "_dof0", "_dof1", "_site", "time_constant_s"}
+    scratch = {"_jacp", "_qdd", "_m_qdd", "_data", "_views"}
+    assert set(vars(observer)) == set(ReactionForceObserver.STATE) | configuration | scratch
+    assert set(observer.snapshot()) == set(ReactionForceObserver.STATE)
+
+
+def test_an_observer_switched_to_another_data_reads_that_data():
+    """The observer keeps views of the MjData it last updated from: another one replaces them."""
+    model, data, dofs, site = _arm(True)
+    other = mujoco.MjData(model)
+    other.qpos[:] = data.qpos
+    other.qpos[dofs] = (0.2, 1.3)
+    mujoco.mj_forward(model, other)
+    switched, fresh = (ReactionForceObserver(model, dofs, site, time_constant_s=0.02) for _ in range(2))
+    switched.reset(data)
+    _driven(model, data, site, switched, 10)
+    switched.reset(other)
+    twin = copy.deepcopy(other)
+    fresh.reset(twin)
+    assert _driven(model, other, site, switched, 20) == _driven(model, twin, site, fresh, 20)

@@ -3,12 +3,13 @@ PeriodLog, the per-period recorder of the commands and the evaluation."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from lipm_push_env.controller import Mode
+from lipm_push_env.controller import ActuatorCommand, LoopArrays, Mode, RobotState
 from lipm_push_env.params import ObstacleParams, PushParams
 from lipm_push_env.reproduce import Experiment, wall_position
 from lipm_push_env.simulation import Measurement, PeriodLog, Simulation
@@ -113,3 +114,36 @@ def test_skipping_the_sensors_inside_a_period_changes_no_bit_of_the_motion_or_th
     assert any(m.push_force_est_n > 1.0 for m, *_ in skipping)  # the run reaches the wall and pushes
     for (m1, q1, v1, s1), (m2, q2, v2, s2) in zip(skipping, every_step, strict=True):
         assert m1 == m2 and np.array_equal(q1, q2) and np.array_equal(v1, v2) and np.array_equal(s1, s2)
+
+
+def test_loop_arrays_read_and_write_what_the_data_attributes_do():
+    """RobotState.read and ActuatorCommand.apply through the views kept once per MjData (the
+    simulation's) are the reads and writes through the data's attributes."""
+    sim = Simulation(4)
+    sim.configure_obstacle(ObstacleParams(kind="none"))
+    sim.reset_standing()
+    sim.run_until(2.5)
+    b, data = sim.biped, sim.data
+    arrays = LoopArrays.of(b, data)
+    viewed, direct = RobotState.read(b, data, 0.7, arrays), RobotState.read(b, data, 0.7)
+    for field, value in zip(RobotState._fields, viewed):
+        np.testing.assert_array_equal(value, getattr(direct, field), err_msg=field)
+    assert viewed.com_x_m == b.com(data)[0] and viewed.qpos is not arrays.qpos  # copies, not views
+    rng = np.random.default_rng(0)
+    command = ActuatorCommand(rng.normal(size=6), rng.normal(size=6), rng.normal(size=4))
+    command.apply(b, data, arrays)
+    written = (data.act.copy(), data.ctrl.copy())
+    data.act[:], data.ctrl[:] = 0.0, 0.0
+    command.apply(b, data)
+    np.testing.assert_array_equal(data.act, written[0])
+    np.testing.assert_array_equal(data.ctrl, written[1])
+    ix = b.slices
+    np.testing.assert_array_equal(data.act[ix.leg_act], command.leg_setpoint)
+    np.testing.assert_array_equal(data.ctrl[ix.arm_actuators], command.arm_torque)
+
+
+def test_loop_arrays_refuse_indices_without_a_view():
+    sim = Simulation(1)
+    scattered = dataclasses.replace(sim.biped, arm_actuators=sim.biped.arm_actuators[::-1].copy())
+    with pytest.raises(ValueError, match="arm_actuators are not consecutive"):
+        LoopArrays.of(scattered, sim.data)
