@@ -345,7 +345,7 @@ COMPONENTS = (
 WITHIN = (
     ("  of which re-plans on a changed residual (v1)", "controller.py", "_on_residual_change"),
     ("  of which Sensing.sense: delay, noise, bias (v1)", "randomize.py", "sense"),
-    ("  of which the obstacle's response entries (v1)", "env.py", "response_observation"),
+    ("  of which the obstacle's response entries (v1)", "env.py", "response_values"),
 )
 """Parts of the :data:`COMPONENTS` above them (the controller's step, Simulation.sense, the
 observation) that ``LipmPush-v1`` adds, reported beside them and not counted twice."""

@@ -271,7 +271,7 @@ class BipedController:
     of these, so a new one cannot become (or escape being) snapshot state unnoticed."""
     CONFIGURATION = (
         "biped", "plan", "period_s", "cog_z_m", "arm_reference", "solver", "gait", "push", "_lead_s", "_arm_kp",
-        "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms", "residual_scope", "_every_decision",
+        "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms", "residual_scope", "_every_decision", "_push_average_gain",
     )
     """Attributes fixed at construction (the plan object is replaced on restore, not mutated), and
     the per-update cache of the arms' kinematics (``_arms_of``, ``_arms``), cleared on restore."""
@@ -304,6 +304,8 @@ class BipedController:
         self.plan = plan
         self.mode = Mode.WALK
         self.period_s = 1.0 / sim.control_rate_hz
+        self._push_average_gain = min(self.period_s / PUSH_AVERAGE_S, 1.0)
+        """Gain of the push's running average per update (a first-order filter of PUSH_AVERAGE_S)."""
         self.cog_z_m = self.biped.ankle_height_m + gait.cog_height_m
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
@@ -476,7 +478,7 @@ class BipedController:
         t = self._t
         sample = self.plan.pose(t)
         single = sample.support != DOUBLE
-        self._push_average_n += min(self.period_s / PUSH_AVERAGE_S, 1.0) * (state.push_force_est_n - self._push_average_n)
+        self._push_average_n += self._push_average_gain * (state.push_force_est_n - self._push_average_n)
         if self.mode is Mode.WALK:
             if (
                 state.push_force_est_n >= self.push.contact_threshold_n
@@ -751,4 +753,6 @@ class BipedController:
             compression = self._arm_nominal_tip[0] - tip_x
         else:
             compression = state.com_x_m - self._anchor_x
-        return min(max(self._arm_gain() * compression, 0.0), self.push.f_max_n)
+        force = self._arm_gain() * compression
+        force = 0.0 if force < 0.0 else force  # min(max(force, 0.0), f_max), in comparisons
+        return self.push.f_max_n if force > self.push.f_max_n else force

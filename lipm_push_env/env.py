@@ -146,6 +146,7 @@ class ObservationEntry:
 
 
 _MODES = (Mode.WALK, Mode.PUSH, Mode.PUSH_THROUGH, Mode.STAND)
+_ONE_HOT = {mode: tuple(float(mode is m) for m in _MODES) for mode in _MODES}
 
 OBSERVATIONS = (
     ObservationEntry("cog_x_stance_m", -0.5, 0.5, "COG x relative to the stance ankle (the support frame) [m]"),
@@ -185,19 +186,32 @@ OBSERVATION_ENTRIES = {"v0": OBSERVATIONS, "v1": OBSERVATIONS + RESPONSE_OBSERVA
 OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
 OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
 _OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
-_RESPONSE_BOUNDS = [(e.low, e.high) for e in RESPONSE_OBSERVATIONS]
+_RESPONSE_BOUNDS = ([e.low for e in RESPONSE_OBSERVATIONS], [e.high for e in RESPONSE_OBSERVATIONS])
+_CLIP_BOUNDS = {
+    "v0": (_OBS_LOW_64, _OBS_HIGH_64),
+    "v1": (_OBS_LOW_64 + _RESPONSE_BOUNDS[0], _OBS_HIGH_64 + _RESPONSE_BOUNDS[1]),
+}
+"""The float64 bounds each entry is clipped into, per observation set: v0's as float32 rounds them
+(its observation space), the response entries' as written."""
 
 
-def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
-    """The observation vector of :data:`OBSERVATIONS` from a Measurement, a ControllerStatus and
-    :func:`~lipm_push_env.controller.orbital_energies`.
+def _clipped(values: list, bounds: tuple[list, list]) -> np.ndarray:
+    """``values`` clipped into ``bounds`` as float64, NaN to 0, then rounded to float32.
 
-    ``zmp_margin_m`` is the step's smallest margin (the measurement holds only its last period's).
-    Non-finite entries (no ZMP with no foot loaded, eq. 26's +inf) clip to the nearer bound.
+    ``low if v < low else high if v > high else v`` is ``min(max(v, low), high)`` (bounds with
+    low < high), entry by entry in Python: for ~30 values faster than numpy, and than the builtins.
     """
+    return np.array(
+        [0.0 if v != v else (low if v < low else (high if v > high else v)) for v, low, high in zip(values, *bounds)],
+        dtype=np.float32,
+    )
+
+
+def observation_values(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> list:
+    """The entries of :data:`OBSERVATIONS` (see :func:`observation`), not yet clipped."""
     contact = bool(status.contact)
     since = measurement.time_s - status.contact_time_s if contact else 0.0
-    values = [
+    return [
         measurement.com_x_m - status.stance_x_m,
         measurement.com_vx_m_s,
         measurement.com_z_m - cog_z_m,
@@ -215,21 +229,29 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
         status.l_stop_used_m,
         *energies,
         zmp_margin_m,
-        *(float(status.mode is m) for m in _MODES),
+        *_ONE_HOT[status.mode],
     ]
-    # Clipped as float64 then rounded to float32, entry by entry (faster than numpy for 22 values).
-    return np.array(
-        [0.0 if v != v else min(max(v, low), high) for v, low, high in zip(values, _OBS_LOW_64, _OBS_HIGH_64)],
-        dtype=np.float32,
-    )
+
+
+def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
+    """The observation vector of :data:`OBSERVATIONS` from a Measurement, a ControllerStatus and
+    :func:`~lipm_push_env.controller.orbital_energies`.
+
+    ``zmp_margin_m`` is the step's smallest margin (the measurement holds only its last period's).
+    Non-finite entries (no ZMP with no foot loaded, eq. 26's +inf) clip to the nearer bound.
+    """
+    return _clipped(observation_values(measurement, status, energies, cog_z_m, zmp_margin_m), _CLIP_BOUNDS["v0"])
+
+
+def response_values(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> list:
+    """The entries of :data:`RESPONSE_OBSERVATIONS`, not yet clipped."""
+    return [force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m]
 
 
 def response_observation(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> np.ndarray:
     """The entries of :data:`RESPONSE_OBSERVATIONS`, clipped into their bounds (float32)."""
-    values = (force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m)
-    return np.array(
-        [0.0 if v != v else min(max(v, low), high) for v, (low, high) in zip(values, _RESPONSE_BOUNDS)], dtype=np.float32
-    )
+    values = response_values(force_rate_n_s, hand_travel_m, hand_speed_m_s, status)
+    return _clipped(values, _RESPONSE_BOUNDS)
 
 
 # ---------------------------------------------------------------- action, outcome, reward
@@ -767,7 +789,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
                     self.periods.append((m, self.controller.status, sim.biped.pelvis_pose(sim.data)[0]))
             else:
                 period_margin, collided, fell = sim.advance_checked()
-            margin = min(margin, period_margin)
+            margin = period_margin if period_margin < margin else margin  # min(margin, period_margin)
             if collided or fell:
                 m = m if full else sim.measure()
                 break
@@ -832,13 +854,13 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
                 com_x_m=sensed.com_x_m, com_z_m=sensed.com_z_m, com_vx_m_s=sensed.com_vx_m_s,
                 push_force_est_n=sensed.push_force_est_n,
             )
-        base = observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
+        base = observation_values(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
         force, hand = measurement.push_force_est_n, status.hand_front_x_m
         travel = hand - status.contact_hand_x_m if status.contact else 0.0
         rate = (force - self._previous_force) / self.dt if self.steps else 0.0
         speed = (hand - self._previous_hand) / self.dt if self.steps else 0.0
         self._previous_force, self._previous_hand = force, hand
-        return np.concatenate([base, response_observation(rate, travel, speed, status)])
+        return _clipped(base + response_values(rate, travel, speed, status), _CLIP_BOUNDS["v1"])
 
     @property
     def gap_m(self) -> float:

@@ -35,7 +35,9 @@ def two_link_ik(x: float, z: float, l1: float, l2: float, bend: int, clamp: bool
     reach2 = x * x + z * z
     cos_a2 = (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
     if clamp:
-        cos_a2 = min(1.0, max(-1.0, cos_a2))
+        # min(1.0, max(-1.0, cos_a2)) in comparisons (the builtins cost more than the IK's arithmetic).
+        cos_a2 = cos_a2 if cos_a2 > -1.0 else -1.0
+        cos_a2 = cos_a2 if cos_a2 < 1.0 else 1.0
     elif not -1.0 <= cos_a2 <= 1.0:
         raise ValueError(
             f"target ({x:.4f}, {z:.4f}) m is {math.sqrt(reach2):.4f} m away, outside the reach "

@@ -380,11 +380,13 @@ class Simulation:
             total += fz
             moment += fz * sensors.item(adr + 4)
             centre = geom_xpos.item(sole, 0)
-            lo, hi = min(lo, centre - half), max(hi, centre + half)
+            rear, front = centre - half, centre + half  # lo, hi = min(lo, rear), max(hi, front)
+            lo, hi = rear if rear < lo else lo, front if front > hi else hi
         if total <= 0.0:
             return math.nan, (math.nan, math.nan), -math.inf
         zmp_x = moment / total
-        return zmp_x, (lo, hi), min(zmp_x - lo, hi - zmp_x)
+        behind, ahead = zmp_x - lo, hi - zmp_x
+        return zmp_x, (lo, hi), ahead if ahead < behind else behind
 
     def _obstacle_contacts(self, with_push: bool = True) -> tuple[bool, float]:
         """(a non-hand robot geom touches the obstacle, the hands' push on it along x); without
