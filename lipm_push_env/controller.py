@@ -272,6 +272,7 @@ class BipedController:
     CONFIGURATION = (
         "biped", "plan", "period_s", "cog_z_m", "arm_reference", "solver", "gait", "push", "_lead_s", "_arm_kp",
         "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms", "residual_scope", "_every_decision", "_push_average_gain",
+        "_arm_reference_list",
     )
     """Attributes fixed at construction (the plan object is replaced on restore, not mutated), and
     the per-update cache of the arms' kinematics (``_arms_of``, ``_arms``), cleared on restore."""
@@ -309,6 +310,7 @@ class BipedController:
         self.cog_z_m = self.biped.ankle_height_m + gait.cog_height_m
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
+        self._arm_reference_list = self.arm_reference.tolist()
         self.solver = PostureSolver(model, self.biped, self.arm_reference, tracking.com_iterations)
         legs = self.biped.leg_actuators
         # Servo force kp (act - q) - kv qdot: leading act by kv/kp times the rate adds kv qdot_ref.
@@ -721,7 +723,7 @@ class BipedController:
             return np.array([
                 bias + kp * (reference - q) - kv * qd
                 for bias, reference, q, qd in zip(
-                    state.qfrc_bias.tolist()[ix.arm_dof], self.arm_reference.tolist(), state.qpos.tolist()[ix.arm_qpos],
+                    state.qfrc_bias.tolist()[ix.arm_dof], self._arm_reference_list, state.qpos.tolist()[ix.arm_qpos],
                     state.qvel.tolist()[ix.arm_dof],
                 )
             ])

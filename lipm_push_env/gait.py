@@ -40,6 +40,7 @@ from __future__ import annotations
 import bisect
 import copy
 import dataclasses
+import functools
 import math
 from typing import NamedTuple, Protocol
 
@@ -419,6 +420,12 @@ class _Span:
     step_t0: float = 0.0
     step_duration: float = math.inf
 
+    @functools.cached_property
+    def feet_down(self) -> tuple[tuple[float, float, bool] | None, ...]:
+        """(x, z, in_contact) of each standing foot, in :data:`FEET` order; None for the swing foot."""
+        standing = dict(self.standing)
+        return tuple(None if (foot := standing.get(name)) is None else (foot.x, foot.z, foot.in_contact) for name in FEET)
+
 
 class WalkPlan:
     """Steady LIPM walking after a start from standing, ending in a stop; see the module docstring.
@@ -626,13 +633,11 @@ class WalkPlan:
             raise ValueError(f"t must be >= 0 and finite, got {t!r}")
         span = self._spans[self._span_index(t)]
         x, v, _ = span.cog.eval(t - span.t0)
-        standing = dict(span.standing)
-        swing = None
+        feet = span.feet_down
         if span.swing_x is not None:
             swing = (span.swing_x.value(t), self.gait.ankle_height_m + span.swing_z.value(t), False)
-        feet = tuple(
-            swing if (foot := standing.get(name)) is None else (foot.x, foot.z, foot.in_contact) for name in FEET
-        )
+            left, right = feet
+            feet = (swing, right) if left is None else (left, swing)
         return GaitPose(
             t, span.origin_x + x, v, (t - span.step_t0) / span.step_duration, span.step_index, span.support,
             span.origin_x, feet,

@@ -150,10 +150,15 @@ class PostureSolver:
         ``clamp``: see :func:`leg_angles`."""
         b = self._biped
         hip_x, hip_z = pelvis_x + b.hip_offset_m[0], pelvis_z + b.hip_offset_m[1]
-        (left_x, left_z), (right_x, right_z) = feet
-        return leg_angles(hip_x, hip_z, left_x, left_z, b.thigh_m, b.shin_m, clamp=clamp) + leg_angles(
-            hip_x, hip_z, right_x, right_z, b.thigh_m, b.shin_m, clamp=clamp
-        )
+        thigh, shin = b.thigh_m, b.shin_m
+        angles = ()
+        for ankle_x, ankle_z in feet:
+            # leg_angles(hip_x, hip_z, ankle_x, ankle_z, thigh, shin, clamp=clamp), both pitches 0,
+            # bit for bit, without its call (the posture solver runs it twice per control update).
+            a1, knee = two_link_ik(ankle_x - hip_x, ankle_z - hip_z, thigh, shin, -1, clamp)
+            thigh_angle = a1 + 0.5 * math.pi
+            angles += (thigh_angle, knee, 0.0 - thigh_angle - knee)
+        return angles
 
     def com(self, pelvis_x: float, pelvis_z: float, legs) -> tuple[float, float]:
         """Kinematic COM (x, z) of the upright posture with the pelvis at (pelvis_x, pelvis_z)."""

@@ -125,7 +125,8 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     across s = 0. No argument checks: it serves trajectory code that checked its parameters once
     (the public functions of this module check theirs at every call). Floats in, floats out.
     """
-    c, sh, d = _flow_basis(s, t)
+    # Two floats (the control loop's case) go straight to the scalar basis, as _flow_basis sends them.
+    c, sh, d = _flow_basis_scalar(s, t) if type(t) is float and type(s) is float else _flow_basis(s, t)
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
 
 

@@ -32,23 +32,27 @@ def bounded(
 _BOUND_CHECKS = (("gt", operator.gt, ">"), ("ge", operator.ge, ">="), ("lt", operator.lt, "<"), ("le", operator.le, "<="))
 
 
-def _check_value(owner: str, name: str, value: Any, meta: dict[str, Any]) -> None:
+def _check_value(owner: str, name: str, value: Any, checks: tuple[tuple[Any, float, str], ...]) -> None:
     values = value if isinstance(value, tuple) else (value,)
     for v in values:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
         if not math.isfinite(v):
             raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
-        for key, ok, word in _BOUND_CHECKS:
-            bound = meta.get(key)
-            if bound is not None and not ok(v, bound):
+        for ok, bound, word in checks:
+            if not ok(v, bound):
                 raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")
 
 
 @functools.cache
-def _bounded_fields(cls: type) -> tuple[dataclasses.Field, ...]:
-    """The fields of a Params class declared with :func:`bounded` (computed once per class)."""
-    return tuple(f for f in dataclasses.fields(cls) if "doc" in f.metadata)
+def _bounded_fields(cls: type) -> tuple[tuple[str, tuple[tuple[Any, float, str], ...]], ...]:
+    """(name, its bound checks (comparison, bound, word)) of each field of a Params class declared
+    with :func:`bounded`: computed once per class, as an env step builds a Residual."""
+    return tuple(
+        (f.name, tuple((ok, f.metadata[key], word) for key, ok, word in _BOUND_CHECKS if f.metadata.get(key) is not None))
+        for f in dataclasses.fields(cls)
+        if "doc" in f.metadata
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,8 +61,8 @@ class Params:
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
-        for f in _bounded_fields(type(self)):
-            _check_value(owner, f.name, getattr(self, f.name), f.metadata)
+        for name, checks in _bounded_fields(type(self)):
+            _check_value(owner, name, getattr(self, name), checks)
 
     def replace(self, **changes: Any):
         """A copy with some fields changed (validated again); unknown names raise TypeError."""

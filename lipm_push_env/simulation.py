@@ -181,6 +181,7 @@ class Simulation:
         # self.data stays the same object for good (restore copies into it): its views are taken once.
         self._arrays = LoopArrays.of(b, self.data)
         self._geom_xpos = self.data.geom_xpos
+        self._opt = self.model.opt
         self._nominal = NominalModel.of(self.model, b)
         self.perturbation = NOMINAL
         """The robot's physics and sensing perturbations (:meth:`perturb`); nominal by default."""
@@ -306,7 +307,7 @@ class Simulation:
             # Sensors are read once a period, after its last timestep: the others skip computing
             # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep).
             # Sensors feed nothing back into the dynamics, so the motion is the same bit for bit.
-            opt = model.opt
+            opt = self._opt
             flags = opt.disableflags
             opt.disableflags = flags | _SENSORS_OFF
             try:
