@@ -49,7 +49,7 @@ import numpy as np
 
 from . import lipm
 from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
-from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
+from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles
 from .model import Biped
 from .names import SIDES
 from .params import ArmParams, GaitParams, PushParams, Residual, SimParams, TrackingParams
@@ -433,13 +433,17 @@ class BipedController:
         """World x of the (left, right) ankle axes from the measured joint angles (forward kinematics)."""
         b = self.biped
         q = qpos.tolist()  # one conversion, then list slices: cheaper than two numpy slices
-        px, pz, pitch = q[b.slices.root_qpos]
+        px, _, pitch = q[b.slices.root_qpos]
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
-        hip_z = pz + b.pelvis_offset_m[1] + b.hip_offset_m[1]
-        legs = q[b.slices.leg_qpos]
-        left = leg_ankle_position(hip_x, hip_z, legs[0:3], b.thigh_m, b.shin_m, pitch)
-        right = leg_ankle_position(hip_x, hip_z, legs[3:6], b.thigh_m, b.shin_m, pitch)
-        return left[0], right[0]
+        left_hip, left_knee, _, right_hip, right_knee, _ = q[b.slices.leg_qpos]
+        thigh, shin = b.thigh_m, b.shin_m
+        # leg_ankle_position(hip_x, hip_z, leg, thigh, shin, pitch)[0] of each leg, bit for bit: the
+        # x alone, inline (the loop needs it at every update).
+        left, right = pitch + left_hip, pitch + right_hip
+        return (
+            hip_x + thigh * math.sin(left) + shin * math.sin(left + left_knee),
+            hip_x + thigh * math.sin(right) + shin * math.sin(right + right_knee),
+        )
 
     def reset(self, t_s: float = 0.0) -> None:
         """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""

@@ -27,6 +27,8 @@ _RULES = {
     "nonnegative": (lambda a: a >= 0, ">= 0"),
     "nonzero": (lambda a: a != 0, "nonzero"),
 }
+_SCALAR_RULES = {"finite": math.isfinite, "positive": (0.0).__lt__, "nonnegative": (0.0).__le__, "nonzero": (0.0).__ne__}
+"""The predicates of :data:`_RULES` on one finite float (``(0.0).__lt__(x)`` is ``0 < x``)."""
 _SCALARS = (float, int, np.float64)
 """Argument types taken as one number, checked and computed without numpy arrays."""
 _RULE_OF_ARGUMENT = {
@@ -62,10 +64,10 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
         if type(value) in _SCALARS:
             # Scalars, the control loop's case: the same checks without numpy's array overhead.
             scalar = float(value)
-            if not math.isfinite(scalar):
-                raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
-            rule = rules.get(name) if rules and name in rules else _RULE_OF_ARGUMENT.get(name)
-            if rule is not None and not _RULES[rule][0](scalar):  # "finite" is checked already
+            rule = _RULE_OF_ARGUMENT.get(name) if rules is None or name not in rules else rules[name]
+            if not (math.isfinite(scalar) and (rule is None or _SCALAR_RULES[rule](scalar))):
+                if not math.isfinite(scalar):
+                    raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
                 raise ValueError(f"{name} must be {_RULES[rule][1]}, got {value!r}")
             out.append(np.float64(scalar))
             continue

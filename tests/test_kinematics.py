@@ -170,3 +170,38 @@ def test_posture_solver_converges_from_its_last_solution(robot):
         assert after < 0.25 * before
     with pytest.raises(ValueError, match="iterations"):
         PostureSolver(model, biped, theta * 2, iterations=0)
+
+
+def test_the_posture_solvers_legs_are_leg_angles_bit_for_bit(robot):
+    """PostureSolver.leg_angles inlines leg_angles for a level pelvis and level feet: the same bits."""
+    model, biped = robot
+    solver = PostureSolver(model, biped, (0.0,) * 4, iterations=1)
+    for rng, pelvis in _random_pelvis_poses(8, (0.45, 0.62), 0.0):
+        hip_x, hip_z = pelvis[0] + biped.hip_offset_m[0], pelvis[1] + biped.hip_offset_m[1]
+        feet = [(pelvis[0] + rng.uniform(-0.3, 0.3), rng.uniform(0.0, 0.1)) for _ in SIDES]
+        for clamp in (False, True):
+            try:
+                expected = sum((leg_angles(hip_x, hip_z, fx, fz, biped.thigh_m, biped.shin_m, clamp=clamp) for fx, fz in feet), ())
+            except ValueError:
+                with pytest.raises(ValueError, match="outside the reach"):
+                    solver.leg_angles(pelvis[0], pelvis[1], feet, clamp)
+                continue
+            assert solver.leg_angles(pelvis[0], pelvis[1], feet, clamp) == expected
+
+
+def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
+    """BipedController.ankles_x (inline, x only) is leg_ankle_position's x, bit for bit, and MuJoCo's."""
+    from lipm_push_env.simulation import Simulation
+
+    sim = Simulation(1)
+    model, biped, data = sim.model, sim.biped, mujoco.MjData(sim.model)
+    for rng, pelvis in _random_pelvis_poses(9, (0.4, 0.7), 0.3):
+        legs = rng.uniform(-1.0, 0.5, 6)
+        _place(model, biped, data, pelvis, legs)
+        hip_x = pelvis[0] - biped.pelvis_offset_m[0] + biped.pelvis_offset_m[0] + biped.hip_offset_m[0]
+        hip_z = pelvis[1] - biped.pelvis_offset_m[1] + biped.pelvis_offset_m[1] + biped.hip_offset_m[1]
+        ankles = sim.controller.ankles_x(data.qpos)
+        for i, side in enumerate(SIDES):
+            x, _ = leg_ankle_position(hip_x, hip_z, legs[3 * i : 3 * i + 3].tolist(), biped.thigh_m, biped.shin_m, pelvis[2])
+            assert ankles[i] == x
+            assert ankles[i] == pytest.approx(data.xanchor[model.joint(names.leg_joint(side, "ankle")).id][0], abs=1e-12)
