@@ -206,15 +206,15 @@ def orbital_energies(status: ControllerStatus, com_x_m: float, com_vx_m_s: float
     before crossing it (:func:`~lipm_push_env.lipm.can_stop_without_step` covers every state).
     ``z_b`` is the COG height above the ankles and ``m`` the robot's mass.
     """
-    x = com_x_m - status.stance_x_m
+    # lipm.walking_orbital_energy and push_equilibrium_energy, bit for bit, without their argument
+    # checks: the env observes every step, from the controller's own (valid) state.
+    x = float(com_x_m - status.stance_x_m)
+    v = float(com_vx_m_s)
     if not status.contact or status.stop_plan is None:
-        return float(lipm.walking_orbital_energy(x, com_vx_m_s, z_b)), 0.0
-    anchor = status.spring_anchor_x_m - status.stance_x_m
-    k = status.stop_plan.k_n_m
-    return (
-        float(lipm.walking_orbital_energy(x, com_vx_m_s, z_b, (anchor, k, m))),
-        float(lipm.push_equilibrium_energy(anchor, z_b, k, m)),
-    )
+        return float(lipm.affine_energy(x, v, lipm.G / z_b, 0.0)), 0.0
+    anchor = float(status.spring_anchor_x_m - status.stance_x_m)
+    w2, a_f = lipm.push_flow_coefficients(anchor, float(z_b), float(status.stop_plan.k_n_m), float(m))
+    return float(lipm.affine_energy(x, v, w2, a_f)), float(lipm.saddle_energy(w2, a_f))
 
 
 class ActuatorCommand(NamedTuple):
@@ -731,23 +731,25 @@ class BipedController:
                     state.qvel.tolist()[ix.arm_dof],
                 )
             ])
-        bias = state.qfrc_bias[ix.arm_dof]
+        bias = state.qfrc_bias.tolist()[ix.arm_dof]
         force = self._push_force(state)
         self._force_cmd = force
-        torques = np.empty(2 * len(SIDES))
-        rates = state.qvel[ix.arm_dof].tolist()
+        rates = state.qvel.tolist()[ix.arm_dof]
         # The push acts along the world's x; the arm's Jacobian is in the (pitched) base frame.
         pitch = self._hand(state, 0)[3]
         c, s_ = math.cos(pitch), math.sin(pitch)
         fx_base = c * 0.5 * force
+        torques = []
         for arm in range(len(SIDES)):
             _, _, jac, _, (_, z_tip) = self._hand(state, arm)
             z_dot = jac[2] * rates[2 * arm] + jac[3] * rates[2 * arm + 1]
             f_z = HAND_HEIGHT_KP_N_PER_M * (self._arm_nominal_tip[1] - z_tip) - HAND_HEIGHT_KV_N_S_PER_M * z_dot
             fz_base = -s_ * 0.5 * force + f_z
-            torques[2 * arm] = jac[0] * fx_base + jac[2] * fz_base
-            torques[2 * arm + 1] = jac[1] * fx_base + jac[3] * fz_base
-        return bias + torques
+            torques += (
+                bias[2 * arm] + (jac[0] * fx_base + jac[2] * fz_base),
+                bias[2 * arm + 1] + (jac[1] * fx_base + jac[3] * fz_base),
+            )
+        return np.array(torques)
 
     def _push_force(self, state: RobotState) -> float:
         """The push of both hands together: eq. 20 while stopping; a spring about the

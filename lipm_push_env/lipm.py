@@ -132,8 +132,13 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
 
 
-def _affine_energy(x, v, s, a) -> np.ndarray:
-    """The conserved energy v^2/2 - s x^2/2 - a x of x'' = s x + a (eqs. 13 and 24)."""
+def affine_energy(x, v, s, a) -> np.ndarray:
+    """The conserved energy v^2/2 - s x^2/2 - a x of x'' = s x + a (eqs. 13 and 24).
+
+    No argument checks, like :func:`affine_flow`: for callers whose values are valid by
+    construction (the controller's observation of its own state), beside the checked
+    :func:`orbital_energy` and :func:`push_orbital_energy`.
+    """
     return 0.5 * v**2 - 0.5 * s * x**2 - a * x
 
 
@@ -153,7 +158,7 @@ def orbital_energy(x, v, z_b, g=G) -> np.ndarray:
     means it passes over the ankle and E < 0 that it stops and falls back before reaching it.
     """
     x, v, z_b, g = validated(x=x, v=v, z_b=z_b, g=g)
-    return _affine_energy(x, v, g / z_b, 0.0)
+    return affine_energy(x, v, g / z_b, 0.0)
 
 
 def orbit_velocity(stride, period, z_b, g=G) -> np.ndarray:
@@ -199,7 +204,7 @@ def push_orbital_energy(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:
     Constant along eqs. 22-23 for the contact position x_c; w_f^2 keeps its sign.
     """
     x, v, x_c, z_b, k, m, g = validated(x=x, v=v, x_c=x_c, z_b=z_b, k=k, m=m, g=g)
-    return _affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
+    return affine_energy(x, v, *push_flow_coefficients(x_c, z_b, k, m, g))
 
 
 def walking_orbital_energy(x, v, z_b, spring=None, g=G) -> np.ndarray:
@@ -228,10 +233,17 @@ def push_equilibrium_energy(x_c, z_b, k, m, g=G) -> np.ndarray:
     """
     x_c, z_b, k, m, g = validated(x_c=x_c, z_b=z_b, k=k, m=m, g=g)
     w2, a_f = push_flow_coefficients(x_c, z_b, k, m, g)
-    if type(w2) is np.float64:  # one state (the observation's case): the same arithmetic without arrays
-        return a_f**2 / (2.0 * w2) if w2 > 0 else np.float64(np.inf)
+    if type(w2) is np.float64:  # one state: the same arithmetic without arrays
+        return np.float64(saddle_energy(w2, a_f))
     saddle = w2 > 0
     return np.where(saddle, a_f**2 / (2.0 * np.where(saddle, w2, 1.0)), np.inf)
+
+
+def saddle_energy(s: float, a: float) -> float:
+    """:func:`affine_energy` at the equilibrium ``x = -a/s`` at rest, ``a^2 / (2 s)`` (eq. 26's
+    E_f,equi for s = w_f^2, a = a_f), where s > 0 makes it a saddle; +inf where s <= 0 (no saddle,
+    see :func:`push_equilibrium_energy`). One state, no argument checks (like :func:`affine_energy`)."""
+    return a**2 / (2.0 * s) if s > 0 else math.inf
 
 
 def can_stop_without_step(x, v, x_c, z_b, k, m, g=G) -> np.ndarray:

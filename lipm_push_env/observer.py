@@ -151,7 +151,7 @@ class ReactionForceObserver:
         ``resample=False`` leaves the sampled velocities as they were, for a caller that samples
         them itself (:meth:`sample_velocity`) before the physics advances again.
         """
-        if not dt > 0 or dt == math.inf:
+        if not 0.0 < dt < math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
         qvel, bias, actuator, passive = self._views if data is self._data else self._arrays(data)

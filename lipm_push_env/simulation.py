@@ -180,7 +180,7 @@ class Simulation:
         self._hand_site = int(b.hand_sites[SIDES[0]])
         # self.data stays the same object for good (restore copies into it): its views are taken once.
         self._arrays = LoopArrays.of(b, self.data)
-        self._geom_xpos = self.data.geom_xpos
+        self._geom_xpos, self._site_xpos, self._xpos = self.data.geom_xpos, self.data.site_xpos, self.data.xpos
         self._opt = self.model.opt
         self._nominal = NominalModel.of(self.model, b)
         self.perturbation = NOMINAL
@@ -343,7 +343,7 @@ class Simulation:
         pitch = data.qpos.item(self._pitch_qpos)
         fell = self._fell(com_z, pitch)
         collided, push_true = self._obstacle_contacts()
-        site_xpos, xpos = data.site_xpos, data.xpos
+        site_xpos, xpos = self._site_xpos, self._xpos
         hand, root = self._hand_site, b.root_body
         c, s = math.cos(pitch), math.sin(pitch)
         dx, dz = site_xpos.item(hand, 0) - xpos.item(root, 0), site_xpos.item(hand, 2) - xpos.item(root, 2)
@@ -396,8 +396,10 @@ class Simulation:
         obstacle = b.obstacle_geom
         collided = False
         push = 0.0
-        # One read of the contacts' geom pairs; per-contact MuJoCo objects only for the obstacle's.
-        for i, (g1, g2) in enumerate(data.contact.geom.tolist()):
+        # One read of the contacts' geom pairs (and of their frames, at the first hand contact).
+        contacts = data.contact
+        frames = None
+        for i, (g1, g2) in enumerate(contacts.geom.tolist()):
             if g1 != obstacle and g2 != obstacle:
                 continue
             other = g2 if g1 == obstacle else g1
@@ -405,8 +407,10 @@ class Simulation:
                 if not with_push:
                     continue
                 mujoco.mj_contactForce(model, data, i, self._force6)
+                if frames is None:
+                    frames = contacts.frame
                 # The contact frame's first axis is the normal, pointing from geom1 to geom2.
-                f = float(self._force6[0] * data.contact.frame[i, 0])
+                f = float(self._force6[0] * frames[i, 0])
                 push += f if g1 != obstacle else -f
             elif other in self._body_geoms:
                 collided = True
