@@ -106,17 +106,22 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
 
 
 def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
-    """:func:`_flow_basis` for one s and one t, with the math module (the control loop's case)."""
-    hyperbolic = s >= 0
+    """:func:`_flow_basis` for one s and one t, with the math module (the control loop's case).
+
+    The ratios sinh(r)/r (sin(r)/r), 1 where r is not > 0, of :func:`_sinh_ratio` at r = root and
+    root/2 are written out: the loop evaluates the plan's COG at every update.
+    """
     root = math.sqrt(abs(s)) * t
-    c = math.cosh(root) if hyperbolic else math.cos(root)
-    return c, t * _sinh_ratio_scalar(root, hyperbolic), 0.5 * t**2 * _sinh_ratio_scalar(0.5 * root, hyperbolic) ** 2
-
-
-def _sinh_ratio_scalar(r: float, hyperbolic: bool) -> float:
-    if not r > 0:
-        return 1.0
-    return (math.sinh(r) if hyperbolic else math.sin(r)) / r
+    half = 0.5 * root
+    if s >= 0:
+        c = math.cosh(root)
+        ratio = math.sinh(root) / root if root > 0 else 1.0
+        half_ratio = math.sinh(half) / half if half > 0 else 1.0
+    else:
+        c = math.cos(root)
+        ratio = math.sin(root) / root if root > 0 else 1.0
+        half_ratio = math.sin(half) / half if half > 0 else 1.0
+    return c, t * ratio, 0.5 * t**2 * half_ratio**2
 
 
 def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:

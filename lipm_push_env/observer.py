@@ -136,9 +136,9 @@ class ReactionForceObserver:
 
     def update(
         self, data: mujoco.MjData, dt: float, inertial_force: np.ndarray | None = None, resample: bool = True
-    ) -> None:
+    ) -> float:
         """Advance the estimate over one control period of ``dt`` seconds; read it from
-        :attr:`force` (or :attr:`push_x`).
+        :attr:`force` (or :attr:`push_x`, which it returns).
 
         Call it once per control update, after the physics has advanced by ``dt``: ``data`` holds
         the inertia, bias and actuator forces MuJoCo computed during the last physics step. The
@@ -189,4 +189,5 @@ class ReactionForceObserver:
             self._alpha_dt = (dt, 1.0 - math.exp(-dt / self.time_constant_s))
         alpha = self._alpha_dt[1]
         (raw_x, raw_z), (fx, fz) = self._raw, self._force
-        self._force = (fx + alpha * (raw_x - fx), fz + alpha * (raw_z - fz))
+        self._force = force = (fx + alpha * (raw_x - fx), fz + alpha * (raw_z - fz))
+        return force[0]

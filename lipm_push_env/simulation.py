@@ -320,12 +320,10 @@ class Simulation:
         tack = time.perf_counter()
         period = self.period_s
         # The next period samples the velocities again before its last timestep.
-        first.update(data, period, resample=False)
-        push = first.push_x
+        push = first.update(data, period, resample=False)
         shared = first.inertial_force
         for observer in observers[1:]:
-            observer.update(data, period, shared)
-            push += observer.push_x
+            push += observer.update(data, period, shared)
         self._push_est = push
         self.physics_wall_s += tack - tock
         self.control_wall_s += tock - tick

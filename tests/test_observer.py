@@ -166,7 +166,7 @@ def _driven(model, data, site, observer, steps, start=0):
         mujoco.mj_jacSite(model, data, jacp, None, site)
         data.qfrc_applied[:] = jacp.T @ np.array([-5.0, 0.0, 1.0])
         mujoco.mj_step(model, data, nstep=SUBSTEPS)
-        observer.update(data, CONTROL_DT)
+        assert observer.update(data, CONTROL_DT) == observer.push_x == observer.force[0]
         estimates.append((observer.force.tolist(), observer.raw_force.tolist()))
     return estimates
 
