@@ -506,8 +506,11 @@ class BipedController:
             and (self.mode is Mode.PUSH_THROUGH or (self.mode is Mode.PUSH and not self._stopping))
         ):
             self._on_landing(state, sample)
-        elif self._every_decision and self.residual is not self._planned_residual and self.residual != self._planned_residual:
-            self._on_residual_change(state, sample)
+        elif self._every_decision and self.residual is not self._planned_residual:
+            if self.residual != self._planned_residual:
+                self._on_residual_change(state, sample)
+            else:  # an equal residual (the env sets one per step): keep it, and compare no more this step
+                self._planned_residual = self.residual
         if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
             self.mode = Mode.STAND
         self._step_seen = step_index if single else self._step_seen

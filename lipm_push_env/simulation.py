@@ -182,6 +182,9 @@ class Simulation:
         self._arrays = LoopArrays.of(b, self.data)
         self._geom_xpos, self._site_xpos, self._xpos = self.data.geom_xpos, self.data.site_xpos, self.data.xpos
         self._opt = self.model.opt
+        self._half_sole = 0.5 * b.sole_length_m
+        self._other_observers = tuple(self.observers[1:])
+        """The observers after the first, which take its M(q) qdd."""
         self._nominal = NominalModel.of(self.model, b)
         self.perturbation = NOMINAL
         """The robot's physics and sensing perturbations (:meth:`perturb`); nominal by default."""
@@ -301,8 +304,7 @@ class Simulation:
         tick = time.perf_counter()
         self.controller.step(self.sense()).apply(self.biped, data, self._arrays)
         tock = time.perf_counter()
-        observers = self.observers
-        first = observers[0]
+        first = self.observers[0]
         if self.nstep > 1:
             # Sensors are read once a period, after its last timestep: the others skip computing
             # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep).
@@ -322,7 +324,7 @@ class Simulation:
         # The next period samples the velocities again before its last timestep.
         push = first.update(data, period, resample=False)
         shared = first.inertial_force
-        for observer in observers[1:]:
+        for observer in self._other_observers:
             push += observer.update(data, period, shared)
         self._push_est = push
         self.physics_wall_s += tack - tock
@@ -365,8 +367,7 @@ class Simulation:
 
     def _zmp(self) -> tuple[float, tuple[float, float], float]:
         """ZMP, support interval and margin from the feet's contact sensors (net force, centre of pressure)."""
-        b = self.biped
-        half = 0.5 * b.sole_length_m
+        half = self._half_sole
         total = moment = 0.0
         lo, hi = math.inf, -math.inf
         sensors, geom_xpos = self._arrays.sensordata, self._geom_xpos
