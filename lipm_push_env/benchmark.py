@@ -314,7 +314,7 @@ def replay_physics(recording: PhysicsRecorder) -> float:
         mujoco.mj_setState(model, data, state, STATE)
         model.opt.disableflags = flags
         tick = time.perf_counter()
-        mujoco.mj_step(model, data, nstep=nstep)
+        mujoco.mj_step(model, data, nstep)  # positional, as the simulation calls it (a keyword costs ~0.5 us)
         wall += time.perf_counter() - tick
     return wall
 

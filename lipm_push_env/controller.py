@@ -148,10 +148,11 @@ class RobotState(NamedTuple):
         taking the views again."""
         a = LoopArrays.of(biped, data) if arrays is None else arrays
         com, root = a.subtree_com, biped.root_body
-        return cls(
+        # tuple.__new__ with every field: a NamedTuple's own __new__ is a Python call, one more per update.
+        return tuple.__new__(cls, (
             data.time, a.qpos.copy(), a.qvel.copy(), a.qfrc_bias.copy(), com.item(root, 0), com.item(root, 2),
             a.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
-        )
+        ))
 
 
 class ControllerStatus(NamedTuple):
@@ -468,7 +469,7 @@ class BipedController:
         self._state = state
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
-        return ActuatorCommand(setpoint, rate, self._arm_torques(state))
+        return tuple.__new__(ActuatorCommand, (setpoint, rate, self._arm_torques(state)))  # as in RobotState.read
 
     # -- contact, stop and push-through --------------------------------------------------------
 

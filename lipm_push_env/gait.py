@@ -638,10 +638,11 @@ class WalkPlan:
             swing = (span.swing_x.value(t), self.gait.ankle_height_m + span.swing_z.value(t), False)
             left, right = feet
             feet = (swing, right) if left is None else (left, swing)
-        return GaitPose(
+        # tuple.__new__ with every field: the NamedTuple's own __new__ is one more Python call per update.
+        return tuple.__new__(GaitPose, (
             t, span.origin_x + x, v, (t - span.step_t0) / span.step_duration, span.step_index, span.support,
             span.origin_x, feet,
-        )
+        ))
 
     def _sample_scalar(self, t: float) -> GaitSample:
         if not 0.0 <= t < math.inf:

@@ -243,5 +243,6 @@ class Sensing:
         force = old.push_force_est_n + p.force_bias_n + noise_f
         scale = p.robot_mass_scale
         bias = state.qfrc_bias / scale if scale != 1 else state.qfrc_bias
-        # The constructor, not _replace: this runs at every control update.
-        return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)
+        # Every field through tuple.__new__, not _replace nor the NamedTuple's own (Python) __new__:
+        # this runs at every control update.
+        return tuple.__new__(RobotState, (state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force))

@@ -313,7 +313,7 @@ class Simulation:
             flags = opt.disableflags
             opt.disableflags = flags | _SENSORS_OFF
             try:
-                mujoco.mj_step(model, data, nstep=self.nstep - 1)
+                mujoco.mj_step(model, data, self.nstep - 1)  # nstep positional: pybind's keyword parsing costs ~0.5 us
             finally:
                 opt.disableflags = flags
         # The observers differentiate over the last timestep; the others take the first one's M(q) qdd.
