@@ -63,4 +63,6 @@ def test_the_bytecode_count_names_the_modules_of_the_control_loop(script):
     for module in ("controller.py", "kinematics.py", "gait.py", "observer.py", "simulation.py", "env.py"):
         assert module in listed
     shares = [float(line.split("%")[0]) for line in rest[: rest.index("  by function (bytecodes per env step, calls per env step):")]]
-    assert shares == sorted(shares, reverse=True) and 99.0 <= sum(shares) <= 100.1
+    # Each share is rounded to 0.1%: their sum is 100% to within 0.05% per module listed.
+    rounding = 0.05 * len(shares) + 1e-9
+    assert shares == sorted(shares, reverse=True) and 99.0 - rounding <= sum(shares) <= 100.0 + rounding
