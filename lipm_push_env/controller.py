@@ -207,10 +207,14 @@ def orbital_energies(status: ControllerStatus, com_x_m: float, com_vx_m_s: float
     before crossing it (:func:`~lipm_push_env.lipm.can_stop_without_step` covers every state).
     ``z_b`` is the COG height above the ankles and ``m`` the robot's mass.
     """
-    # lipm.walking_orbital_energy and push_equilibrium_energy, bit for bit, without their argument
-    # checks: the env observes every step, from the controller's own (valid) state.
+    # lipm.walking_orbital_energy and push_equilibrium_energy, bit for bit, with only these checks
+    # (the env observes every step; the status's values are the controller's own, valid).
     x = float(com_x_m - status.stance_x_m)
     v = float(com_vx_m_s)
+    if not (math.isfinite(x) and math.isfinite(v)):
+        raise ValueError(f"com_x_m and com_vx_m_s must be finite, got {com_x_m!r} and {com_vx_m_s!r}")
+    if not (0.0 < z_b < math.inf and 0.0 < m < math.inf):
+        raise ValueError(f"z_b and m must be finite and > 0, got {z_b!r} and {m!r}")
     if not status.contact or status.stop_plan is None:
         return float(lipm.affine_energy(x, v, lipm.G / z_b, 0.0)), 0.0
     anchor = float(status.spring_anchor_x_m - status.stance_x_m)
@@ -510,7 +514,7 @@ class BipedController:
         elif self._every_decision and self.residual is not self._planned_residual:
             if self.residual != self._planned_residual:
                 self._on_residual_change(state, sample)
-            else:  # an equal residual (the env sets one per step): keep it, and compare no more this step
+            else:  # an equal residual (the env sets a new one per step): compared once, then kept
                 self._planned_residual = self.residual
         if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
             self.mode = Mode.STAND

@@ -190,3 +190,23 @@ def test_controller_snapshot_is_a_copy_that_restores_repeatedly(wall_x):
         sim.controller.restore(saved)
         assert sim.controller.mode is mode and sim.controller.status.k_arm_used_n_m == k
         assert sim.controller.plan is not saved["plan"]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"com_x_m": math.nan}, "com_x_m and com_vx_m_s must be finite"),
+        ({"com_vx_m_s": math.inf}, "com_x_m and com_vx_m_s must be finite"),
+        ({"z_b": 0.0}, "z_b and m must be finite and > 0"),
+        ({"m": -1.0}, "z_b and m must be finite and > 0"),
+        ({"m": math.nan}, "z_b and m must be finite and > 0"),
+    ],
+)
+def test_orbital_energies_refuse_a_bad_state_or_model(kwargs, words):
+    sim = Simulation(2)
+    sim.configure_obstacle(ObstacleParams(kind="none"))
+    sim.reset_standing()
+    sim.advance()
+    args = {"com_x_m": 0.01, "com_vx_m_s": 0.1, "z_b": 0.6, "m": 35.0} | kwargs
+    with pytest.raises(ValueError, match=words):
+        orbital_energies(sim.controller.status, **args)
