@@ -186,10 +186,9 @@ OBSERVATION_ENTRIES = {"v0": OBSERVATIONS, "v1": OBSERVATIONS + RESPONSE_OBSERVA
 OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
 OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
 _OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
-_RESPONSE_BOUNDS = ([e.low for e in RESPONSE_OBSERVATIONS], [e.high for e in RESPONSE_OBSERVATIONS])
 _CLIP_BOUNDS = {
     "v0": (_OBS_LOW_64, _OBS_HIGH_64),
-    "v1": (_OBS_LOW_64 + _RESPONSE_BOUNDS[0], _OBS_HIGH_64 + _RESPONSE_BOUNDS[1]),
+    "v1": (_OBS_LOW_64 + [e.low for e in RESPONSE_OBSERVATIONS], _OBS_HIGH_64 + [e.high for e in RESPONSE_OBSERVATIONS]),
 }
 """The float64 bounds each entry is clipped into, per observation set: v0's as float32 rounds them
 (its observation space), the response entries' as written."""
@@ -246,12 +245,6 @@ def observation(measurement, status, energies: tuple[float, float], cog_z_m: flo
 def response_values(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> list:
     """The entries of :data:`RESPONSE_OBSERVATIONS`, not yet clipped."""
     return [force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m]
-
-
-def response_observation(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> np.ndarray:
-    """The entries of :data:`RESPONSE_OBSERVATIONS`, clipped into their bounds (float32)."""
-    values = response_values(force_rate_n_s, hand_travel_m, hand_speed_m_s, status)
-    return _clipped(values, _RESPONSE_BOUNDS)
 
 
 # ---------------------------------------------------------------- action, outcome, reward

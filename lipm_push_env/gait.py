@@ -470,12 +470,16 @@ class WalkPlan:
         self._spans = spans
         self._starts = [span.t0 for span in spans]
         self._last = 0
+        self._forget_samples()
+
+    def _forget_samples(self) -> None:
+        """Drop the kept samples and poses (the plan changed, or this is a copy)."""
         self._samples, self._poses = {}, {}
 
     def _append(self, span: _Span) -> None:
         self._spans.append(span)
         self._starts.append(span.t0)
-        self._samples, self._poses = {}, {}
+        self._forget_samples()
 
     def _append_double(self, t0: float, t1: float, x: float, cog, zmp, step_index: int) -> None:
         feet = tuple((name, self._foot_down(x)) for name in FEET)
@@ -578,7 +582,7 @@ class WalkPlan:
         """
         other = copy.copy(self)
         other._spans, other._starts, other._steps = list(self._spans), list(self._starts), list(self._steps)
-        other._samples, other._poses = {}, {}
+        other._forget_samples()
         return other
 
     # -- queries -----------------------------------------------------------------------------
