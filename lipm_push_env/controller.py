@@ -268,7 +268,7 @@ class BipedController:
         "mode", "stop_plan", "analytic_plan", "contact_time_s", "contact_step_index", "step_change", "residual",
         "_anchor_x", "_obstacle_x", "_k_arm", "_z_tip", "_f_v", "_step_seen", "_force_cmd", "_stopping", "_yielding",
         "_push_average_n", "_legs_now", "_t_reset", "_updates", "_t", "_k_arm_analytic", "_planned_residual",
-        "_plan_l_stop", "_state",
+        "_plan_l_stop", "_state", "_state_qpos",
     )
     """The attributes that change while the controller runs: what :meth:`snapshot` saves, beside
     the plan and the posture solver's warm start. Every other attribute is set once in ``__init__``
@@ -319,10 +319,11 @@ class BipedController:
         self.solver = PostureSolver(model, self.biped, self.arm_reference, tracking.com_iterations)
         legs = self.biped.leg_actuators
         # Servo force kp (act - q) - kv qdot: leading act by kv/kp times the rate adds kv qdot_ref.
-        self._lead_s = -model.actuator_biasprm[legs, 2] / model.actuator_gainprm[legs, 0]
+        # The servos' lead time per leg joint [s], as floats (the loop's set-point arithmetic is in floats).
+        self._lead_s = (-model.actuator_biasprm[legs, 2] / model.actuator_gainprm[legs, 0]).tolist()
         self._arm_kp = arm.hold_kp_nm_per_rad
         self._arm_kv = arm.hold_kv_nm_s_per_rad
-        self._legs_now: np.ndarray | None = None
+        self._legs_now: tuple[float, ...] | None = None
         self._t_reset, self._updates = 0.0, 0
         self._t = 0.0
         self.gait = gait
@@ -353,6 +354,8 @@ class BipedController:
         self._planned_residual = Residual()
         self._plan_l_stop = (0.0, 0.0)
         self._state: RobotState | None = None
+        self._state_qpos: list[float] | None = None
+        """``_state.qpos`` as a list (see :meth:`_qpos_list`)."""
         self._z_tip = 0.0
         self._f_v = 0.0
         self._step_seen = -1
@@ -419,6 +422,10 @@ class BipedController:
         the floor is taken where it is, not where it was planned, so that foot placement errors
         (the servos yield a little) do not accumulate into the COG over the steps.
         """
+        return np.array(self._posture_angles(t_s, ankles_x))
+
+    def _posture_angles(self, t_s: float, ankles_x: tuple[float, float] | None) -> tuple[float, ...]:
+        """:meth:`posture`'s six angles as floats (the loop's case: no array to build)."""
         pose = self.plan.pose(t_s)
         (left_x, left_z, left_down), (right_x, right_z, right_down) = pose.feet  # gait.FEET is SIDES
         measured = ankles_x is not None
@@ -426,7 +433,7 @@ class BipedController:
             (ankles_x[0] if measured and left_down else left_x, left_z),
             (ankles_x[1] if measured and right_down else right_x, right_z),
         )
-        return np.array(self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2])
+        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2]
 
     def initial_qpos(self, t_s: float = 0.0) -> np.ndarray:
         """Full qpos of the planned posture at t_s (standing at the start), arms in the contact posture."""
@@ -436,8 +443,15 @@ class BipedController:
 
     def ankles_x(self, qpos: np.ndarray) -> tuple[float, float]:
         """World x of the (left, right) ankle axes from the measured joint angles (forward kinematics)."""
+        return self._ankles_x(qpos.tolist())
+
+    def _qpos_list(self, state: RobotState) -> list[float]:
+        """``state.qpos.tolist()``, converted once per update for the state of that update."""
+        return self._state_qpos if state is self._state else state.qpos.tolist()
+
+    def _ankles_x(self, q: list[float]) -> tuple[float, float]:
+        """:meth:`ankles_x` of qpos as a list (list slices: cheaper than numpy slices)."""
         b = self.biped
-        q = qpos.tolist()  # one conversion, then list slices: cheaper than two numpy slices
         px, _, pitch = q[b.slices.root_qpos]
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
         left_hip, left_knee, _, right_hip, right_knee, _ = q[b.slices.leg_qpos]
@@ -455,7 +469,7 @@ class BipedController:
         self._clear_contact()
         self._t_reset, self._updates = t_s, 0
         self._t = t_s
-        self._legs_now = self.posture(t_s)
+        self._legs_now = self._posture_angles(t_s, None)
 
     def step(self, state: RobotState) -> ActuatorCommand:
         """Commands for the control period starting at ``state.time_s``.
@@ -470,7 +484,8 @@ class BipedController:
             self.reset(state.time_s)
             clock = self._clock()
         self._t = clock
-        self._state = state
+        # qpos as a list, converted once: the ankles, the arms' kinematics and their torques read it.
+        self._state, self._state_qpos = state, state.qpos.tolist()
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
         return tuple.__new__(ActuatorCommand, (setpoint, rate, self._arm_torques(state)))  # as in RobotState.read
@@ -534,11 +549,11 @@ class BipedController:
     def _arm_kinematics(self, state: RobotState) -> list:
         """:meth:`_hand`'s tuple for each arm (the base pose read once for both)."""
         b = self.biped
-        q = state.qpos
-        px, pz, pitch = q[b.slices.root_qpos].tolist()
+        q = self._qpos_list(state)
+        px, pz, pitch = q[b.slices.root_qpos]
         c, s_ = math.cos(pitch), math.sin(pitch)
         base_x, base_z = px + b.pelvis_offset_m[0], pz + b.pelvis_offset_m[1]
-        angles = q[b.slices.arm_qpos].tolist()
+        angles = q[b.slices.arm_qpos]
         arms = []
         for arm in range(len(SIDES)):
             tx, tz, jac = arm_tip_and_jacobian(angles[2 * arm], angles[2 * arm + 1], b.upper_arm_m, b.lower_arm_m)
@@ -717,11 +732,14 @@ class BipedController:
     def _leg_commands(self, state: RobotState) -> tuple[np.ndarray, np.ndarray]:
         self._updates += 1
         t_next = self._clock()
-        legs_next = self.posture(t_next, self.ankles_x(state.qpos))
-        rate = (legs_next - self._legs_now) / self.period_s
-        setpoint = self._legs_now + self._lead_s * rate
+        legs_next = self._posture_angles(t_next, self._ankles_x(self._state_qpos))  # step()'s state's
+        # In floats, element by element as numpy's (legs_next - now) / period and now + lead * rate
+        # would round them: six numbers, where each numpy operation costs more than its arithmetic.
+        period, now = self.period_s, self._legs_now
+        rate = [(after - before) / period for after, before in zip(legs_next, now)]
+        setpoint = [before + lead * r for before, lead, r in zip(now, self._lead_s, rate)]
         self._legs_now = legs_next
-        return setpoint, rate
+        return np.array(setpoint), np.array(rate)
 
     def _arm_torques(self, state: RobotState) -> np.ndarray:
         """Arm torques on top of the bias (gravity) torques: the posture hold before contact, the
@@ -735,7 +753,7 @@ class BipedController:
             return np.array([
                 bias + kp * (reference - q) - kv * qd
                 for bias, reference, q, qd in zip(
-                    state.qfrc_bias.tolist()[ix.arm_dof], self._arm_reference_list, state.qpos.tolist()[ix.arm_qpos],
+                    state.qfrc_bias.tolist()[ix.arm_dof], self._arm_reference_list, self._state_qpos[ix.arm_qpos],
                     state.qvel.tolist()[ix.arm_dof],
                 )
             ])

@@ -126,6 +126,10 @@ class PostureSolver:
         self._iterations = int(iterations)
         self._qpos = self._data.qpos
         self._root, self._legs = biped.slices.root_qpos, biped.slices.leg_qpos
+        self._hip_offset = (float(biped.hip_offset_m[0]), float(biped.hip_offset_m[1]))
+        thigh, shin = biped.thigh_m, biped.shin_m
+        # two_link_ik's (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), its products computed once.
+        self._leg_lengths = (thigh, shin, thigh * thigh, shin * shin, 2.0 * thigh * shin)
         self._com = self._data.subtree_com[biped.root_body]
         mujoco.mj_kinematics(model, self._data)
         mujoco.mj_comPos(model, self._data)
@@ -148,15 +152,22 @@ class PostureSolver:
         """The six leg angles (left hip, knee, ankle, right hip, knee, ankle) with the pelvis upright
         at (pelvis_x, pelvis_z) and each foot flat, its ankle at ``feet`` = ((x, z) left, (x, z) right).
         ``clamp``: see :func:`leg_angles`."""
-        b = self._biped
-        hip_x, hip_z = pelvis_x + b.hip_offset_m[0], pelvis_z + b.hip_offset_m[1]
-        thigh, shin = b.thigh_m, b.shin_m
+        hip_dx, hip_dz = self._hip_offset
+        hip_x, hip_z = pelvis_x + hip_dx, pelvis_z + hip_dz
+        thigh, shin, thigh2, shin2, twice = self._leg_lengths
         angles = ()
         for ankle_x, ankle_z in feet:
             # leg_angles(hip_x, hip_z, ankle_x, ankle_z, thigh, shin, clamp=clamp), both pitches 0,
-            # bit for bit, without its call (the posture solver runs it twice per control update).
-            a1, knee = two_link_ik(ankle_x - hip_x, ankle_z - hip_z, thigh, shin, -1, clamp)
-            thigh_angle = a1 + 0.5 * math.pi
+            # with two_link_ik(x, z, thigh, shin, bend=-1, clamp) written out, bit for bit (the
+            # posture solver runs it twice per control update; the calls cost more than the math).
+            x, z = ankle_x - hip_x, ankle_z - hip_z
+            cos_knee = (x * x + z * z - thigh2 - shin2) / twice
+            if not -1.0 <= cos_knee <= 1.0:
+                if not clamp:
+                    two_link_ik(x, z, thigh, shin, -1)  # raises its ValueError, naming the target
+                cos_knee = 1.0 if cos_knee > 1.0 else -1.0  # NaN to -1.0, as two_link_ik's clamp does
+            knee = -math.acos(cos_knee)
+            thigh_angle = math.atan2(z, x) - math.atan2(shin * math.sin(knee), thigh + shin * math.cos(knee)) + 0.5 * math.pi
             angles += (thigh_angle, knee, 0.0 - thigh_angle - knee)
         return angles
 

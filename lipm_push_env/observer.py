@@ -111,7 +111,7 @@ class ReactionForceObserver:
 
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
-        self._qvel_prev[:] = self._arrays(data)[0]
+        np.copyto(self._qvel_prev, self._views[0] if data is self._data else self._arrays(data)[0])
         self._time_prev = data.time
 
     @property

@@ -187,6 +187,14 @@ def test_the_posture_solvers_legs_are_leg_angles_bit_for_bit(robot):
                     solver.leg_angles(pelvis[0], pelvis[1], feet, clamp)
                 continue
             assert solver.leg_angles(pelvis[0], pelvis[1], feet, clamp) == expected
+    # The clamp's cases: a foot out of reach (stretched leg), one at the hip (legs of equal length
+    # fold to it within reach), a NaN (clamped to -1 as two_link_ik clamps it).
+    hip_x, hip_z = 0.1 + biped.hip_offset_m[0], 0.5 + biped.hip_offset_m[1]
+    for feet in ([(hip_x + 2.0, 0.0), (hip_x, hip_z - 1e-3)], [(math.nan, 0.0), (hip_x, 0.0)]):
+        expected = sum((leg_angles(hip_x, hip_z, fx, fz, biped.thigh_m, biped.shin_m, clamp=True) for fx, fz in feet), ())
+        assert repr(solver.leg_angles(0.1, 0.5, feet, True)) == repr(expected)  # repr: NaN equals NaN
+        with pytest.raises(ValueError, match="outside the reach"):
+            solver.leg_angles(0.1, 0.5, feet, False)
 
 
 def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
