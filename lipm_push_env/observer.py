@@ -73,7 +73,8 @@ class ReactionForceObserver:
         self._jacp = np.zeros((3, model.nv))
         self._qdd = np.zeros(model.nv)
         self._m_qdd = np.zeros(model.nv)
-        self._qvel_prev = np.zeros(model.nv)
+        self._qvel_prev = [0.0] * model.nv
+        """The sampled joint velocities, as floats (the loop differentiates them entry by entry)."""
         self._time_prev = math.nan
         self._raw = (0.0, 0.0)
         self._force = (0.0, 0.0)
@@ -111,7 +112,7 @@ class ReactionForceObserver:
 
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
-        np.copyto(self._qvel_prev, self._views[0] if data is self._data else self._arrays(data)[0])
+        self._qvel_prev = (self._views[0] if data is self._data else self._arrays(data)[0]).tolist()
         self._time_prev = data.time
 
     @property
@@ -162,8 +163,9 @@ class ReactionForceObserver:
                     f"no time has passed since the velocities were sampled (at {self._time_prev!r} s, now "
                     f"{float(data.time)!r} s): call reset() first, and update() after the physics has advanced"
                 )
-            np.subtract(qvel, self._qvel_prev, out=self._qdd)
-            self._qdd /= elapsed
+            # (qvel - qvel_prev) / elapsed in floats, entry by entry as numpy would round it: no ufunc
+            # call in the control loop (the first one after a physics step costs ~5 us, its code evicted).
+            self._qdd[:] = [(now - before) / elapsed for now, before in zip(qvel.tolist(), self._qvel_prev)]
             mujoco.mj_mulM(model, data, self._m_qdd, self._qdd)
             inertial_force = self._m_qdd
             if resample:

@@ -242,7 +242,8 @@ class Sensing:
         com_vx = old.com_vx_m_s + noise_v
         force = old.push_force_est_n + p.force_bias_n + noise_f
         scale = p.robot_mass_scale
-        bias = state.qfrc_bias / scale if scale != 1 else state.qfrc_bias
+        # qfrc_bias / scale in floats (numpy's division rounds each entry the same): no ufunc call.
+        bias = np.array([q / scale for q in state.qfrc_bias.tolist()]) if scale != 1 else state.qfrc_bias
         # Every field through tuple.__new__, not _replace nor the NamedTuple's own (Python) __new__:
         # this runs at every control update.
         return tuple.__new__(RobotState, (state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force))

@@ -210,3 +210,18 @@ def test_an_observer_switched_to_another_data_reads_that_data():
     twin = copy.deepcopy(other)
     fresh.reset(twin)
     assert _driven(model, other, site, switched, 20) == _driven(model, twin, site, fresh, 20)
+
+
+def test_the_differentiated_velocities_are_numpys_bit_for_bit():
+    """update() differentiates the velocities in floats: M(q) times numpy's (qvel - qvel_prev) / elapsed exactly."""
+    model, data, dofs, site = _arm(floating=True)
+    observer = ReactionForceObserver(model, dofs, site, time_constant_s=0.01)
+    data.qvel[:] = (0.3, -1.7, 2.9)
+    observer.reset(data)
+    before, t0 = data.qvel.copy(), data.time
+    data.ctrl[:] = (0.4, -0.2)
+    mujoco.mj_step(model, data, 3)
+    observer.update(data, 3 * model.opt.timestep)
+    expected = np.zeros(model.nv)
+    mujoco.mj_mulM(model, data, expected, (data.qvel - before) / (data.time - t0))
+    assert np.array_equal(observer.inertial_force, expected)
