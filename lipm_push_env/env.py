@@ -647,6 +647,23 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     def controller(self):
         return self.simulation.controller
 
+    @property
+    def np_random(self) -> np.random.Generator:
+        """Gymnasium's ``np_random``, the sensing's noise settled first: the sensing draws its noise
+        in blocks (:class:`~lipm_push_env.randomize.Sensing`), and whoever reads the generator
+        gets it where one draw per control update would have left it."""
+        simulation = self.__dict__.get("simulation")
+        if simulation is not None:
+            simulation.settle_noise()
+        return gym.Env.np_random.fget(self)
+
+    @np_random.setter
+    def np_random(self, value: np.random.Generator) -> None:
+        simulation = self.__dict__.get("simulation")
+        if simulation is not None:
+            simulation.settle_noise()
+        gym.Env.np_random.fset(self, value)
+
     # -- reset --------------------------------------------------------------------------------
 
     def _contact_step_start_s(self) -> float:

@@ -214,7 +214,16 @@ class Sensing:
     compensation uses divided by the mass scale (the nominal model's, exactly, since every mass
     scales together). Noise is drawn from ``rng`` (the env's ``np_random``), one normal number
     per noisy quantity and update, in a fixed order (COM position, COM velocity, force).
+
+    Where all three are noisy, the numbers of :data:`BLOCK_UPDATES` updates are drawn at once
+    (the same numbers as one draw per update: numpy's normals come one after the other from the
+    bit generator). :meth:`settle` then puts ``rng`` where one draw per update would have left it:
+    call it before anything else draws from ``rng`` (the env does, whenever its ``np_random`` is
+    read; :meth:`~lipm_push_env.simulation.Simulation.perturb` does for the sensing it replaces).
     """
+
+    BLOCK_UPDATES = 50
+    """Updates whose noise one draw takes (a draw costs ~6 us inside the control loop, whatever its size)."""
 
     def __init__(self, perturbation: Perturbation, period_s: float, rng: np.random.Generator):
         self.perturbation = perturbation
@@ -224,6 +233,26 @@ class Sensing:
         self._stds = (perturbation.com_noise_std_m, perturbation.com_velocity_noise_std_m_s, perturbation.force_noise_std_n)
         """The noise of the COM position, COM velocity and force estimates, in the order they are drawn."""
         self._all_noisy = min(self._stds) > 0
+        self._block: list[float] = []
+        """Standard normals drawn ahead (three per update); ``_used`` of them consumed."""
+        self._used = 0
+        self._block_start: dict | None = None
+        """``rng``'s bit generator state before the block was drawn."""
+
+    def settle(self) -> None:
+        """Give back the numbers drawn ahead and not used: ``rng`` is then exactly where one draw
+        per update would have left it (its state before the block, advanced by the numbers used)."""
+        if self._used < len(self._block):
+            self._rng.bit_generator.state = self._block_start
+            if self._used:
+                self._rng.standard_normal(self._used)
+        self._block, self._used, self._block_start = [], 0, None
+
+    def _draw_block(self) -> list[float]:
+        rng = self._rng
+        self._block_start = rng.bit_generator.state
+        self._block, self._used = rng.standard_normal(3 * self.BLOCK_UPDATES).tolist(), 0
+        return self._block
 
     def sense(self, state: RobotState) -> RobotState:
         p = self.perturbation
@@ -232,9 +261,12 @@ class Sensing:
         old = past[0]  # the oldest kept: `delay` updates ago once the queue has filled
         std_x, std_v, std_f = self._stds
         if self._all_noisy:
-            # One call for the three: the same numbers as three rng.normal(0, std) (= 0 + std z) in turn.
-            z_x, z_v, z_f = self._rng.standard_normal(3).tolist()
-            noise_x, noise_v, noise_f = 0.0 + std_x * z_x, 0.0 + std_v * z_v, 0.0 + std_f * z_f
+            # The same numbers as three rng.normal(0, std) (= 0 + std z) in turn, from the block.
+            block, i = self._block, self._used
+            if i == len(block):
+                block, i = self._draw_block(), 0
+            self._used = i + 3
+            noise_x, noise_v, noise_f = 0.0 + std_x * block[i], 0.0 + std_v * block[i + 1], 0.0 + std_f * block[i + 2]
         else:
             rng = self._rng
             noise_x, noise_v, noise_f = (rng.normal(0.0, std) if std > 0 else 0.0 for std in self._stds)

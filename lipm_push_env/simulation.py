@@ -204,14 +204,22 @@ class Simulation:
 
     def perturb(self, perturbation: Perturbation, rng: np.random.Generator) -> None:
         """Apply ``perturbation`` from now on: the physics (:func:`~lipm_push_env.randomize.apply_physics`),
-        the observers' model (they keep the nominal one) and the sensing, its noise drawn from ``rng``.
+        the observers' model (they keep the nominal one) and the sensing, its noise drawn from ``rng``
+        (in blocks: call :meth:`settle_noise` before drawing from ``rng`` elsewhere during the run).
         Call it at a reset, after :meth:`restore` and :meth:`configure_obstacle`."""
+        self.settle_noise()
         apply_physics(self.model, self._nominal, perturbation)
         for observer in self.observers:
             observer.dynamics_scale = 1.0 / perturbation.robot_mass_scale
         self.perturbation = perturbation
         self._sensing = None if perturbation.senses_exactly else Sensing(perturbation, self.period_s, rng)
         mujoco.mj_forward(self.model, self.data)
+
+    def settle_noise(self) -> None:
+        """Put the sensing's generator where one noise draw per update would have left it
+        (:meth:`~lipm_push_env.randomize.Sensing.settle`); nothing to do without sensing noise."""
+        if self._sensing is not None:
+            self._sensing.settle()
 
     def reset_standing(self) -> None:
         """The plan's standing posture at t = 0, loaded on the soles, clock at 0, no contact."""

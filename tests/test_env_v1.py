@@ -257,3 +257,35 @@ def test_a_residual_that_jitters_around_zero_does_not_upset_the_stop():
         assert calm[-1][6]["outcome"] == "stopped"
         assert jitter[-1][6]["outcome"] == "stopped" and jitter[-1][6]["is_safe"]
         assert abs(jitter[-1][6]["gap_m"] - calm[-1][6]["gap_m"]) < 0.01
+
+
+def _unseeded_run(monkeypatch, block_updates: int) -> tuple[list, float]:
+    """Observations of a seeded episode, then three unseeded ones (some ending early), each cut
+    short or not, and the generator's next number: with the sensing's noise drawn ``block_updates``
+    updates at a time."""
+    from lipm_push_env import randomize
+
+    monkeypatch.setattr(randomize.Sensing, "BLOCK_UPDATES", block_updates)
+    env = gym.make(ENV_ID_V1)
+    observations = [env.reset(seed=11)[0]]
+    for episode in range(4):
+        for step in range(7 + 9 * episode):  # episodes cut at different points of a block
+            obs, _, terminated, truncated, _ = env.step(np.zeros(2, dtype=np.float32))
+            observations.append(obs)
+            if terminated or truncated:
+                break
+        if episode < 3:
+            observations.append(env.reset()[0])
+    following = float(env.unwrapped.np_random.random())
+    env.close()
+    return observations, following
+
+
+def test_noise_drawn_in_blocks_leaves_the_generator_as_one_draw_per_update_would(monkeypatch):
+    """The sensing draws its noise ahead; unseeded resets and a reader of np_random see the
+    generator where one draw per control update would have left it."""
+    one_by_one, following = _unseeded_run(monkeypatch, 1)
+    blocks, following_blocks = _unseeded_run(monkeypatch, 50)
+    assert len(one_by_one) == len(blocks)
+    assert all(np.array_equal(a, b) for a, b in zip(one_by_one, blocks))
+    assert following == following_blocks

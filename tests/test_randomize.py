@@ -131,16 +131,25 @@ def test_sensing_adds_the_bias_exactly_and_noise_of_the_given_spread():
 def test_sensing_draws_one_normal_per_noisy_estimate_in_order(stds):
     # The noise is rng.normal(0, std) for each noisy estimate (COM x, COM velocity, force), in
     # that order, bit for bit, and nothing is drawn for a noiseless one: a second generator of the
-    # same seed, drawn so by hand, gives the same numbers and ends in the same state.
+    # same seed, drawn so by hand, gives the same numbers and, once the sensing has settled the
+    # numbers it drew ahead (after 0, 1, a block, and blocks and a part), is in the same state.
     com_std, vel_std, force_std = stds
     p = Perturbation(com_noise_std_m=com_std, com_velocity_noise_std_m_s=vel_std, force_noise_std_n=force_std, force_bias_n=0.1)
-    rng, by_hand = np.random.default_rng(7), np.random.default_rng(7)
-    sensing = Sensing(p, PERIOD_S, rng)
-    for i in range(50):
-        sensed = sensing.sense(_state(0.02 * i, 0.1, 0.2, 1.0))
+    for updates in (0, 1, Sensing.BLOCK_UPDATES, 2 * Sensing.BLOCK_UPDATES + 17):
+        rng, by_hand = np.random.default_rng(7), np.random.default_rng(7)
+        sensing = Sensing(p, PERIOD_S, rng)
+        for i in range(updates):
+            sensed = sensing.sense(_state(0.02 * i, 0.1, 0.2, 1.0))
+            noise = [by_hand.normal(0.0, std) if std > 0 else 0.0 for std in stds]
+            assert (sensed.com_x_m, sensed.com_vx_m_s, sensed.push_force_est_n) == (0.1 + noise[0], 0.2 + noise[1], 1.0 + 0.1 + noise[2])
+        sensing.settle()
+        assert rng.random() == by_hand.random()
+        sensing.settle()  # again: nothing more to give back
+        assert rng.random() == by_hand.random()
+        # and it goes on drawing after a settle, from where the generator is now
+        sensed = sensing.sense(_state(0.0, 0.1, 0.2, 1.0))
         noise = [by_hand.normal(0.0, std) if std > 0 else 0.0 for std in stds]
-        assert (sensed.com_x_m, sensed.com_vx_m_s, sensed.push_force_est_n) == (0.1 + noise[0], 0.2 + noise[1], 1.0 + 0.1 + noise[2])
-    assert rng.random() == by_hand.random()
+        assert sensed.com_x_m == 0.1 + noise[0] and sensed.push_force_est_n == 1.0 + 0.1 + noise[2]
 
 
 def test_sensing_gives_the_arms_the_nominal_models_bias_forces():
