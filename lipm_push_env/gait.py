@@ -251,8 +251,8 @@ class MovingZmpSegment:
             scale *= self.z_b / self.g
         self._particular = series
         self._particular_rate = _derivative(series)
-        self._x_h0 = self.x0 - series[0]
-        self._v_h0 = self.v0 - self._particular_rate[0]
+        self._x_h0 = self.x0 - float(series[0])
+        self._v_h0 = self.v0 - float(self._particular_rate[0])
         self._s = self.g / self.z_b
         self._series_list, self._zmp_list = series.tolist(), coefficients.tolist()
 
@@ -298,6 +298,19 @@ class _Rest:
         zero = 0.0 * tau
         return zero, zero, zero
 
+    scalar_state = eval
+    """:meth:`eval` at a float tau (floats)."""
+
+
+_FLOAT_SEGMENTS = (LipmSegment, PushSegment, ConstantForceSegment, MovingZmpSegment)
+"""The segments whose ``state`` gives floats for a float tau (and UntilRest of one of them)."""
+
+
+def _gives_floats(segment) -> bool:
+    if type(segment) is UntilRest:
+        return _gives_floats(segment.segment)
+    return type(segment) in _FLOAT_SEGMENTS
+
 
 class _CogPath:
     """A segment's (x, v, a) on [0, duration], in closed form (floats for a float tau)."""
@@ -308,6 +321,9 @@ class _CogPath:
         if not all(math.isfinite(float(q)) for q in segment.state(float(duration))):
             raise ValueError("the COG segment's state is not finite over the step")
         self.segment = segment
+        self.scalar_state = segment.state if _gives_floats(segment) else self.eval
+        """``eval`` at a float tau: the segment's own ``state`` where that gives floats (the
+        package's segments do), one call fewer for the control loop's pose at every update."""
 
     def eval(self, tau):
         x, v, a = self.segment.state(tau)
@@ -636,10 +652,16 @@ class WalkPlan:
         if not 0.0 <= t < math.inf:
             raise ValueError(f"t must be >= 0 and finite, got {t!r}")
         span = self._spans[self._span_index(t)]
-        x, v, _ = span.cog.eval(t - span.t0)
+        x, v, _ = span.cog.scalar_state(t - span.t0)
         feet = span.feet_down
         if span.swing_x is not None:
-            swing = (span.swing_x.value(t), self.gait.ankle_height_m + span.swing_z.value(t), False)
+            # _Path.value of each, written out (one call each fewer: this runs at every update).
+            path_x, path_z = span.swing_x, span.swing_z
+            swing = (
+                _horner_value(path_x.coefficients, (t - path_x.t_ref) / path_x.duration),
+                self.gait.ankle_height_m + _horner_value(path_z.coefficients, (t - path_z.t_ref) / path_z.duration),
+                False,
+            )
             left, right = feet
             feet = (swing, right) if left is None else (left, swing)
         # tuple.__new__ with every field: the NamedTuple's own __new__ is one more Python call per update.

@@ -127,6 +127,15 @@ class PostureSolver:
         self._qpos = self._data.qpos
         self._root, self._legs = biped.slices.root_qpos, biped.slices.leg_qpos
         self._hip_offset = (float(biped.hip_offset_m[0]), float(biped.hip_offset_m[1]))
+        self._pelvis_offset = (float(biped.pelvis_offset_m[0]), float(biped.pelvis_offset_m[1]))
+        root, arms, legs = self._root, biped.slices.arm_qpos, self._legs
+        consecutive = all(isinstance(ix, slice) and ix.step in (None, 1) for ix in (root, arms, legs)) and (
+            root.stop == arms.start and arms.stop == legs.start
+        )
+        self._arms_between = tuple(self._qpos[arms].tolist()) if consecutive else None
+        """The arms' held angles where qpos holds root, arms and legs in a row (:meth:`com` writes
+        the three in one go); None otherwise."""
+        self._root_to_legs = self._qpos[root.start:legs.stop] if consecutive else None
         thigh, shin = biped.thigh_m, biped.shin_m
         # two_link_ik's (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), its products computed once.
         self._leg_lengths = (thigh, shin, thigh * thigh, shin * shin, 2.0 * thigh * shin)
@@ -173,10 +182,14 @@ class PostureSolver:
 
     def com(self, pelvis_x: float, pelvis_z: float, legs) -> tuple[float, float]:
         """Kinematic COM (x, z) of the upright posture with the pelvis at (pelvis_x, pelvis_z)."""
-        b = self._biped
-        q = self._qpos
-        q[self._root] = (pelvis_x - b.pelvis_offset_m[0], pelvis_z - b.pelvis_offset_m[1], 0.0)
-        q[self._legs] = legs
+        offset_x, offset_z = self._pelvis_offset
+        root = (pelvis_x - offset_x, pelvis_z - offset_z, 0.0)
+        if self._arms_between is None:
+            q = self._qpos
+            q[self._root] = root
+            q[self._legs] = legs
+        else:  # root, arms, legs consecutive in qpos: one write (the arms' held angles between)
+            self._root_to_legs[:] = root + self._arms_between + tuple(legs)
         mujoco.mj_kinematics(self._model, self._data)
         mujoco.mj_comPos(self._model, self._data)
         return self._com.item(0), self._com.item(2)

@@ -213,3 +213,19 @@ def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
             x, _ = leg_ankle_position(hip_x, hip_z, legs[3 * i : 3 * i + 3].tolist(), biped.thigh_m, biped.shin_m, pelvis[2])
             assert ankles[i] == x
             assert ankles[i] == pytest.approx(data.xanchor[model.joint(names.leg_joint(side, "ankle")).id][0], abs=1e-12)
+
+
+def test_the_posture_solvers_one_write_com_is_the_two_write_one(robot):
+    """With root, arms and legs consecutive in qpos (the biped's layout), com() writes them in one
+    go: the same COM, bit for bit, as writing root and legs apart."""
+    model, biped = robot
+    theta = contact_arm_angles(biped, ArmParams())
+    fast = PostureSolver(model, biped, theta * 2, iterations=1)
+    slow = PostureSolver(model, biped, theta * 2, iterations=1)
+    assert fast._arms_between is not None
+    slow._arms_between = None
+    for rng, pelvis in _random_pelvis_poses(6, (0.45, 0.62), 0.0):
+        feet = [(pelvis[0] + rng.uniform(-0.2, 0.2), rng.uniform(0.0, 0.05)) for _ in SIDES]
+        legs = fast.leg_angles(pelvis[0], pelvis[1], feet, clamp=True)
+        assert fast.com(pelvis[0], pelvis[1], legs) == slow.com(pelvis[0], pelvis[1], legs)
+        assert np.array_equal(fast._data.qpos, slow._data.qpos)
