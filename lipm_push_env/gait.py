@@ -240,21 +240,25 @@ class MovingZmpSegment:
         lipm_state(x0, v0, 0.0, z_b, g)  # validates the arguments, naming the bad one
         self.x0, self.v0, self.z_b, self.g = float(x0), float(v0), float(z_b), float(g)
         coefficients = np.asarray(zmp_coefficients, dtype=float).reshape(-1)
-        if coefficients.size == 0 or not np.all(np.isfinite(coefficients)):
+        zmp = coefficients.tolist()
+        if not zmp or not all(math.isfinite(c) for c in zmp):
             raise ValueError(f"zmp_coefficients must be non-empty and finite, got {zmp_coefficients!r}")
         self.zmp_coefficients = coefficients
-        series = np.zeros(coefficients.size + 1)
-        term, scale = coefficients, 1.0
-        while np.any(term != 0):
-            series[: term.size] += scale * term
+        # The series in floats, entry by entry as numpy's arrays would round it (products, sums):
+        # a stop is planned at every event of a push, inside the control loop.
+        series = [0.0] * (len(zmp) + 1)
+        term, scale = zmp, 1.0
+        while any(c != 0 for c in term):
+            for k, c in enumerate(term):
+                series[k] += scale * c
             term = _derivative(_derivative(term))
             scale *= self.z_b / self.g
-        self._particular = series
-        self._particular_rate = _derivative(series)
-        self._x_h0 = self.x0 - float(series[0])
-        self._v_h0 = self.v0 - float(self._particular_rate[0])
+        rate = _derivative(series)
+        self._particular, self._particular_rate = np.array(series), np.array(rate)
+        self._x_h0 = self.x0 - series[0]
+        self._v_h0 = self.v0 - rate[0]
         self._s = self.g / self.z_b
-        self._series_list, self._zmp_list = series.tolist(), coefficients.tolist()
+        self._series_list, self._zmp_list = series, zmp
 
     def zmp(self, tau):
         if isinstance(tau, float):
@@ -272,12 +276,12 @@ class MovingZmpSegment:
         return x, v, self._s * (x - self.zmp(tau))
 
 
-def _derivative(coefficients: np.ndarray) -> np.ndarray:
-    """Coefficients (ascending powers) of a polynomial's derivative: numpy's ``polyder`` without its
-    argument handling, which costs more than the arithmetic on these few coefficients."""
-    if coefficients.size <= 1:
-        return coefficients[:1] * 0
-    return coefficients[1:] * np.arange(1, coefficients.size)
+def _derivative(coefficients: list[float]) -> list[float]:
+    """Coefficients (ascending powers) of a polynomial's derivative, floats in a list: ``c_k * k``
+    (numpy's ``polyder`` rounds them the same; its argument handling costs more than the arithmetic)."""
+    if len(coefficients) <= 1:
+        return [c * 0 for c in coefficients[:1]]
+    return [c * k for k, c in enumerate(coefficients[1:], start=1)]
 
 
 def _bump_coefficients(duration: float, depth: float):
@@ -471,6 +475,7 @@ class WalkPlan:
         self._samples: dict[float, GaitSample] = {}
         self._poses: dict[float, GaitPose] = {}
         self._stop_response: np.ndarray | None = None
+        self._stop_basis_lists: tuple[list[float], list[float]] = ([], [])
         self.orbit_velocity_m_s = float(orbit_velocity(gait.stride_m, gait.step_period_s, gait.cog_height_m))
         """COG velocity at each step change of the periodic orbit."""
         self.start_zmp_depth_m = 0.0
@@ -536,15 +541,19 @@ class WalkPlan:
         """COG from (x0, v0) to rest at the origin in one step period, the ZMP moving on the stop basis."""
         gait = self.gait
         duration = gait.step_period_s
-        basis = _stop_basis(duration)
         free = np.array(LipmSegment(x0, v0, gait.cog_height_m).state(duration)[:2], dtype=float)
         if self._stop_response is None:
-            # The end state each basis correction alone gives: fixed by the gait, so computed once.
+            # The basis and the end state each of its corrections alone gives: fixed by the gait,
+            # so computed once.
+            basis = _stop_basis(duration)
+            self._stop_basis_lists = tuple(b.tolist() for b in basis)
             self._stop_response = np.column_stack(
                 [np.array(MovingZmpSegment(0.0, 0.0, gait.cog_height_m, b).state(duration)[:2], dtype=float) for b in basis]
             )
-        weights = np.linalg.solve(self._stop_response, -free)
-        return MovingZmpSegment(x0, v0, gait.cog_height_m, weights[0] * basis[0] + weights[1] * basis[1])
+        w0, w1 = np.linalg.solve(self._stop_response, -free).tolist()
+        # weights[0] * basis[0] + weights[1] * basis[1], entry by entry in floats (the same roundings).
+        b0, b1 = self._stop_basis_lists
+        return MovingZmpSegment(x0, v0, gait.cog_height_m, [w0 * p + w1 * q for p, q in zip(b0, b1)])
 
     def _append_stop(self, t0: float, front: str, front_x: float, rear_x: float, cog_x: float, cog_v: float) -> None:
         """The COG (world cog_x, cog_v at t0) to rest over the front ankle; the rear foot joins it."""

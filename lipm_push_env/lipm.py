@@ -137,6 +137,20 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
 
 
+def affine_velocity(x0: float, v0: float, t: float, s: float, a: float) -> float:
+    """The velocity alone of :func:`affine_flow` for floats, bit for bit (the same basis
+    arithmetic, without the position's term): for bisections that search a time by the velocity."""
+    root = math.sqrt(abs(s)) * t
+    if s >= 0:
+        c = math.cosh(root)
+        ratio = math.sinh(root) / root if root > 0 else 1.0
+    else:
+        c = math.cos(root)
+        ratio = math.sin(root) / root if root > 0 else 1.0
+    sh = t * ratio
+    return s * x0 * sh + v0 * c + a * sh
+
+
 def affine_energy(x, v, s, a) -> np.ndarray:
     """The conserved energy v^2/2 - s x^2/2 - a x of x'' = s x + a (eqs. 13 and 24).
 

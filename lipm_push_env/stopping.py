@@ -188,8 +188,8 @@ def push_through_step(
             middle = 0.5 * (low + high)
             if middle == low or middle == high:
                 break  # adjacent floats: the interval cannot shrink further
-            # affine_flow is lipm_state without its argument checks, done above
-            low, high = (middle, high) if lipm.affine_flow(y, v, middle, g / z_b, 0.0)[1] < v_nom else (low, middle)
+            # affine_flow's velocity is lipm_state's without its argument checks, done above
+            low, high = (middle, high) if lipm.affine_velocity(y, v, middle, w2, 0.0) < v_nom else (low, middle)
         tau, rejoins = high, True
     else:
         tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)

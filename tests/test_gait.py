@@ -513,3 +513,19 @@ def test_each_cog_paths_scalar_state_is_its_eval_in_floats():
             fast, slow = path.scalar_state(tau), path.eval(tau)
             assert fast == slow and all(type(q) is float for q in fast), (type(segment).__name__, tau, fast, slow)
     assert _Rest().scalar_state(0.4) == (0.0, 0.0, 0.0)
+
+
+def test_the_moving_zmp_series_is_numpys_bit_for_bit():
+    """MovingZmpSegment sums its particular solution in floats: the numbers numpy's arrays give."""
+    rng = np.random.default_rng(3)
+    for degree in range(0, 7):
+        coefficients = rng.uniform(-1.0, 1.0, degree + 1)
+        z_b, g = 0.45, 9.81
+        series, term, scale = np.zeros(coefficients.size + 1), coefficients, 1.0
+        while np.any(term != 0):  # the array recurrence, polyder twice per term
+            series[: term.size] += scale * term
+            term = np.polynomial.polynomial.polyder(term, 2) if term.size > 2 else term[:1] * 0
+            scale *= z_b / g
+        segment = MovingZmpSegment(0.01, 0.2, z_b, coefficients, g)
+        assert np.array_equal(segment._particular, series)
+        assert np.array_equal(segment._particular_rate, np.polynomial.polynomial.polyder(series) if series.size > 1 else series * 0)

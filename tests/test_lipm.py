@@ -118,6 +118,13 @@ def test_affine_flow_scalar_path_matches_integration_and_the_array_path(s, rng):
         assert xs[1] == pytest.approx(x, rel=1e-14, abs=1e-15) and vs[1] == pytest.approx(v, rel=1e-14, abs=1e-15)
 
 
+@pytest.mark.parametrize("s", [4.0, 1e-12, 0.0, -1e-12, -9.0])
+def test_affine_velocity_is_affine_flows_velocity_bit_for_bit(s, rng):
+    for t in [0.0, *rng.uniform(0.0, 1.5, 20)]:
+        x0, v0, a = rng.uniform(-0.2, 0.2), rng.uniform(-0.8, 0.8), rng.choice([0.0, rng.uniform(-3.0, 3.0)])
+        assert lipm.affine_velocity(x0, v0, float(t), s, a) == lipm.affine_flow(x0, v0, float(t), s, a)[1]
+
+
 def test_constant_force_state_matches_integration(rng):
     for _ in range(15):
         x_v, v_v, z_b, m = random_contact(rng)
