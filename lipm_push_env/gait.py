@@ -289,6 +289,18 @@ def _bump_coefficients(duration: float, depth: float):
     return np.array([0.0, 0.0, 16.0, -32.0, 16.0]) * depth / duration ** np.arange(5)
 
 
+def _solve_2x2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.linalg.solve(a, b)`` for a nonsingular float matrix and a vector: its LAPACK gufunc
+    called directly (the same numbers, without the wrapper's checks and error state, which cost
+    ~5x the solve; a singular ``a`` gives NaN instead of LinAlgError)."""
+    return _SOLVE1(a, b, signature="dd->d")
+
+
+_SOLVE1 = getattr(getattr(np.linalg, "_umath_linalg", None), "solve1", None)
+if _SOLVE1 is None:  # a numpy without it: the public function
+    _solve_2x2 = np.linalg.solve  # noqa: F811
+
+
 def _stop_basis(duration: float):
     """ZMP corrections ``u^2 (1 - u)^3``, ``u^3 (1 - u)^2`` in powers of tau: zero value and slope at both ends."""
     powers = duration ** np.arange(6)
@@ -550,7 +562,7 @@ class WalkPlan:
             self._stop_response = np.column_stack(
                 [np.array(MovingZmpSegment(0.0, 0.0, gait.cog_height_m, b).state(duration)[:2], dtype=float) for b in basis]
             )
-        w0, w1 = np.linalg.solve(self._stop_response, -free).tolist()
+        w0, w1 = _solve_2x2(self._stop_response, -free).tolist()
         # weights[0] * basis[0] + weights[1] * basis[1], entry by entry in floats (the same roundings).
         b0, b1 = self._stop_basis_lists
         return MovingZmpSegment(x0, v0, gait.cog_height_m, [w0 * p + w1 * q for p, q in zip(b0, b1)])

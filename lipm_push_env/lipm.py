@@ -85,6 +85,8 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
 def _sinh_ratio(r: np.ndarray, hyperbolic: np.ndarray) -> np.ndarray:
     """sinh(r)/r where hyperbolic, else sin(r)/r; 1 at r = 0. Accurate to rounding as r -> 0."""
     safe = np.where(r > 0, r, 1.0)
+    if np.ndim(hyperbolic) == 0:  # one regime: only its function (np.where would pick its values)
+        return np.where(r > 0, (np.sinh(safe) if hyperbolic else np.sin(safe)) / safe, 1.0)
     return np.where(r > 0, np.where(hyperbolic, np.sinh(safe), np.sin(safe)) / safe, 1.0)
 
 
@@ -100,7 +102,12 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         return _flow_basis_scalar(float(s), float(t))
     hyperbolic = s >= 0
     root = np.sqrt(np.abs(s)) * t
-    c = np.where(hyperbolic, np.cosh(root), np.cos(root))
+    if type(s) in _SCALARS:
+        # One regime for every t (the events' case: times of one segment): only its functions,
+        # the values np.where would have picked.
+        c = np.cosh(root) if hyperbolic else np.cos(root)
+    else:
+        c = np.where(hyperbolic, np.cosh(root), np.cos(root))
     # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
     return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 

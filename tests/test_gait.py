@@ -529,3 +529,12 @@ def test_the_moving_zmp_series_is_numpys_bit_for_bit():
         segment = MovingZmpSegment(0.01, 0.2, z_b, coefficients, g)
         assert np.array_equal(segment._particular, series)
         assert np.array_equal(segment._particular_rate, np.polynomial.polynomial.polyder(series) if series.size > 1 else series * 0)
+
+
+def test_the_stop_segments_2x2_solve_is_numpys():
+    from lipm_push_env.gait import _solve_2x2
+
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        a, b = rng.normal(size=(2, 2)), rng.normal(size=2)
+        assert np.array_equal(_solve_2x2(a, b), np.linalg.solve(a, b))

@@ -125,6 +125,15 @@ def test_affine_velocity_is_affine_flows_velocity_bit_for_bit(s, rng):
         assert lipm.affine_velocity(x0, v0, float(t), s, a) == lipm.affine_flow(x0, v0, float(t), s, a)[1]
 
 
+@pytest.mark.parametrize("s", [4.0, 1e-12, 0.0, -1e-12, -9.0])
+def test_the_flow_basis_of_one_regime_is_the_mixed_ones_bit_for_bit(s, rng):
+    """A scalar s takes its regime's functions only; an array of s picks them by np.where: equal."""
+    t = np.concatenate([[0.0], rng.uniform(0.0, 1.5, 200)])
+    one = lipm._flow_basis(s, t)
+    mixed = lipm._flow_basis(np.full_like(t, s), t)
+    assert all(np.array_equal(a, b) for a, b in zip(one, mixed))
+
+
 def test_constant_force_state_matches_integration(rng):
     for _ in range(15):
         x_v, v_v, z_b, m = random_contact(rng)
