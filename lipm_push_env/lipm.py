@@ -100,6 +100,13 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     """
     if type(t) in _SCALARS and type(s) in _SCALARS:
         return _flow_basis_scalar(float(s), float(t))
+    c, sh, root, hyperbolic = _flow_basis_cs(s, t)
+    # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
+    return c, sh, 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
+
+
+def _flow_basis_cs(s, t):
+    """(C, S, root, hyperbolic) of :func:`_flow_basis`'s array path: C and S without D."""
     hyperbolic = s >= 0
     root = np.sqrt(np.abs(s)) * t
     if type(s) in _SCALARS:
@@ -108,8 +115,7 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
         c = np.cosh(root) if hyperbolic else np.cos(root)
     else:
         c = np.where(hyperbolic, np.cosh(root), np.cos(root))
-    # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
-    return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
+    return c, t * _sinh_ratio(root, hyperbolic), root, hyperbolic
 
 
 def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
@@ -144,17 +150,23 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
 
 
-def affine_velocity(x0: float, v0: float, t: float, s: float, a: float) -> float:
-    """The velocity alone of :func:`affine_flow` for floats, bit for bit (the same basis
-    arithmetic, without the position's term): for bisections that search a time by the velocity."""
-    root = math.sqrt(abs(s)) * t
-    if s >= 0:
-        c = math.cosh(root)
-        ratio = math.sinh(root) / root if root > 0 else 1.0
+def affine_velocity(x0, v0, t, s, a):
+    """The velocity alone of :func:`affine_flow`, bit for bit (the same basis arithmetic, without
+    the position's terms): for searches of a time by the velocity. Floats in, a float out (with
+    the math module, as for bisections), or arrays, like :func:`affine_flow`."""
+    if type(t) is float and type(s) is float:
+        root = math.sqrt(abs(s)) * t
+        if s >= 0:
+            c = math.cosh(root)
+            ratio = math.sinh(root) / root if root > 0 else 1.0
+        else:
+            c = math.cos(root)
+            ratio = math.sin(root) / root if root > 0 else 1.0
+        sh = t * ratio
+    elif type(t) in _SCALARS and type(s) in _SCALARS:
+        c, sh, _ = _flow_basis_scalar(float(s), float(t))
     else:
-        c = math.cos(root)
-        ratio = math.sin(root) / root if root > 0 else 1.0
-    sh = t * ratio
+        c, sh, _, _ = _flow_basis_cs(s, t)
     return s * x0 * sh + v0 * c + a * sh
 
 

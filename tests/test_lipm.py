@@ -462,3 +462,10 @@ def test_validated_checks_scalars_and_arrays_alike_and_takes_a_rule_override():
     with pytest.raises(ValueError, match=r"^x_c must be nonzero"):
         lipm.validated({"x_c": "nonzero"}, x_c=0.0)
     assert lipm.validated(x_c=0.0) == (0.0,)  # finite is all it needs without the override
+
+
+def test_affine_velocity_of_arrays_and_numpy_scalars_is_affine_flows(rng):
+    t = np.concatenate([[0.0], rng.uniform(0.0, 1.5, 50)])
+    for s in (4.0, 0.0, -9.0, np.array([4.0, -9.0, 0.0] * 17)):
+        assert np.array_equal(lipm.affine_velocity(0.1, -0.3, t, s, 0.7), lipm.affine_flow(0.1, -0.3, t, s, 0.7)[1])
+    assert lipm.affine_velocity(0.1, -0.3, np.float64(0.4), np.float64(4.0), 0.7) == lipm.affine_flow(0.1, -0.3, np.float64(0.4), np.float64(4.0), 0.7)[1]
