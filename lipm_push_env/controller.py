@@ -382,30 +382,35 @@ class BipedController:
     def status(self) -> ControllerStatus:
         """The controller's state and decisions at its last update."""
         sample = self.plan.pose(self._t)
-        contact = self.stop_plan is not None
+        stop_plan = self.stop_plan
+        contact = stop_plan is not None
         analytic = self.analytic_plan
-        return ControllerStatus(
-            mode=self.mode,
-            time_s=self._t,
-            step_index=int(sample.step_index),
-            phase=float(sample.phase),
-            support=sample.support,
-            stance_x_m=float(sample.stance_x),
-            contact=contact,
-            contact_time_s=self.contact_time_s,
-            steps_since_contact=max(0, int(sample.step_index) - self.contact_step_index) if contact else 0,
-            k_arm_n_m=analytic.k_arm_n_m if analytic else 0.0,
-            l_stop_m=analytic.l_stop_m if analytic else 0.0,
-            k_arm_used_n_m=self._arm_gain(),
-            l_stop_used_m=self.stop_plan.l_stop_m if contact else 0.0,
-            push_force_cmd_n=self._force_cmd,
-            stop_plan=self.stop_plan,
-            spring_anchor_x_m=self._anchor_x,
-            plan_l_stop_m=self._plan_l_stop[0],
-            plan_l_stop_used_m=self._plan_l_stop[1],
-            hand_front_x_m=self._hand_front_x(self._state) if self._state is not None else math.nan,
-            contact_hand_x_m=self._obstacle_x,
-        )
+        step_index = int(sample.step_index)
+        since = step_index - self.contact_step_index
+        # Every field in ControllerStatus's order through tuple.__new__ (the env reads the status at
+        # every step; a NamedTuple's keyword __new__ is a Python call binding 21 names).
+        return tuple.__new__(ControllerStatus, (
+            self.mode,  # mode
+            self._t,  # time_s
+            step_index,  # step_index
+            float(sample.phase),  # phase
+            sample.support,  # support
+            float(sample.stance_x),  # stance_x_m
+            contact,  # contact
+            self.contact_time_s,  # contact_time_s
+            (since if since > 0 else 0) if contact else 0,  # steps_since_contact: max(0, since)
+            analytic.k_arm_n_m if analytic else 0.0,  # k_arm_n_m
+            analytic.l_stop_m if analytic else 0.0,  # l_stop_m
+            self._arm_gain(),  # k_arm_used_n_m
+            stop_plan.l_stop_m if contact else 0.0,  # l_stop_used_m
+            self._force_cmd,  # push_force_cmd_n
+            stop_plan,  # stop_plan
+            self._anchor_x,  # spring_anchor_x_m
+            self._plan_l_stop[0],  # plan_l_stop_m
+            self._plan_l_stop[1],  # plan_l_stop_used_m
+            self._hand_front_x(self._state) if self._state is not None else math.nan,  # hand_front_x_m
+            self._obstacle_x,  # contact_hand_x_m
+        ))
 
     def _arm_gain(self) -> float:
         """The arm spring's gain now: k_arm fixed at contact, or (every decision) the analytic
@@ -433,7 +438,7 @@ class BipedController:
             (ankles_x[0] if measured and left_down else left_x, left_z),
             (ankles_x[1] if measured and right_down else right_x, right_z),
         )
-        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2]
+        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, True)[2]  # clamp, positional
 
     def initial_qpos(self, t_s: float = 0.0) -> np.ndarray:
         """Full qpos of the planned posture at t_s (standing at the start), arms in the contact posture."""

@@ -54,7 +54,7 @@ from .randomize import NOMINAL, PERTURBATION_KEYS, RandomizationRanges, draw, pi
 from .rendering import OffscreenRenderer, WindowRenderer
 from .scenarios import SCENARIO_KEYS, Scenario, obstacle_params, pin_scenario, sample_scenario
 from .registration import ENV_ID, ENV_ID_V1, MAX_EPISODE_STEPS, V1_KWARGS  # noqa: F401  (re-exported: the ids and the time limit)
-from .simulation import Simulation
+from .simulation import Simulation, with_sensed_estimates
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
@@ -860,10 +860,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         # v1: the estimates as the robot has them (delayed, noisy: what its controller acted on last).
         sensed = self.simulation.sensed
         if sensed is not None:
-            measurement = measurement._replace(
-                com_x_m=sensed.com_x_m, com_z_m=sensed.com_z_m, com_vx_m_s=sensed.com_vx_m_s,
-                push_force_est_n=sensed.push_force_est_n,
-            )
+            measurement = with_sensed_estimates(measurement, sensed)
         base = observation_values(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
         force, hand = measurement.push_force_est_n, status.hand_front_x_m
         travel = hand - status.contact_hand_x_m if status.contact else 0.0

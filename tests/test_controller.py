@@ -126,6 +126,34 @@ def test_status_before_the_first_update_is_the_plans_start():
     assert status.support == "double" and status.k_arm_n_m == 0.0
 
 
+def test_the_status_fields_hold_what_they_name_after_contact(wall_x):
+    """ControllerStatus is built positionally (tuple.__new__): each field by name holds its source."""
+    from lipm_push_env.controller import ControllerStatus
+
+    assert ControllerStatus._fields == (
+        "mode", "time_s", "step_index", "phase", "support", "stance_x_m", "contact", "contact_time_s",
+        "steps_since_contact", "k_arm_n_m", "l_stop_m", "k_arm_used_n_m", "l_stop_used_m", "push_force_cmd_n",
+        "stop_plan", "spring_anchor_x_m", "plan_l_stop_m", "plan_l_stop_used_m", "hand_front_x_m", "contact_hand_x_m",
+    )  # status builds them in this order: a change here must change it too
+    sim = Simulation(8)
+    sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
+    sim.reset_standing()
+    c = sim.controller
+    while c.stop_plan is None:
+        sim.advance()
+    for _ in range(40):
+        sim.advance()
+    status, pose = c.status, c.plan.pose(c._t)
+    assert status.mode is c.mode and status.time_s == c._t and status.stop_plan is c.stop_plan and status.contact
+    assert (status.step_index, status.phase, status.support, status.stance_x_m) == (pose.step_index, pose.phase, pose.support, pose.stance_x)
+    assert status.contact_time_s == c.contact_time_s and status.steps_since_contact == max(0, pose.step_index - c.contact_step_index)
+    assert (status.k_arm_n_m, status.l_stop_m) == (c.analytic_plan.k_arm_n_m, c.analytic_plan.l_stop_m)
+    assert (status.k_arm_used_n_m, status.l_stop_used_m) == (c._arm_gain(), c.stop_plan.l_stop_m)
+    assert status.push_force_cmd_n == c._force_cmd > 0 and status.spring_anchor_x_m == c._anchor_x
+    assert (status.plan_l_stop_m, status.plan_l_stop_used_m) == c._plan_l_stop
+    assert status.hand_front_x_m == c._hand_front_x(c._state) and status.contact_hand_x_m == c._obstacle_x
+
+
 def test_snapshot_restore_continues_identically(wall_x):
     sim = Simulation(8)
     sim.configure_obstacle(ObstacleParams(kind="wall", x_m=wall_x))
