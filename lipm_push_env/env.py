@@ -592,6 +592,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             push=self.push,
             residual_scope=residual_scope,
         )
+        self._step_s = self.dt
+        """:attr:`dt` as built (the step's own uses read it: a property chain into MuJoCo costs ~1 us)."""
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.dt}
         self.render_mode = render_mode
         self.width, self.height = width, height
@@ -753,7 +755,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         obs = self._observation(self._measurement, status, self._measurement.zmp_margin_m)
         if self.render_mode == "human":
             self.render()
-        return obs, self._info(status, None, False, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual())
+        return obs, self._info(status, None, False, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual(), self.gap_m)
 
     def _perturb(self, perturbation) -> None:
         """Apply the episode's perturbation (nothing to do where this and the last are nominal)."""
@@ -781,8 +783,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     def step(self, action):
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
-        residual = action_to_residual(action, self.action_params, self.action_mode)
         a = np.asarray(action, dtype=np.float64)
+        residual = action_to_residual(a, self.action_params, self.action_mode)  # checks its shape and range
         sim = self.simulation
         self.controller.residual = residual
         margin = math.inf
@@ -808,16 +810,17 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         status = self.controller.status
         if status.contact and self._contact_com_x != self._contact_com_x:
             self._contact_com_x = m.com_x_m
-        outcome = self._outcome(status, m, collided, fell)
+        gap = self.gap_m  # read once: the outcome, the reward and the info use it
+        outcome = self._outcome(status, m, collided, fell, gap)
         success = self._success(outcome)
         # Both come only at the time limit, which cuts the episode (the task rules judge a walk-on there).
         truncated = outcome == TIMEOUT or (self.success_rule == "task" and outcome == outcomes.PUSHED_THROUGH)
-        terms = reward_terms(outcome, success, margin, a, self.gap_m, self.rewards)
+        terms = reward_terms(outcome, success, margin, a, gap, self.rewards)
         obs = self._observation(m, status, margin)
         if self.render_mode == "human":
             self.render()
         terminated = outcome is not None and not truncated
-        return obs, sum(terms.values()), terminated, truncated, self._info(status, outcome, success, terms, margin, residual)
+        return obs, sum(terms.values()), terminated, truncated, self._info(status, outcome, success, terms, margin, residual, gap)
 
     @property
     def travel_since_contact_m(self) -> float:
@@ -827,11 +830,11 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             return 0.0
         return self._measurement.com_x_m - self._contact_com_x
 
-    def _outcome(self, status, m, collided: bool, fell: bool) -> str | None:
+    def _outcome(self, status, m, collided: bool, fell: bool, gap_m: float) -> str | None:
         """The outcome of the episode at this step under :attr:`success_rule`, or None while it goes on."""
         pushing_through = status.mode is Mode.PUSH_THROUGH
         resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
-        self.rest_time_s = self.rest_time_s + self.dt if resting else 0.0
+        self.rest_time_s = self.rest_time_s + self._step_s if resting else 0.0
         last = self.steps >= self.episode.time_limit_steps
         if self.success_rule == "contact":
             decided = outcomes.contact_outcome(
@@ -839,7 +842,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             )
             return TIMEOUT if decided is None and last else decided
         return outcomes.task_outcome(
-            collided, fell, self.rest_time_s, self.gap_m, self.demand, last, bool(status.contact),
+            collided, fell, self.rest_time_s, gap_m, self.demand, last, bool(status.contact),
             status.steps_since_contact, self.travel_since_contact_m, self.outcome_params,
         )
 
@@ -864,8 +867,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         base = observation_values(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
         force, hand = measurement.push_force_est_n, status.hand_front_x_m
         travel = hand - status.contact_hand_x_m if status.contact else 0.0
-        rate = (force - self._previous_force) / self.dt if self.steps else 0.0
-        speed = (hand - self._previous_hand) / self.dt if self.steps else 0.0
+        step_s = self._step_s
+        rate = (force - self._previous_force) / step_s if self.steps else 0.0
+        speed = (hand - self._previous_hand) / step_s if self.steps else 0.0
         self._previous_force, self._previous_hand = force, hand
         return _clipped(base + response_values(rate, travel, speed, status), _CLIP_BOUNDS["v1"])
 
@@ -876,7 +880,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         return self._measurement.obstacle_x_m - float(sim.data.site_xpos[sim.biped.front_surface_site, 0])
 
     def _info(
-        self, status, outcome: str | None, success: bool, terms: dict[str, float], margin: float, residual: Residual
+        self, status, outcome: str | None, success: bool, terms: dict[str, float], margin: float, residual: Residual,
+        gap_m: float,
     ) -> dict[str, Any]:
         m = self._measurement
         return {
@@ -894,7 +899,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             "contact": bool(status.contact),
             "k_arm_scale": residual.k_arm_scale,
             "l_stop_shift_m": residual.l_stop_shift_m,
-            "gap_m": self.gap_m,
+            "gap_m": gap_m,
             "obstacle_x_m": m.obstacle_x_m,
             "push_force_est_n": m.push_force_est_n,
             "push_force_true_n": m.push_force_true_n,

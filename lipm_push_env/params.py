@@ -135,6 +135,8 @@ class Residual(Params):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.k_arm_n_m is None and self.l_stop_m is None:
+            return  # the residual case (an env step builds one): nothing direct to check
         for name, positive in (("k_arm_n_m", True), ("l_stop_m", False)):
             value = getattr(self, name)
             if value is None:
