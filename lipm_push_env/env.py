@@ -876,8 +876,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     @property
     def gap_m(self) -> float:
         """Distance from the robot's front surface to the obstacle's face now (negative: inside it)."""
-        sim = self.simulation
-        return self._measurement.obstacle_x_m - float(sim.data.site_xpos[sim.biped.front_surface_site, 0])
+        return self._measurement.obstacle_x_m - self.simulation.front_surface_x()
 
     def _info(
         self, status, outcome: str | None, success: bool, terms: dict[str, float], margin: float, residual: Residual,

@@ -28,7 +28,7 @@ import numpy as np
 
 from .controller import ActuatorCommand, BipedController, ControllerStatus, LoopArrays, RobotState
 from .gait import WalkPlan
-from .model import build_model, configure_obstacle, obstacle_face_x
+from .model import build_model, configure_obstacle
 from .names import SIDES
 from .observer import ReactionForceObserver
 
@@ -193,6 +193,7 @@ class Simulation:
         self._arrays = LoopArrays.of(b, self.data)
         self._geom_xpos, self._site_xpos, self._xpos = self.data.geom_xpos, self.data.site_xpos, self.data.xpos
         self._opt = self.model.opt
+        self._geom_size = self.model.geom_size
         self._half_sole = 0.5 * b.sole_length_m
         self._other_observers = tuple(self.observers[1:])
         """The observers after the first, which take its M(q) qdd."""
@@ -266,8 +267,11 @@ class Simulation:
 
     def hand_front_x(self) -> float:
         """World x of the front of the (left) hand now."""
-        b = self.biped
-        return float(self.data.site_xpos[b.hand_sites[SIDES[0]], 0]) + b.hand_radius_m
+        return self._site_xpos.item(self._hand_site, 0) + self.biped.hand_radius_m
+
+    def front_surface_x(self) -> float:
+        """World x of the robot's front surface (its site) now."""
+        return self._site_xpos.item(self.biped.front_surface_site, 0)
 
     def run_until(self, t_s: float) -> Measurement | None:
         """Advance whole control periods until the clock reaches ``t_s``; the last measurement."""
@@ -356,10 +360,13 @@ class Simulation:
 
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""
-        model, data, b = self.model, self.data, self.biped
-        com_x, com_z = b.com(data)
+        data, b, arrays = self.data, self.biped, self._arrays
+        # Through the views taken once (an MjData attribute builds a new view at each access):
+        # Biped.com, data.qpos, data.sensordata and obstacle_face_x, bit for bit.
+        com, root = arrays.subtree_com, b.root_body
+        com_x, com_z = com.item(root, 0), com.item(root, 2)
         zmp_x, support, margin = self._zmp()
-        pitch = data.qpos.item(self._pitch_qpos)
+        pitch = arrays.qpos.item(self._pitch_qpos)
         fell = self._fell(com_z, pitch)
         collided, push_true = self._obstacle_contacts()
         site_xpos, xpos = self._site_xpos, self._xpos
@@ -367,10 +374,10 @@ class Simulation:
         c, s = math.cos(pitch), math.sin(pitch)
         dx, dz = site_xpos.item(hand, 0) - xpos.item(root, 0), site_xpos.item(hand, 2) - xpos.item(root, 2)
         return Measurement(
-            time_s=data.time - model.opt.timestep,
+            time_s=data.time - self._opt.timestep,
             com_x_m=com_x,
             com_z_m=com_z,
-            com_vx_m_s=data.sensordata.item(b.com_velocity_adr),
+            com_vx_m_s=arrays.sensordata.item(b.com_velocity_adr),
             zmp_x_m=zmp_x,
             support_m=support,
             zmp_margin_m=margin,
@@ -380,7 +387,7 @@ class Simulation:
             push_force_true_n=push_true,
             hand_x_base_m=c * dx + s * dz,
             hand_z_base_m=-s * dx + c * dz,
-            obstacle_x_m=obstacle_face_x(b, model, data),
+            obstacle_x_m=self._geom_xpos.item(b.obstacle_geom, 0) - self._geom_size.item(b.obstacle_geom, 0),
             pitch_rad=pitch,
         )
 
