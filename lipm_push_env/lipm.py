@@ -105,6 +105,14 @@ def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return c, sh, 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 
 
+def flow_basis_cs(s: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(C, S) of the flow basis (see :func:`affine_flow`) for one s over an array of times, bit
+    for bit those :func:`affine_flow` uses, without D: for searches over a grid of times whose
+    affine term is zero. No argument checks."""
+    c, sh, _, _ = _flow_basis_cs(s, t)
+    return c, sh
+
+
 def _flow_basis_cs(s, t):
     """(C, S, root, hyperbolic) of :func:`_flow_basis`'s array path: C and S without D."""
     hyperbolic = s >= 0

@@ -19,6 +19,7 @@ used; its defaults leave the decision exactly as the paper has it.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -141,6 +142,14 @@ def plan_stop(
     )
 
 
+@functools.lru_cache(maxsize=32)
+def _time_grid(start_s: float, stop_s: float, count: int) -> np.ndarray:
+    """``np.linspace(start_s, stop_s, count)``, read-only, kept: the searches use few distinct grids."""
+    grid = np.linspace(start_s, stop_s, count)
+    grid.flags.writeable = False
+    return grid
+
+
 @dataclasses.dataclass(frozen=True)
 class PushThroughStep:
     """When the current step ends and where the next foot lands, walking on against a push."""
@@ -179,8 +188,12 @@ def push_through_step(
     energy = 0.5 * v**2 - 0.5 * w2 * y**2
     if y < 0.0 and (v <= 0.0 or energy <= 0.0):
         return None
-    taus = np.linspace(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
-    ys, vs = lipm.lipm_state(y, v, taus, z_b, g)
+    taus = _time_grid(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
+    # lipm_state(y, v, taus, z_b, g) without its checks (done above; the grid is ours) and without
+    # affine_flow's a-terms (a = 0: adding +0.0 changes no value, at most a zero's sign, which the
+    # comparisons below cannot see), so the same grid point is found.
+    c, sh = lipm.flow_basis_cs(w2, taus)
+    ys, vs = y * c + v * sh, w2 * y * sh + v * c
     reached = np.flatnonzero((vs >= v_nom) & (ys > 0.0))
     if reached.size and reached[0] > 0:
         low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])

@@ -157,3 +157,49 @@ def test_push_through_step_keeps_the_energy_when_the_timing_is_bounded():
 @pytest.mark.parametrize("x0, v0", [(-0.05, 0.05), (-0.02, -0.1)])
 def test_push_through_step_is_none_when_the_cog_falls_back(x0, v0):
     assert push_through_step(x0, v0, Z_B, 5.0, M, 0.1, T, 0.3, 1.5) is None
+
+
+def _push_through_step_by_lipm_state(x, v, z_b, f_v, m, stride_m, step_period_s, min_duration_s, max_duration_s, g=lipm.G):
+    """push_through_step as it was written on lipm.lipm_state (the checked, general path)."""
+    import math
+
+    w2 = g / z_b
+    y = x - f_v / (m * w2)
+    half = 0.5 * stride_m
+    v_nom = float(lipm.orbit_velocity(stride_m, step_period_s, z_b, g))
+    nominal_energy = 0.5 * v_nom**2 - 0.5 * w2 * half**2
+    if y < 0.0 and (v <= 0.0 or 0.5 * v**2 - 0.5 * w2 * y**2 <= 0.0):
+        return None
+    taus = np.linspace(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
+    ys, vs = lipm.lipm_state(y, v, taus, z_b, g)
+    reached = np.flatnonzero((vs >= v_nom) & (ys > 0.0))
+    if reached.size and reached[0] > 0:
+        low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])
+        for _ in range(40):
+            middle = 0.5 * (low + high)
+            if middle == low or middle == high:
+                break
+            low, high = (middle, high) if lipm.affine_flow(y, v, middle, g / z_b, 0.0)[1] < v_nom else (low, middle)
+        tau, rejoins = high, True
+    else:
+        tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)
+    y_end, v_end = (float(a) for a in lipm.lipm_state(y, v, tau, z_b, g))
+    if v_end**2 < 2.0 * nominal_energy:
+        return None
+    return tau, y_end + math.sqrt((v_end**2 - 2.0 * nominal_energy) / w2), rejoins
+
+
+def test_push_through_step_finds_what_the_checked_general_path_finds_bit_for_bit():
+    """Its grid and bisection skip lipm_state's checks and the zero affine terms: the same step."""
+    rng = np.random.default_rng(8)
+    found = 0
+    for _ in range(300):
+        x, v, f_v = rng.uniform(-0.15, 0.15), rng.uniform(-0.1, 0.8), rng.uniform(0.0, 40.0)
+        args = (x, v, Z_B, f_v, M, 0.2, 0.8, rng.choice([0.05, 0.2]), 1.2)
+        step, expected = push_through_step(*args), _push_through_step_by_lipm_state(*args)
+        if expected is None:
+            assert step is None
+            continue
+        found += 1
+        assert (step.duration_s, step.foothold_x_m, step.rejoins_orbit) == expected
+    assert found > 50
