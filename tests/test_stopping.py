@@ -173,20 +173,20 @@ def _push_through_step_by_lipm_state(x, v, z_b, f_v, m, stride_m, step_period_s,
     taus = np.linspace(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
     ys, vs = lipm.lipm_state(y, v, taus, z_b, g)
     reached = np.flatnonzero((vs >= v_nom) & (ys > 0.0))
-    if reached.size and reached[0] > 0:
-        low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])
-        for _ in range(40):
-            middle = 0.5 * (low + high)
-            if middle == low or middle == high:
-                break
-            low, high = (middle, high) if lipm.affine_flow(y, v, middle, g / z_b, 0.0)[1] < v_nom else (low, middle)
-        tau, rejoins = high, True
-    else:
-        tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)
-    y_end, v_end = (float(a) for a in lipm.lipm_state(y, v, tau, z_b, g))
-    if v_end**2 < 2.0 * nominal_energy:
-        return None
-    return tau, y_end + math.sqrt((v_end**2 - 2.0 * nominal_energy) / w2), rejoins
+    if not reached.size:
+        tau, rejoins = max_duration_s, False
+    elif reached[0] == 0:
+        tau, rejoins = min_duration_s, False
+    else:  # bisect on the checked lipm_state, at most 40 halvings, until the floats are adjacent
+        bracket, halvings = [float(taus[reached[0] - 1]), float(taus[reached[0]])], 0
+        while halvings < 40 and 0.5 * (bracket[0] + bracket[1]) not in bracket:
+            middle = 0.5 * (bracket[0] + bracket[1])
+            bracket[0 if float(lipm.lipm_state(y, v, middle, z_b, g)[1]) < v_nom else 1] = middle
+            halvings += 1
+        tau, rejoins = bracket[1], True
+    end = [float(q) for q in lipm.lipm_state(y, v, tau, z_b, g)]
+    surplus = end[1] ** 2 - 2.0 * nominal_energy
+    return None if surplus < 0.0 else (tau, end[0] + math.sqrt(surplus / w2), rejoins)
 
 
 def test_push_through_step_finds_what_the_checked_general_path_finds_bit_for_bit():
