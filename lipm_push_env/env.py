@@ -146,7 +146,10 @@ class ObservationEntry:
 
 
 _MODES = (Mode.WALK, Mode.PUSH, Mode.PUSH_THROUGH, Mode.STAND)
-_ONE_HOT = {mode: tuple(float(mode is m) for m in _MODES) for mode in _MODES}
+_ONE_HOT = tuple(tuple(float(mode is m) for m in _MODES) for mode in _MODES)
+"""The one-hot row of each mode, in :data:`_MODES`' order; ``_MODES.index(mode)`` finds it (by
+identity, in C: an Enum's hash and its ``value`` are Python calls, and the env reads both at every step)."""
+_MODE_VALUES = tuple(mode.value for mode in _MODES)
 
 OBSERVATIONS = (
     ObservationEntry("cog_x_stance_m", -0.5, 0.5, "COG x relative to the stance ankle (the support frame) [m]"),
@@ -228,7 +231,7 @@ def observation_values(measurement, status, energies: tuple[float, float], cog_z
         status.l_stop_used_m,
         *energies,
         zmp_margin_m,
-        *_ONE_HOT[status.mode],
+        *_ONE_HOT[_MODES.index(status.mode)],
     ]
 
 
@@ -894,7 +897,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             **terms,
             "zmp_margin_m": margin,
             "time_s": m.time_s - self.start_time_s,
-            "mode": status.mode.value,
+            "mode": _MODE_VALUES[_MODES.index(status.mode)],
             "contact": bool(status.contact),
             "k_arm_scale": residual.k_arm_scale,
             "l_stop_shift_m": residual.l_stop_shift_m,

@@ -315,10 +315,9 @@ class Simulation:
         return checked
 
     def _check(self) -> tuple[float, bool, bool]:
-        margin = self._zmp()[2]
         arrays = self._arrays
         fell = self._fell(arrays.subtree_com.item(self.biped.root_body, 2), arrays.qpos.item(self._pitch_qpos))
-        return margin, self._obstacle_contacts(with_push=False)[0], fell
+        return self._zmp()[2], self._obstacle_contacts(False)[0], fell  # with_push=False, positional
 
     def _run_period(self) -> float:
         """Sense, control, step the physics and update the observers for one control period;
