@@ -388,7 +388,7 @@ class BipedController:
         step_index = int(sample.step_index)
         since = step_index - self.contact_step_index
         # Every field in ControllerStatus's order through tuple.__new__ (the env reads the status at
-        # every step; a NamedTuple's keyword __new__ is a Python call binding 21 names).
+        # every step; a NamedTuple's keyword __new__ is a Python call binding 20 names).
         return tuple.__new__(ControllerStatus, (
             self.mode,  # mode
             self._t,  # time_s

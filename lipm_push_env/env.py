@@ -657,17 +657,18 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         """Gymnasium's ``np_random``, the sensing's noise settled first: the sensing draws its noise
         in blocks (:class:`~lipm_push_env.randomize.Sensing`), and whoever reads the generator
         gets it where one draw per control update would have left it."""
-        simulation = self.__dict__.get("simulation")
-        if simulation is not None:
-            simulation.settle_noise()
+        self._settle_noise()
         return gym.Env.np_random.fget(self)
 
     @np_random.setter
     def np_random(self, value: np.random.Generator) -> None:
-        simulation = self.__dict__.get("simulation")
+        self._settle_noise()
+        gym.Env.np_random.fset(self, value)
+
+    def _settle_noise(self) -> None:
+        simulation = self.__dict__.get("simulation")  # absent while __init__ builds it
         if simulation is not None:
             simulation.settle_noise()
-        gym.Env.np_random.fset(self, value)
 
     # -- reset --------------------------------------------------------------------------------
 

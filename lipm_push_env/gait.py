@@ -374,10 +374,6 @@ class _Path:
         p, dp, ddp = _horner(self.coefficients, (t - self.t_ref) / self.duration)
         return p, dp / self.duration, ddp / self.duration**2
 
-    def value(self, t: float) -> float:
-        """The position alone at a float t: ``eval(t)[0]``, bit for bit."""
-        return _horner_value(self.coefficients, (t - self.t_ref) / self.duration)
-
 
 class FootSample(NamedTuple):
     """Planned ankle joint of one foot: x, its height z above the floor, their rates; world frame."""
@@ -691,7 +687,7 @@ class WalkPlan:
         x, v, _ = span.cog.scalar_state(t - span.t0)
         feet = span.feet_down
         if span.swing_x is not None:
-            # _Path.value of each, written out (one call each fewer: this runs at every update).
+            # Each path's position, eval(t)[0] bit for bit, without its derivatives (every update).
             path_x, path_z = span.swing_x, span.swing_z
             swing = (
                 _horner_value(path_x.coefficients, (t - path_x.t_ref) / path_x.duration),

@@ -162,16 +162,7 @@ def affine_velocity(x0, v0, t, s, a):
     """The velocity alone of :func:`affine_flow`, bit for bit (the same basis arithmetic, without
     the position's terms): for searches of a time by the velocity. Floats in, a float out (with
     the math module, as for bisections), or arrays, like :func:`affine_flow`."""
-    if type(t) is float and type(s) is float:
-        root = math.sqrt(abs(s)) * t
-        if s >= 0:
-            c = math.cosh(root)
-            ratio = math.sinh(root) / root if root > 0 else 1.0
-        else:
-            c = math.cos(root)
-            ratio = math.sin(root) / root if root > 0 else 1.0
-        sh = t * ratio
-    elif type(t) in _SCALARS and type(s) in _SCALARS:
+    if type(t) in _SCALARS and type(s) in _SCALARS:
         c, sh, _ = _flow_basis_scalar(float(s), float(t))
     else:
         c, sh, _, _ = _flow_basis_cs(s, t)

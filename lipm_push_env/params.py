@@ -33,17 +33,13 @@ _BOUND_CHECKS = (("gt", operator.gt, ">"), ("ge", operator.ge, ">="), ("lt", ope
 
 
 def _check_value(owner: str, name: str, value: Any, checks: tuple[tuple[Any, float, str], ...]) -> None:
-    if type(value) is float and value - value == 0.0:  # a finite float (an env step builds a Residual)
-        for ok, bound, word in checks:
-            if not ok(value, bound):
-                raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")
-        return
     values = value if isinstance(value, tuple) else (value,)
     for v in values:
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
-        if not math.isfinite(v):
-            raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+        if not (type(v) is float and v - v == 0.0):  # a finite float passes (an env step builds a Residual)
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
+            if not math.isfinite(v):
+                raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
         for ok, bound, word in checks:
             if not ok(v, bound):
                 raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")

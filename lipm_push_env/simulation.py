@@ -78,7 +78,6 @@ def with_sensed_estimates(measurement: Measurement, sensed) -> Measurement:
     ))
 
 
-
 class PeriodLog:
     """One row per control period of a run, read back as numpy arrays under the names recorded.
 
