@@ -46,11 +46,8 @@ def export(revision: str, name: str, into: Path) -> Path:
     Absolute imports of the package are renamed; its assets (the MJCF files, kept beside the
     package in the repository) become the copy's ``assets`` subpackage, as the installed package has them.
     """
-    source = into / f"{name}-source"
-    if revision == WORKTREE:
-        shutil.copytree(ROOT / PACKAGE, source / PACKAGE)
-        shutil.copytree(ROOT / "assets", source / "assets")
-    else:
+    source = ROOT if revision == WORKTREE else into / f"{name}-source"
+    if revision != WORKTREE:
         source.mkdir()
         archive = subprocess.run(
             ["git", "-C", str(ROOT), "archive", revision, PACKAGE, "assets"], capture_output=True, check=True
@@ -65,7 +62,8 @@ def export(revision: str, name: str, into: Path) -> Path:
         renamed = _IMPORT.sub(name, text)
         if renamed != text:
             path.write_text(renamed)
-    shutil.rmtree(source)
+    if revision != WORKTREE:
+        shutil.rmtree(source)
     return package
 
 
