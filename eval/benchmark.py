@@ -9,7 +9,7 @@ the same models over the same substeps, their ratio, the real-time factor over W
 the same passes and a profile of where env.step's time goes, against the env's targets (v0: a
 real-time factor >= 80, absolute and scaled to Walker2d-v5 at 80x; v1: >= 1.2x Walker2d-v5's in
 the same pass; both: env.step <= 2x its raw physics). The logic lives in
-:mod:`lipm_push_env.benchmark`.
+:mod:`lipm_push_env.experiments.benchmark`.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from lipm_push_env import benchmark
+from lipm_push_env.experiments import benchmark
 
 
 def main(argv: Sequence[str] | None = None) -> int:

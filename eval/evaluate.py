@@ -6,8 +6,8 @@ The same as ``lipm-push eval``: every policy runs the same seeded, stratified sc
 the report (``report.html``, ``report.md``, ``episodes.csv``/``.json``, heatmaps, example
 trajectories) goes to ``--out-dir``. Without ``--model-dir`` the residual policy shipped with the
 package is evaluated. An interrupted run resumes where it stopped. The logic lives in
-:mod:`lipm_push_env.episodes` and :mod:`lipm_push_env.evaluation_cli`, which runs
-:mod:`lipm_push_env.evaluation`, :mod:`lipm_push_env.stats` and :mod:`lipm_push_env.report`.
+:mod:`lipm_push_env.experiments.episodes` and :mod:`lipm_push_env.experiments.evaluation_cli`, which runs
+:mod:`lipm_push_env.experiments.evaluation`, :mod:`lipm_push_env.experiments.stats` and :mod:`lipm_push_env.experiments.report`.
 """
 
 from __future__ import annotations

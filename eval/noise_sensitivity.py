@@ -4,14 +4,14 @@ action) with Gaussian noise on the action at every step, as PPO's rollouts play 
     python eval/noise_sensitivity.py [--episodes 120] [--stds 0 0.01 0.03 0.1] [--entry both|k_arm|l_stop]
 
 The same training scenarios (the constant grid's set and seeds) once per noise level; prints the
-successes by obstacle kind. The logic is :func:`lipm_push_env.oracle.noisy_analytic_successes`.
+successes by obstacle kind. The logic is :func:`lipm_push_env.experiments.oracle.noisy_analytic_successes`.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from lipm_push_env.oracle import NOISE_ENTRIES, noisy_analytic_successes
+from lipm_push_env.experiments.oracle import NOISE_ENTRIES, noisy_analytic_successes
 
 
 def main() -> int:

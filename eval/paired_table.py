@@ -16,9 +16,9 @@ import argparse
 import csv
 import json
 
-from lipm_push_env.outcomes import is_safe
-from lipm_push_env.params import SCENARIO_KINDS as KINDS
-from lipm_push_env.stats import sign_test_p, wilson_interval
+from lipm_push_env.envs.outcomes import is_safe
+from lipm_push_env.envs.scenarios import SCENARIO_KINDS as KINDS
+from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
 
 def load(spec: str) -> dict[int, dict[str, str]]:

@@ -7,7 +7,7 @@ box, the wall without arm force) and writes DIR/results.json (one object per cas
 steady push beside the paper's and the wall's), DIR/results.md (the paper's numbers beside the
 simulation's, the acceptance checks), DIR/experiment.json and PNG figures like the paper's
 Figs. 7, 9, 10, 11 and 12. Exit status 1 when a check of the wall or board case fails. The logic
-and the definitions of every figure live in :mod:`lipm_push_env.reproduce`.
+and the definitions of every figure live in :mod:`lipm_push_env.experiments.reproduce`.
 
     python eval/reproduce_paper.py --board-stiffness 1000   # a softer board
     python eval/reproduce_paper.py --touch-time 4.2         # the hand touches earlier in its step
@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from lipm_push_env import reproduce
+from lipm_push_env.experiments import reproduce
 
 
 def main(argv: Sequence[str] | None = None) -> int:

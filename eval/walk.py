@@ -5,7 +5,7 @@
 
 Writes DIR/walk.json (steps_completed, fell, COG tracking and height RMS, smallest ZMP margin,
 mean speed, simulated and wall time, control rate, timestep), DIR/cog.png, DIR/zmp.png,
-DIR/joints.png and, with --video, DIR/walk.gif. The logic lives in :mod:`lipm_push_env.walking`.
+DIR/joints.png and, with --video, DIR/walk.gif. The logic lives in :mod:`lipm_push_env.experiments.walking`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from lipm_push_env import walking
+from lipm_push_env.experiments import walking
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -10,16 +10,16 @@ from collections.abc import Sequence
 # Subcommand name -> (module that implements it, one-line help). Each module provides
 # ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used.
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    "paper-check": ("lipm_push_env.paper_check", "pure-LIPM consistency check against the paper's section 5"),
-    "walk": ("lipm_push_env.walking", "walk N steps on flat ground: walk.json, plots, optional video"),
-    "reproduce": ("lipm_push_env.reproduce", "the paper's section-5 experiment (wall, board, sliding box, no arm): results.json, table, Figs. 7-12"),
-    "train": ("lipm_push_env.training", "PPO training of the residual agent (hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
-    "bench": ("lipm_push_env.benchmark", "speed of LipmPush-v0 (or --env-id LipmPush-v1): env steps/s, real-time factor, env.step vs raw mj_step, profile"),
-    "eval": ("lipm_push_env.episodes", "analytic vs residual vs no-arm (vs constant on v1) success and safety on a seeded scenario set: HTML/Markdown report"),
-    "study": ("lipm_push_env.study", "residual vs direct PPO vs the baselines over seeds on v1: learning curves, rliable statistics, report"),
-    "robustness": ("lipm_push_env.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
-    "constant": ("lipm_push_env.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
-    "oracle": ("lipm_push_env.oracle", "what knowing the obstacle kind is worth, before contact or from it: privileged per-kind constants vs the baselines on v1"),
+    "paper-check": ("lipm_push_env.experiments.paper_check", "pure-LIPM consistency check against the paper's section 5"),
+    "walk": ("lipm_push_env.experiments.walking", "walk N steps on flat ground: walk.json, plots, optional video"),
+    "reproduce": ("lipm_push_env.experiments.reproduce", "the paper's section-5 experiment (wall, board, sliding box, no arm): results.json, table, Figs. 7-12"),
+    "train": ("lipm_push_env.experiments.training", "PPO training of the residual agent (hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
+    "bench": ("lipm_push_env.experiments.benchmark", "speed of LipmPush-v0 (or --env-id LipmPush-v1): env steps/s, real-time factor, env.step vs raw mj_step, profile"),
+    "eval": ("lipm_push_env.experiments.episodes", "analytic vs residual vs no-arm (vs constant on v1) success and safety on a seeded scenario set: HTML/Markdown report"),
+    "study": ("lipm_push_env.experiments.study", "residual vs direct PPO vs the baselines over seeds on v1: learning curves, rliable statistics, report"),
+    "robustness": ("lipm_push_env.experiments.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
+    "constant": ("lipm_push_env.experiments.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
+    "oracle": ("lipm_push_env.experiments.oracle", "what knowing the obstacle kind is worth, before contact or from it: privileged per-kind constants vs the baselines on v1"),
 }
 
 

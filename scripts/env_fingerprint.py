@@ -31,8 +31,8 @@ import sys
 import mujoco
 import numpy as np
 
-from lipm_push_env.benchmark import numpy_dispatch_level
-from lipm_push_env.registration import make
+from lipm_push_env.experiments.benchmark import numpy_dispatch_level
+from lipm_push_env.envs.registration import make
 
 
 _XEON_AVX512 = "Intel Xeon (2 cores, KVM), where the shipped policies were trained"

@@ -39,8 +39,8 @@ _MJ_STEP = re.compile(r"^\s*([\d,]+)\s.*:mj_step\s")
 
 def workload(env_id: str, episodes: int, resets_only: bool) -> int:
     """Run the episodes (or only their resets); return the env steps taken."""
-    from lipm_push_env.benchmark import zero_action_episodes
-    from lipm_push_env.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
+    from lipm_push_env.envs.registration import make
 
     env = make(env_id)
     if resets_only:
@@ -55,7 +55,7 @@ def workload(env_id: str, episodes: int, resets_only: bool) -> int:
 
 class _BytecodeCounter:
     """Counts the Python bytecodes of the frames called while enabled (``sys.settrace``'s opcode
-    events), by (module file, function); :func:`~lipm_push_env.benchmark.zero_action_episodes`
+    events), by (module file, function); :func:`~lipm_push_env.experiments.benchmark.zero_action_episodes`
     enables it around each env step."""
 
     def __init__(self):
@@ -84,8 +84,8 @@ class _BytecodeCounter:
 def bytecodes(env_id: str, episodes: int, top: int) -> str:
     """Python bytecodes executed per env step (``sys.settrace`` with opcode events), by module and
     by function: where the interpreter's share of the instructions goes, without valgrind."""
-    from lipm_push_env.benchmark import zero_action_episodes
-    from lipm_push_env.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
+    from lipm_push_env.envs.registration import make
 
     env = make(env_id)
     counter = _BytecodeCounter()

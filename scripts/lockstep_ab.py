@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import os
 import re
 import shutil
@@ -70,8 +71,10 @@ def export(revision: str, name: str, into: Path) -> Path:
 def make_env(name: str, env_id: str):
     """The version's env class with ``env_id``'s registration kwargs (no Gymnasium registry: the two
     versions would register the same ids)."""
-    env_module = importlib.import_module(f"{name}.env")
-    registration = importlib.import_module(f"{name}.registration")
+    # The package's layout before its layers (``env``, ``registration`` at the top) or after (in ``envs``).
+    layer = f"{name}.envs" if importlib.util.find_spec(f"{name}.envs") is not None else name
+    env_module = importlib.import_module(f"{layer}.env")
+    registration = importlib.import_module(f"{layer}.registration")
     if env_id not in registration.VERSIONS:
         raise ValueError(f"env_id must be one of {tuple(registration.VERSIONS)}, got {env_id!r}")
     return env_module.LipmPushEnv(**registration.VERSIONS[env_id]), registration.MAX_EPISODE_STEPS

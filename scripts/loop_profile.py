@@ -44,7 +44,7 @@ class LineSampler:
 
     A context manager: entering installs the handler and starts the timer, leaving puts back the
     handler and the timer that were there. :meth:`enable` and :meth:`disable` bracket the code to measure (as
-    :func:`~lipm_push_env.benchmark.zero_action_episodes` does around each env step).
+    :func:`~lipm_push_env.experiments.benchmark.zero_action_episodes` does around each env step).
     """
 
     def __init__(self, interval_s: float = 0.0003):
@@ -119,8 +119,8 @@ def report(sampler: LineSampler, top: int = 30) -> str:
 
 def sample_episodes(env_id: str, episodes: int, passes: int, interval_s: float) -> LineSampler:
     """Zero-action episodes of seeds 0..episodes-1 (after one warm-up episode), ``passes`` times, sampled."""
-    from lipm_push_env.benchmark import zero_action_episodes
-    from lipm_push_env.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
+    from lipm_push_env.envs.registration import make
 
     env = make(env_id)
     try:

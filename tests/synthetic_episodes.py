@@ -6,8 +6,8 @@ import zlib
 
 import numpy as np
 
-from lipm_push_env.results import EpisodeResult
-from lipm_push_env.scenarios import Scenario
+from lipm_push_env.experiments.results import EpisodeResult
+from lipm_push_env.envs.scenarios import Scenario
 
 
 def synthetic_episode(policy: str, scenario: Scenario, seed: int, record_trajectory: bool) -> EpisodeResult:

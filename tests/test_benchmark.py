@@ -10,8 +10,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import benchmark
-from lipm_push_env.registration import ENV_ID, ENV_ID_V1, make
+from lipm_push_env.experiments import benchmark
+from lipm_push_env.envs.registration import ENV_ID, ENV_ID_V1, make
 
 
 @pytest.fixture(scope="module")

@@ -7,9 +7,9 @@ import json
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.constant import best_constant, grid_actions, hindsight
-from lipm_push_env.results import EpisodeResult
-from lipm_push_env.scenarios import Scenario
+from lipm_push_env.experiments.constant import best_constant, grid_actions, hindsight
+from lipm_push_env.experiments.results import EpisodeResult
+from lipm_push_env.envs.scenarios import Scenario
 
 
 def test_the_grid_spans_the_action_box_and_holds_the_analytic_controller_when_odd():
@@ -90,7 +90,7 @@ def test_a_tiny_search_writes_its_result_and_figure(tmp_path):
 
 
 def test_a_grid_folder_reruns_when_its_actions_start_elsewhere(tmp_path):
-    from lipm_push_env.constant import search
+    from lipm_push_env.experiments.constant import search
 
     search("LipmPush-v1", 2, 4, tmp_path, progress=False)
     ids = json.loads((tmp_path / "policies.json").read_text())

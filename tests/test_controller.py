@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm
-from lipm_push_env.controller import BipedController, Mode, orbital_energies
-from lipm_push_env.params import ObstacleParams, PushParams, Residual
-from lipm_push_env.reproduce import Experiment, wall_position
-from lipm_push_env.simulation import Simulation
+from lipm_push_env.core import lipm
+from lipm_push_env.control.controller import BipedController, Mode, orbital_energies
+from lipm_push_env.core.params import ObstacleParams, PushParams, Residual
+from lipm_push_env.experiments.reproduce import Experiment, wall_position
+from lipm_push_env.sim.simulation import Simulation
 
 TOUCH_S = 4.53
 """When the hand reaches the wall; the observer detects it one or two control periods later."""
@@ -128,7 +128,7 @@ def test_status_before_the_first_update_is_the_plans_start():
 
 def test_the_status_fields_hold_what_they_name_after_contact(wall_x):
     """ControllerStatus is built positionally (tuple.__new__): each field by name holds its source."""
-    from lipm_push_env.controller import ControllerStatus
+    from lipm_push_env.control.controller import ControllerStatus
 
     assert ControllerStatus._fields == (
         "mode", "time_s", "step_index", "phase", "support", "stance_x_m", "contact", "contact_time_s",

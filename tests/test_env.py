@@ -18,9 +18,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-from lipm_push_env import env as env_module
-from lipm_push_env import episodes
-from lipm_push_env.env import (
+from lipm_push_env.envs import env as env_module
+from lipm_push_env.experiments import episodes
+from lipm_push_env.envs.env import (
     ENV_ID,
     ENV_ID_V1,
     OBSERVATIONS,
@@ -32,12 +32,12 @@ from lipm_push_env.env import (
     action_to_residual,
     reward_terms,
 )
-from lipm_push_env.model import asset_path
-from lipm_push_env.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
-from lipm_push_env.outcomes import OUTCOMES
-from lipm_push_env.results import EpisodeResult
-from lipm_push_env.scenarios import SCENARIO_KEYS, Scenario
-from lipm_push_env.simulation import Simulation
+from lipm_push_env.robot.model import asset_path
+from lipm_push_env.core.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
+from lipm_push_env.envs.outcomes import OUTCOMES
+from lipm_push_env.experiments.results import EpisodeResult
+from lipm_push_env.envs.scenarios import SCENARIO_KEYS, Scenario
+from lipm_push_env.sim.simulation import Simulation
 
 ZERO = np.zeros(2, dtype=np.float32)
 WALL = {"obstacle_kind": "wall", "contact_phase": 0.5}
@@ -84,7 +84,7 @@ def quiet_env():
 
 def test_import_registers_the_env_with_a_time_limit():
     spec = gym.spec(ENV_ID)
-    assert spec.entry_point == "lipm_push_env.env:LipmPushEnv"
+    assert spec.entry_point == "lipm_push_env.envs.env:LipmPushEnv"
     assert spec.max_episode_steps == env_module.MAX_EPISODE_STEPS
 
 
@@ -481,8 +481,8 @@ def test_episode_function_runs_the_analytic_and_no_arm_policies_deterministicall
 
 
 def test_untrained_residual_policy_with_a_zeroed_head_is_the_analytic_controller(tmp_path, monkeypatch):
-    from lipm_push_env import training
-    from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, load_config
+    from lipm_push_env.experiments import training
+    from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, load_config
 
     config = load_config(DEFAULT_CONFIG_PATH, ENV_ID).quick()
     venv = training.build_vec_env(config, seed=0)

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
-from lipm_push_env.env import CAMERA, ENV_ID
-from lipm_push_env.rendering import has_display
-from lipm_push_env.walking import simulate_walk
+from lipm_push_env.envs.env import CAMERA, ENV_ID
+from lipm_push_env.sim.rendering import has_display
+from lipm_push_env.experiments.walking import simulate_walk
 
 ZERO = np.zeros(2, dtype=np.float32)
 

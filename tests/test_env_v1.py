@@ -7,10 +7,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from lipm_push_env.env import ENV_ID_V1, OBSERVATION_ENTRIES, LipmPushEnv
-from lipm_push_env.randomize import NOMINAL, PERTURBATION_KEYS
-from lipm_push_env.params import Residual
-from lipm_push_env.registration import V1_KWARGS
+from lipm_push_env.envs.env import ENV_ID_V1, OBSERVATION_ENTRIES, LipmPushEnv
+from lipm_push_env.sim.randomize import NOMINAL, PERTURBATION_KEYS
+from lipm_push_env.core.params import Residual
+from lipm_push_env.envs.registration import V1_KWARGS
 
 ZERO = np.zeros(2, dtype=np.float32)
 NOMINAL_OPTIONS = NOMINAL.as_options()
@@ -169,7 +169,7 @@ def test_the_response_observation_tracks_the_hand_after_contact():
 
 
 def test_direct_actions_set_k_arm_and_l_stop_over_their_documented_ranges():
-    from lipm_push_env.env import ActionParams, action_to_residual
+    from lipm_push_env.envs.env import ActionParams, action_to_residual
 
     params = ActionParams()
     (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
@@ -198,8 +198,8 @@ def test_a_direct_policy_replaces_the_analytic_spring_and_step():
 
 
 def test_the_episode_function_runs_v1_baselines_and_named_constants():
-    from lipm_push_env.episodes import run_episode
-    from lipm_push_env.scenarios import Scenario
+    from lipm_push_env.experiments.episodes import run_episode
+    from lipm_push_env.envs.scenarios import Scenario
 
     scenario = Scenario("wall", contact_phase=0.3)
     analytic = run_episode("analytic", scenario, 5, False, env_id=ENV_ID_V1)
@@ -216,9 +216,9 @@ def test_the_episode_function_runs_v1_baselines_and_named_constants():
 
 
 def test_kind_constants_play_the_scenarios_kind_and_from_contact_waits_for_the_contact():
-    from lipm_push_env.episodes import run_episode
-    from lipm_push_env.registration import make
-    from lipm_push_env.scenarios import Scenario
+    from lipm_push_env.experiments.episodes import run_episode
+    from lipm_push_env.envs.registration import make
+    from lipm_push_env.envs.scenarios import Scenario
 
     board = Scenario("board", contact_phase=0.4, stiffness_n_m=1500.0)
     soft, stiff = (-0.5, 0.25), (0.25, 0.0)
@@ -263,7 +263,7 @@ def _unseeded_run(monkeypatch, block_updates: int) -> tuple[list, float]:
     """Observations of a seeded episode, then three unseeded ones (some ending early), each cut
     short or not, and the generator's next number: with the sensing's noise drawn ``block_updates``
     updates at a time."""
-    from lipm_push_env import randomize
+    from lipm_push_env.sim import randomize
 
     monkeypatch.setattr(randomize.Sensing, "BLOCK_UPDATES", block_updates)
     env = gym.make(ENV_ID_V1)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.episodes import shipped_policy_dir
-from lipm_push_env.training import load_policy
+from lipm_push_env.experiments.episodes import shipped_policy_dir
+from lipm_push_env.experiments.training import load_policy
 
 
 def test_shipped_policy_loads_with_its_statistics_and_acts():
@@ -52,7 +52,7 @@ def test_eval_without_a_model_says_so(tmp_path):
 
 
 def test_the_v1_evaluation_runs_the_shipped_residual_and_constant_by_default(tmp_path):
-    from lipm_push_env.episodes import default_policies, shipped_constant
+    from lipm_push_env.experiments.episodes import default_policies, shipped_constant
 
     assert default_policies("LipmPush-v1") == ["analytic", "residual", "no_arm", "constant"]
     with open(f"{shipped_policy_dir('LipmPush-v1')}/run.json") as stream:
@@ -70,7 +70,7 @@ def test_the_v1_evaluation_runs_the_shipped_residual_and_constant_by_default(tmp
 
 
 def test_a_policys_identity_is_its_model_files_or_its_action(tmp_path):
-    from lipm_push_env.episodes import policy_identities
+    from lipm_push_env.experiments.episodes import policy_identities
 
     a, b = tmp_path / "a", tmp_path / "b"
     for where, content in ((a, b"one"), (b, b"two")):
@@ -88,8 +88,8 @@ def test_a_policys_identity_is_its_model_files_or_its_action(tmp_path):
 def test_a_policy_trained_under_other_reward_weights_plays_the_same_task_but_not_another_env(tmp_path):
     import shutil
 
-    from lipm_push_env import episodes
-    from lipm_push_env.env import REWARD_KWARGS
+    from lipm_push_env.experiments import episodes
+    from lipm_push_env.envs.env import REWARD_KWARGS
 
     assert {"stall_penalty", "timeout_penalty", "collision_penalty", "success_reward"} <= set(REWARD_KWARGS)
     source = Path(shipped_policy_dir("LipmPush-v1"))

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from synthetic_episodes import synthetic_episode
 
-from lipm_push_env.evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
-from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.results import EpisodeResult
-from lipm_push_env.scenarios import OBSTACLE_KINDS, Scenario
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
+from lipm_push_env.envs.scenarios import ScenarioRanges
+from lipm_push_env.experiments.results import EpisodeResult
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, Scenario
 
 POLICIES = ["analytic", "residual"]
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from lipm_push_env import evaluation_cli
-from lipm_push_env.params import ScenarioRanges
+from lipm_push_env.experiments import evaluation_cli
+from lipm_push_env.envs.scenarios import ScenarioRanges
 
 
 def test_command_line_options_build_the_ranges():

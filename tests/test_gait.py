@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from lipm_push_env.gait import (
+from lipm_push_env.control.gait import (
     FEET,
     ConstantForceSegment,
     LipmSegment,
@@ -18,7 +18,7 @@ from lipm_push_env.gait import (
     quintic_coefficients,
     swing_lift_coefficients,
 )
-from lipm_push_env.params import GaitParams
+from lipm_push_env.core.params import GaitParams
 from zmp_oracle import support_interval, zmp_margin
 
 G = 9.81
@@ -493,7 +493,7 @@ def test_replan_rejects_an_end_before_now():
 def test_each_cog_paths_scalar_state_is_its_eval_in_floats():
     """_CogPath.scalar_state (the pose's shortcut to the segment's own state) equals eval bit for
     bit, as floats, for each of the package's segments, an UntilRest of one, and a foreign one."""
-    from lipm_push_env.gait import UntilRest, _CogPath, _Rest
+    from lipm_push_env.control.gait import UntilRest, _CogPath, _Rest
 
     class Foreign:  # a user's segment giving numpy scalars
         def state(self, tau):
@@ -532,7 +532,7 @@ def test_the_moving_zmp_series_is_numpys_bit_for_bit():
 
 
 def test_the_stop_segments_2x2_solve_is_numpys():
-    from lipm_push_env.gait import _solve_2x2
+    from lipm_push_env.control.gait import _solve_2x2
 
     rng = np.random.default_rng(5)
     for _ in range(50):

@@ -1,4 +1,5 @@
-"""The package's import graph, read from its source: no module imports itself through others."""
+"""The package's import graph, read from its source: imports go down the layers, and no module
+imports itself through others."""
 
 from __future__ import annotations
 
@@ -57,18 +58,72 @@ def cycle(graph: dict[str, set[str]]) -> list[str] | None:
 def test_the_package_has_no_import_cycle():
     graph = import_graph(PACKAGE_DIR)
     # The graph holds relative, absolute and function-level imports.
-    assert "lipm_push_env.results" in graph["lipm_push_env.episodes"]  # from .results import ...
-    assert "lipm_push_env.stats" in graph["lipm_push_env.report"]  # from lipm_push_env.stats import (...)
-    assert "lipm_push_env.lipm" in graph["lipm_push_env.report"]  # from lipm_push_env import lipm
-    assert "lipm_push_env.training" in graph["lipm_push_env.episodes"]  # inside trained_policy
-    assert "lipm_push_env.report" in graph["lipm_push_env.evaluation_cli"]  # inside run
+    assert "lipm_push_env.experiments.results" in graph["lipm_push_env.experiments.episodes"]  # from .results import ...
+    assert "lipm_push_env.experiments.stats" in graph["lipm_push_env.experiments.report"]  # from .stats import (...)
+    assert "lipm_push_env.core.lipm" in graph["lipm_push_env.experiments.report"]  # from lipm_push_env.core import lipm
+    assert "lipm_push_env.experiments.training" in graph["lipm_push_env.experiments.episodes"]  # inside trained_policy
+    assert "lipm_push_env.experiments.report" in graph["lipm_push_env.experiments.evaluation_cli"]  # inside run
     found = cycle(graph)
     assert found is None, "import cycle: " + " -> ".join(found)
 
 
+LAYERS = ("core", "robot", "control", "sim", "envs", "experiments")
+"""The package's subpackages from the bottom up: a module may import its own layer's modules and
+those of the layers below it, never one above. ``lipm_push_env.cli`` sits on top of them all; the
+package's ``__init__`` re-exports the public names (lazily) and imports only the registration."""
+
+
+def layer_of(module: str, package: str = "lipm_push_env") -> int | None:
+    """The index in :data:`LAYERS` of a module's layer; len(LAYERS) for the top-level modules (the
+    CLI), None for the package itself."""
+    if module == package:
+        return None
+    parts = module.split(".")
+    return LAYERS.index(parts[1]) if parts[1] in LAYERS else len(LAYERS)
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """Every (importer, imported) pair of ``graph`` whose imported module sits in a higher layer."""
+    found = []
+    for importer, targets in sorted(graph.items()):
+        own = layer_of(importer)
+        if own is None:
+            continue
+        found += [(importer, target) for target in sorted(targets) if (layer_of(target) or 0) > own]
+    return found
+
+
+def test_imports_go_down_the_layers():
+    graph = import_graph(PACKAGE_DIR)
+    subpackages = {path.name for path in PACKAGE_DIR.iterdir() if (path / "__init__.py").is_file()}
+    # Every subpackage with code is a layer (the data folders have no __init__.py).
+    assert subpackages == set(LAYERS), subpackages
+    assert graph["lipm_push_env"] == {"lipm_push_env.envs.registration"}  # the re-exports are lazy
+    assert not {t for t in graph["lipm_push_env.core.lipm"]}, "the paper's mathematics imports nothing of the package"
+    upward = upward_imports(graph)
+    assert not upward, "imports up the layers: " + ", ".join(f"{a} -> {b}" for a, b in upward)
+
+
+def test_no_cycle_between_layers():
+    """The layers' own graph (an edge where any module of one imports a module of another) has no cycle."""
+    graph = import_graph(PACKAGE_DIR)
+    layers: dict[str, set[str]] = {}
+    for importer, targets in graph.items():
+        own = importer.split(".")[1] if "." in importer else importer
+        layers.setdefault(own, set()).update(t.split(".")[1] for t in targets if "." in t and t.split(".")[1] != own)
+    found = cycle(layers)
+    assert found is None, "cycle between layers: " + " -> ".join(found)
+
+
+def test_an_upward_import_is_found():
+    graph = {"lipm_push_env.core.lipm": {"lipm_push_env.envs.env"}, "lipm_push_env.envs.env": {"lipm_push_env.core.lipm"},
+             "lipm_push_env.cli": {"lipm_push_env.experiments.study"}, "lipm_push_env": {"lipm_push_env.envs.env"}}
+    assert upward_imports(graph) == [("lipm_push_env.core.lipm", "lipm_push_env.envs.env")]
+
+
 def test_the_report_reads_results_and_does_not_run_them():
-    runners = {"lipm_push_env.evaluation", "lipm_push_env.evaluation_cli", "lipm_push_env.episodes"}
-    assert not import_graph(PACKAGE_DIR)["lipm_push_env.report"] & runners
+    runners = {"lipm_push_env.experiments.evaluation", "lipm_push_env.experiments.evaluation_cli", "lipm_push_env.experiments.episodes"}
+    assert not import_graph(PACKAGE_DIR)["lipm_push_env.experiments.report"] & runners
 
 
 @pytest.mark.parametrize(

@@ -8,8 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm, names
-from lipm_push_env.kinematics import (
+from lipm_push_env.core import lipm
+
+from lipm_push_env.robot import names
+from lipm_push_env.control.kinematics import (
     PostureSolver,
     arm_angles,
     contact_arm_angles,
@@ -17,9 +19,9 @@ from lipm_push_env.kinematics import (
     leg_ankle_position,
     two_link_ik,
 )
-from lipm_push_env.model import Biped, build_model
-from lipm_push_env.names import SIDES
-from lipm_push_env.params import ArmParams
+from lipm_push_env.robot.model import Biped, build_model
+from lipm_push_env.robot.names import SIDES
+from lipm_push_env.core.params import ArmParams
 
 
 @pytest.fixture(scope="module")
@@ -199,7 +201,7 @@ def test_the_posture_solvers_legs_are_leg_angles_bit_for_bit(robot):
 
 def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
     """BipedController.ankles_x (inline, x only) is leg_ankle_position's x, bit for bit, and MuJoCo's."""
-    from lipm_push_env.simulation import Simulation
+    from lipm_push_env.sim.simulation import Simulation
 
     sim = Simulation(1)
     model, biped, data = sim.model, sim.biped, mujoco.MjData(sim.model)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from lipm_push_env import lipm
+from lipm_push_env.core import lipm
 
 G = 9.81
 RTOL = 1e-10

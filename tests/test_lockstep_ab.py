@@ -18,11 +18,11 @@ def script():
 
 def test_an_exported_copy_imports_as_its_own_package_with_its_assets(script, tmp_path):
     package = script.export(script.WORKTREE, "lipm_ab_copy", tmp_path)
-    assert "lipm_push_env." not in (package / "model.py").read_text()  # its files("...assets") renamed too
+    assert "lipm_push_env." not in (package / "robot" / "model.py").read_text()  # its files("...assets") renamed too
     assert (package / "assets" / "biped.xml").is_file()
     sys.path.insert(0, str(tmp_path))
     try:
-        model = importlib.import_module("lipm_ab_copy.model")
+        model = importlib.import_module("lipm_ab_copy.robot.model")
         assert model.__file__.startswith(str(tmp_path))
         assert model.asset_path().startswith(str(tmp_path))
         model.build_model()
@@ -36,12 +36,12 @@ def test_a_revision_is_exported_from_git(script, tmp_path):
     if subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True).returncode != 0:
         pytest.skip("not a git checkout")
     package = script.export("HEAD", "lipm_ab_head", tmp_path)
-    assert (package / "controller.py").is_file() and (package / "assets" / "biped.xml").is_file()
+    assert (package / "control" / "controller.py").is_file() and (package / "assets" / "biped.xml").is_file()
 
 
 def test_lockstep_times_both_envs_and_tells_whether_they_ran_the_same_steps(script):
-    from lipm_push_env.env import LipmPushEnv
-    from lipm_push_env.registration import V1_KWARGS
+    from lipm_push_env.envs.env import LipmPushEnv
+    from lipm_push_env.envs.registration import V1_KWARGS
 
     lines = []
     same = script.lockstep({"a": LipmPushEnv(**V1_KWARGS), "b": LipmPushEnv(**V1_KWARGS)}, 3, 1, 2, lines.append)

@@ -8,11 +8,15 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import lipm, model as biped_model, names
-from lipm_push_env.kinematics import PostureSolver, contact_arm_angles
-from lipm_push_env.model import Biped, build_model, configure_obstacle, index_slice
-from lipm_push_env.names import SIDES
-from lipm_push_env.params import ArmParams, ObstacleParams, ServoParams, SimParams
+from lipm_push_env.core import lipm
+
+from lipm_push_env.robot import model as biped_model
+
+from lipm_push_env.robot import names
+from lipm_push_env.control.kinematics import PostureSolver, contact_arm_angles
+from lipm_push_env.robot.model import Biped, build_model, configure_obstacle, index_slice
+from lipm_push_env.robot.names import SIDES
+from lipm_push_env.core.params import ArmParams, ObstacleParams, ServoParams, SimParams
 
 import zmp_oracle
 

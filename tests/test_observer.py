@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env.observer import ReactionForceObserver
+from lipm_push_env.control.observer import ReactionForceObserver
 
 ARM_XML = """
 <mujoco>

@@ -6,8 +6,10 @@ import json
 
 import pytest
 
-from lipm_push_env import cli, constant
-from lipm_push_env.oracle import POLICIES
+from lipm_push_env import cli
+
+from lipm_push_env.experiments import constant
+from lipm_push_env.experiments.oracle import POLICIES
 
 
 def test_a_tiny_oracle_run_plays_each_grids_choices_on_the_evaluation_set(tmp_path):
@@ -44,10 +46,10 @@ def test_a_tiny_oracle_run_plays_each_grids_choices_on_the_evaluation_set(tmp_pa
 
 
 def test_without_noise_the_noisy_analytic_controller_is_the_analytic_one():
-    from lipm_push_env.constant import SET_SEED, TRAIN_SEED_BASE
-    from lipm_push_env.episodes import env_scenario_ranges, run_episode
-    from lipm_push_env.evaluation import make_scenario_set
-    from lipm_push_env.oracle import noisy_analytic_successes
+    from lipm_push_env.experiments.constant import SET_SEED, TRAIN_SEED_BASE
+    from lipm_push_env.experiments.episodes import env_scenario_ranges, run_episode
+    from lipm_push_env.experiments.evaluation import make_scenario_set
+    from lipm_push_env.experiments.oracle import noisy_analytic_successes
 
     scenarios = make_scenario_set(env_scenario_ranges("LipmPush-v1"), 4, SET_SEED)
     analytic = [run_episode("analytic", s, TRAIN_SEED_BASE + i, False, env_id="LipmPush-v1") for i, s in enumerate(scenarios)]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from lipm_push_env import lipm
-from lipm_push_env.outcomes import (
+from lipm_push_env.core import lipm
+from lipm_push_env.envs.outcomes import (
     EITHER,
     MUST_STOP,
     MUST_WALK_ON,

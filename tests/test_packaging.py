@@ -61,7 +61,7 @@ def installed(wheel, tmp_path_factory) -> Path:
 def test_installed_wheel_imports_and_finds_assets(installed, tmp_path):
     probe = (
         "import sys; sys.path.insert(0, sys.argv[1]);"
-        "import lipm_push_env, lipm_push_env.lipm;"
+        "import lipm_push_env, lipm_push_env.core.lipm;"
         "from importlib.resources import files;"
         "assert lipm_push_env.__file__.startswith(sys.argv[1]), lipm_push_env.__file__;"
         "print(sorted(p.name for p in files('lipm_push_env.assets').iterdir() if p.name.endswith('.xml')))"
@@ -78,7 +78,7 @@ def test_installed_wheel_trains_with_the_hyperparameters_it_ships(installed, tmp
     out = tmp_path / "run"
     probe = (
         "import sys, lipm_push_env;"
-        "from lipm_push_env import cli, train_config;"
+        "from lipm_push_env import cli; from lipm_push_env.experiments import train_config;"
         "print(lipm_push_env.__file__); print(train_config.DEFAULT_CONFIG_PATH, flush=True);"
         "sys.exit(cli.main(sys.argv[1:]))"
     )

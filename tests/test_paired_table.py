@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 from repo_scripts import load_script
 
-from lipm_push_env.stats import sign_test_p
+from lipm_push_env.experiments.stats import sign_test_p
 
 
 def _script():

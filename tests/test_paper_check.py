@@ -10,8 +10,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from lipm_push_env import cli, lipm, paper_check
-from lipm_push_env.paper_check import PaperCase
+from lipm_push_env import cli
+
+from lipm_push_env.core import lipm
+
+from lipm_push_env.experiments import paper_check
+from lipm_push_env.experiments.paper_check import PaperCase
 
 G = 9.81
 

@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env.controller import RobotState
-from lipm_push_env.names import FLOOR_GEOM, LEG_ACTUATORS, sole_geom
-from lipm_push_env.params import ObstacleParams
-from lipm_push_env.randomize import (
+from lipm_push_env.control.controller import RobotState
+from lipm_push_env.robot.names import FLOOR_GEOM, LEG_ACTUATORS, sole_geom
+from lipm_push_env.core.params import ObstacleParams
+from lipm_push_env.sim.randomize import (
     NOMINAL,
     PERTURBATION_KEYS,
     RANGE_FIELDS,
@@ -23,7 +23,7 @@ from lipm_push_env.randomize import (
     draw,
     pin,
 )
-from lipm_push_env.simulation import Simulation
+from lipm_push_env.sim.simulation import Simulation
 
 PERIOD_S = 0.02
 

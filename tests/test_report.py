@@ -13,15 +13,16 @@ import numpy as np
 import pytest
 from matplotlib import image
 
-from lipm_push_env import evaluation as ev
-from lipm_push_env import evaluation_cli, lipm
-from lipm_push_env.evaluation import EVAL_SEED_BASE, make_scenario_set
-from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.report import write_report
-from lipm_push_env.outcomes import OUTCOMES
-from lipm_push_env.results import EpisodeResult
-from lipm_push_env.scenarios import Scenario
-from lipm_push_env.stats import Binning, Rate
+from lipm_push_env.experiments import evaluation as ev
+from lipm_push_env.experiments import evaluation_cli
+from lipm_push_env.core import lipm
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, make_scenario_set
+from lipm_push_env.envs.scenarios import ScenarioRanges
+from lipm_push_env.experiments.report import write_report
+from lipm_push_env.envs.outcomes import OUTCOMES
+from lipm_push_env.experiments.results import EpisodeResult
+from lipm_push_env.envs.scenarios import Scenario
+from lipm_push_env.experiments.stats import Binning, Rate
 
 Z_B_M, MASS_KG, STEP_S, STRIDE_M, F_MAX_N, REACH_M = 0.55, 35.6, 1.0, 0.1, 15.0, 0.1
 SOLE_HALF_M = 0.135

@@ -12,10 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lipm_push_env import cli, lipm, reproduce
-from lipm_push_env.controller import Mode
-from lipm_push_env.gait import StepRecord
-from lipm_push_env.names import SIDES
+from lipm_push_env import cli
+
+from lipm_push_env.core import lipm
+
+from lipm_push_env.experiments import reproduce
+from lipm_push_env.control.controller import Mode
+from lipm_push_env.control.gait import StepRecord
+from lipm_push_env.robot.names import SIDES
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_KEYS = {
@@ -226,7 +230,7 @@ def test_bad_settings_raise_naming_the_problem(tmp_path):
 
 
 def test_cli_entry_parses_the_options():
-    assert cli.SUBCOMMANDS["reproduce"][0] == "lipm_push_env.reproduce"
+    assert cli.SUBCOMMANDS["reproduce"][0] == "lipm_push_env.experiments.reproduce"
     parser = cli.argparse.ArgumentParser()
     reproduce.add_arguments(parser)
     args = parser.parse_args(["--out", "x", "--box-mass", "1.4", "--no-figures"])

@@ -7,9 +7,9 @@ import json
 import pytest
 from synthetic_episodes import plain_result, synthetic_episode
 
-from lipm_push_env.evaluation import make_scenario_set
-from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.results import EpisodeResult
+from lipm_push_env.experiments.evaluation import make_scenario_set
+from lipm_push_env.envs.scenarios import ScenarioRanges
+from lipm_push_env.experiments.results import EpisodeResult
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import json
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.randomize import NOMINAL, PERTURBATION_KEYS
-from lipm_push_env.robustness import BOARD_SWEEP, SWEEPS, cell_options, cell_scenarios, markdown_table
+from lipm_push_env.sim.randomize import NOMINAL, PERTURBATION_KEYS
+from lipm_push_env.experiments.robustness import BOARD_SWEEP, SWEEPS, cell_options, cell_scenarios, markdown_table
 
 
 def test_the_sweeps_are_the_issues_values():

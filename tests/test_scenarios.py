@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
+from lipm_push_env.envs.scenarios import ScenarioRanges
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
 
 G = 9.81
 F_MAX_N = 15.0

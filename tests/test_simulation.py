@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from lipm_push_env.controller import ActuatorCommand, LoopArrays, Mode, RobotState
-from lipm_push_env.params import ObstacleParams, PushParams
-from lipm_push_env.reproduce import Experiment, wall_position
-from lipm_push_env.simulation import Measurement, PeriodLog, Simulation
+from lipm_push_env.control.controller import ActuatorCommand, LoopArrays, Mode, RobotState
+from lipm_push_env.core.params import ObstacleParams, PushParams
+from lipm_push_env.experiments.reproduce import Experiment, wall_position
+from lipm_push_env.sim.simulation import Measurement, PeriodLog, Simulation
 
 
 def test_advance_checked_reports_what_advance_measures_through_a_collision():
@@ -93,7 +93,7 @@ def test_period_log_needs_the_same_extra_values_in_every_row():
 def test_skipping_the_sensors_inside_a_period_changes_no_bit_of_the_motion_or_the_readings(monkeypatch):
     """The sensors are computed only in a period's last timestep: the state and every sensor
     reading after each period are those of a run that computes them at every timestep."""
-    import lipm_push_env.simulation as simulation
+    import lipm_push_env.sim.simulation as simulation
 
     wall_x = wall_position(Experiment(n_steps=6, touch_time_s=3.5))
 
@@ -150,8 +150,8 @@ def test_loop_arrays_refuse_indices_without_a_view():
 
 
 def test_with_sensed_estimates_is_replace_of_the_four_estimates():
-    from lipm_push_env.controller import RobotState
-    from lipm_push_env.simulation import Measurement, with_sensed_estimates
+    from lipm_push_env.control.controller import RobotState
+    from lipm_push_env.sim.simulation import Measurement, with_sensed_estimates
 
     measurement = Measurement(*(float(i) for i in range(len(Measurement._fields))))
     sensed = RobotState(0.0, np.zeros(2), np.zeros(2), np.zeros(2), -1.0, -2.0, -3.0, -4.0)

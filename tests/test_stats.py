@@ -8,10 +8,10 @@ import pytest
 from scipy import optimize, stats
 from synthetic_episodes import plain_result, synthetic_episode
 
-from lipm_push_env import stats as st
-from lipm_push_env.evaluation import EVAL_SEED_BASE, make_scenario_set
-from lipm_push_env.params import ScenarioRanges
-from lipm_push_env.stats import (
+from lipm_push_env.experiments import stats as st
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, make_scenario_set
+from lipm_push_env.envs.scenarios import ScenarioRanges
+from lipm_push_env.experiments.stats import (
     Binning,
     Rate,
     breakdown,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from lipm_push_env import lipm
-from lipm_push_env.params import PushParams, Residual
-from lipm_push_env.stopping import STEP, STOP_ON_STANCE, plan_stop, push_through_step
+from lipm_push_env.core import lipm
+from lipm_push_env.core.params import PushParams, Residual
+from lipm_push_env.control.stopping import STEP, STOP_ON_STANCE, plan_stop, push_through_step
 
 Z_B, M, T = 0.55, 35.6, 1.0
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.study import RunSpec, StudyConfig, hyperparameter_grid, run_specs
-from lipm_push_env.study_stats import interval_over_seeds, median_seed, score_matrices
+from lipm_push_env.experiments.study import RunSpec, StudyConfig, hyperparameter_grid, run_specs
+from lipm_push_env.experiments.study_stats import interval_over_seeds, median_seed, score_matrices
 
 
 def test_the_grid_is_methods_by_points_by_seeds_with_names_that_say_so():
@@ -35,7 +35,7 @@ def test_bad_settings_raise_naming_them(changes, message):
 
 
 def test_a_config_file_trains_every_run_with_its_entry_and_is_recorded_only_when_given(tmp_path):
-    from lipm_push_env.study import _train_config
+    from lipm_push_env.experiments.study import _train_config
 
     assert "config_file" not in StudyConfig().as_json()  # studies recorded before the field resume as they were
     path = tmp_path / "ppo.yaml"

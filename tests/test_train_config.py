@@ -14,8 +14,8 @@ import yaml
 from stable_baselines3.common.vec_env import VecNormalize
 
 import lipm_push_env
-from lipm_push_env.episodes import shipped_policy_dir
-from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, ZERO_INIT_ACTION_HEAD, TrainConfig, load_config
+from lipm_push_env.experiments.episodes import shipped_policy_dir
+from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, ZERO_INIT_ACTION_HEAD, TrainConfig, load_config
 
 ENV_ID = "Pendulum-v1"
 CONFIG = load_config(DEFAULT_CONFIG_PATH, ENV_ID)
@@ -57,7 +57,7 @@ def test_lipm_push_v1_is_v0s_hyperparameters_with_less_exploration_noise_least_o
 
 
 def test_a_fresh_model_explores_with_the_entrys_log_std_per_action_entry():
-    from lipm_push_env import training
+    from lipm_push_env.experiments import training
 
     config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1").quick()
     env = training.build_vec_env(config, seed=0)
@@ -78,7 +78,7 @@ def test_a_fresh_model_explores_with_the_entrys_log_std_per_action_entry():
 
 
 def test_under_gsde_each_entrys_log_std_is_the_std_at_features_of_unit_rms():
-    from lipm_push_env import training
+    from lipm_push_env.experiments import training
 
     config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1").quick().replace(use_sde=True, sde_sample_freq=4)
     env = training.build_vec_env(config, seed=0)
@@ -155,9 +155,9 @@ def test_normalize_reads_rl_zoo3s_forms_with_vecnormalizes_defaults(tmp_path, en
         ('policy_kwargs: "dict(net_arch=[32], activation_fn=nn.ReLU)"', {"net_arch_pi": (32,), "activation_fn": "nn.ReLU"}),
         ("policy_kwargs: \"{'log_std_init': -0.5, 'ortho_init': False}\"", {"log_std_init": -0.5, "ortho_init": False}),
         ("policy_kwargs: {net_arch: {pi: [8], vf: [16, 16]}}", {"net_arch_pi": (8,), "net_arch_vf": (16, 16)}),
-        ("callback: [lipm_push_env.training.ZeroInitActionHead]", {"callback": (ZERO_INIT_ACTION_HEAD,)}),
+        ("callback: [lipm_push_env.experiments.training.ZeroInitActionHead]", {"callback": (ZERO_INIT_ACTION_HEAD,)}),
         (
-            "callback:\n    - lipm_push_env.training.ZeroInitActionHead:\n        log_std: [-1.0, -3.0]",
+            "callback:\n    - lipm_push_env.experiments.training.ZeroInitActionHead:\n        log_std: [-1.0, -3.0]",
             {"callback": (ZERO_INIT_ACTION_HEAD,), "action_log_std": (-1.0, -3.0)},
         ),
         ("n_steps: 64", {"callback": (), "use_sde": False, "sde_sample_freq": -1}),
@@ -175,7 +175,7 @@ def test_other_forms_rl_zoo3_accepts_read_as_it_reads_them(tmp_path, entry, fiel
         ("n_step: 64", "unknown key 'n_step'"),
         ("vec_env: subproc", "unknown key 'vec_env' .*--vec-env on the command line"),
         ("checkpoint_freq: 1000", "unknown key 'checkpoint_freq' .*--checkpoint-freq"),
-        ("zero_init_action: true", "name lipm_push_env.training.ZeroInitActionHead under callback"),
+        ("zero_init_action: true", "name lipm_push_env.experiments.training.ZeroInitActionHead under callback"),
         ('policy_kwargs: "dict(log_std=-2.0)"', r"policy_kwargs: unknown key 'log_std'"),
         ("policy_kwargs: \"__import__('os').system('x')\"", r"policy_kwargs: \"__import__\('os'\).system\('x'\)\" is not allowed"),
         ('policy_kwargs: "dict(activation_fn=nn.Sigmoid)"', r"unknown name 'nn.Sigmoid' \(allowed names: nn.Tanh, "),
@@ -198,11 +198,11 @@ def test_other_forms_rl_zoo3_accepts_read_as_it_reads_them(tmp_path, entry, fiel
         ('normalize: "dict(norm_obs=1)"', "normalize_obs must be true or false"),
         ("normalize: 1", "normalize must be true, false, a mapping or a string"),
         ("callback: os.system", "callback must be one of"),
-        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {verbose: 1}}]", "only lipm_push_env.training.ZeroInitActionHead takes a keyword argument, log_std"),
-        ("callback: [{os.system: {log_std: [1.0]}}]", "only lipm_push_env.training.ZeroInitActionHead takes a keyword argument"),
+        ("callback: [{lipm_push_env.experiments.training.ZeroInitActionHead: {verbose: 1}}]", "only lipm_push_env.experiments.training.ZeroInitActionHead takes a keyword argument, log_std"),
+        ("callback: [{os.system: {log_std: [1.0]}}]", "only lipm_push_env.experiments.training.ZeroInitActionHead takes a keyword argument"),
         ("callback: [{a: {}, b: {}}]", "is one {name: {keyword: value}} mapping"),
-        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: [-1.0, .nan]}}]", "action_log_std must be a list of finite numbers"),
-        ("callback: [{lipm_push_env.training.ZeroInitActionHead: {log_std: -1.0}}]", "action_log_std must be a list of finite numbers"),
+        ("callback: [{lipm_push_env.experiments.training.ZeroInitActionHead: {log_std: [-1.0, .nan]}}]", "action_log_std must be a list of finite numbers"),
+        ("callback: [{lipm_push_env.experiments.training.ZeroInitActionHead: {log_std: -1.0}}]", "action_log_std must be a list of finite numbers"),
         ("learning_rate: 3e-4", "learning_rate must be a number, got '3e-4'"),
         ("n_steps: 64.0", "n_steps must be an integer"),
         ("n_steps: 16\n  batch_size: 64", r"batch_size \(64\) must be <= n_steps \* n_envs \(16\)"),

@@ -16,8 +16,10 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-from lipm_push_env import cli, training
-from lipm_push_env.train_config import (
+from lipm_push_env import cli
+
+from lipm_push_env.experiments import training
+from lipm_push_env.experiments.train_config import (
     CALLBACKS,
     DEFAULT_CONFIG_PATH,
     QUICK_SETTINGS,

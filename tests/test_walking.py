@@ -10,12 +10,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import walking
-from lipm_push_env.controller import BipedController, RobotState
-from lipm_push_env.gait import WalkPlan
-from lipm_push_env.model import build_model
-from lipm_push_env.simulation import place_standing
-from lipm_push_env.params import GaitParams, ServoParams, SimParams
+from lipm_push_env.experiments import walking
+from lipm_push_env.control.controller import BipedController, RobotState
+from lipm_push_env.control.gait import WalkPlan
+from lipm_push_env.robot.model import build_model
+from lipm_push_env.sim.simulation import place_standing
+from lipm_push_env.core.params import GaitParams, ServoParams, SimParams
 
 PAPER = GaitParams(stride_m=0.1, step_period_s=1.0)
 

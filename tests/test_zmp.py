@@ -10,9 +10,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from lipm_push_env import reproduce
-from lipm_push_env.params import ObstacleParams
-from lipm_push_env.simulation import Simulation
+from lipm_push_env.experiments import reproduce
+from lipm_push_env.core.params import ObstacleParams
+from lipm_push_env.sim.simulation import Simulation
 from zmp_oracle import foot_geom_ids, read_zmp, support_interval, zmp_margin, zmp_x_from_contacts
 
 G = 9.81

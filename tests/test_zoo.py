@@ -24,8 +24,8 @@ if importlib.util.find_spec("rl_zoo3") is None:
 
 from stable_baselines3 import PPO
 
-from lipm_push_env import training
-from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, PPO_ARGS, TrainConfig, load_config
+from lipm_push_env.experiments import training
+from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, PPO_ARGS, TrainConfig, load_config
 
 with DEFAULT_CONFIG_PATH.open() as _stream:
     ENV_IDS = sorted(yaml.safe_load(_stream))

@@ -1,6 +1,6 @@
 """An independent ZMP for the tests: from every foot contact's force, by ``mujoco.mj_contactForce``.
 
-The product measures the ZMP once, in :meth:`lipm_push_env.simulation.Simulation.measure`, from
+The product measures the ZMP once, in :meth:`lipm_push_env.sim.simulation.Simulation.measure`, from
 the feet's contact sensors (MuJoCo's net force of each sole and the point it reduces the sole's
 contacts to). This module computes it another way, from the contacts in ``data.contact`` one by
 one, so that tests can check the product's ZMP, support interval and margin against it.
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from lipm_push_env.model import Biped
+from lipm_push_env.robot.model import Biped
 
 
 def zmp_x_from_contacts(points_x, points_z, forces) -> float:

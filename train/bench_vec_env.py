@@ -18,7 +18,9 @@ from pathlib import Path
 
 import yaml
 
-from lipm_push_env import train_config, training
+from lipm_push_env.experiments import train_config
+
+from lipm_push_env.experiments import training
 
 
 def base_config(config_path: Path, env_id: str, n_steps: int | None) -> train_config.TrainConfig:

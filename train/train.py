@@ -3,7 +3,7 @@
     python train/train.py --env-id LipmPush-v0 --out runs/NAME --seed 0
     python train/train.py --env-id LipmPush-v0 --out runs/NAME --seed 0 --timesteps 400000 --resume
 
-The logic lives in :mod:`lipm_push_env.training`.
+The logic lives in :mod:`lipm_push_env.experiments.training`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 
-from lipm_push_env import training
+from lipm_push_env.experiments import training
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,9 +1,9 @@
 # PPO hyperparameters, one entry per Gymnasium env id, in rl-baselines3-zoo's syntax: `python -m
 # rl_zoo3.train --algo ppo --env LipmPush-v1 --gym-packages lipm_push_env -conf <this file>` trains
-# from it as is, and `lipm-push train` reads it (lipm_push_env.train_config.load_config) without
+# from it as is, and `lipm-push train` reads it (lipm_push_env.experiments.train_config.load_config) without
 # evaluating anything: the strings zoo evals (policy_kwargs, normalize) may hold only literals,
 # dict(...) and the names nn.Tanh, nn.ReLU, nn.ELU, nn.LeakyReLU; `callback` may name only
-# lipm_push_env.training.ZeroInitActionHead (the untrained policy's mean action is exactly 0), with
+# lipm_push_env.experiments.training.ZeroInitActionHead (the untrained policy's mean action is exactly 0), with
 # one keyword argument in zoo's {name: {keyword: value}} form, log_std: the initial log standard
 # deviation of each action entry, in place of log_std_init's one value.
 # Other keys: n_envs, n_timesteps, policy, env_kwargs and PPO's arguments (use_sde and
@@ -36,7 +36,7 @@ LipmPush-v0: &lipm_push
   policy_kwargs: "dict(log_std_init=-1.6, net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=True)"
   normalize: true
   env_kwargs: {}
-  callback: lipm_push_env.training.ZeroInitActionHead
+  callback: lipm_push_env.experiments.training.ZeroInitActionHead
 
 # v1: v0's hyperparameters (YAML's merge key: every key of the entry above, then these) but less
 # exploration noise: on v1 a new action re-plans the step in progress, and the task is sharp in
@@ -53,7 +53,7 @@ LipmPush-v1:
   n_timesteps: 400000
   policy_kwargs: "dict(log_std_init=-2.3, net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=True)"
   callback:
-    - lipm_push_env.training.ZeroInitActionHead:
+    - lipm_push_env.experiments.training.ZeroInitActionHead:
         log_std: [-2.3, -4.6]
 
 # A cheap standard env for the tests and the pipeline's smoke runs (rl-zoo's Pendulum-v1 entry,
@@ -75,4 +75,4 @@ Pendulum-v1:
   policy_kwargs: "dict(log_std_init=-2.0, net_arch=[64, 64], activation_fn=nn.Tanh)"
   normalize: true
   env_kwargs: {}
-  callback: lipm_push_env.training.ZeroInitActionHead
+  callback: lipm_push_env.experiments.training.ZeroInitActionHead

@@ -17,11 +17,11 @@ import collections
 
 import numpy as np
 
-from lipm_push_env.controller import Mode
-from lipm_push_env.evaluation import EVAL_SEED_BASE
-from lipm_push_env.registration import ENV_ID_V1, make
-from lipm_push_env.study import StudyConfig, evaluation_set
-from lipm_push_env.training import load_policy
+from lipm_push_env.control.controller import Mode
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE
+from lipm_push_env.envs.registration import ENV_ID_V1, make
+from lipm_push_env.experiments.study import StudyConfig, evaluation_set
+from lipm_push_env.experiments.training import load_policy
 
 KINDS = ("board", "viscous")
 

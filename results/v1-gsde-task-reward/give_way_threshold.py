@@ -20,10 +20,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from lipm_push_env.episodes import run_episode
-from lipm_push_env.evaluation import EVAL_SEED_BASE, run_evaluation
-from lipm_push_env.registration import ENV_ID_V1
-from lipm_push_env.study import StudyConfig, evaluation_set
+from lipm_push_env.experiments.episodes import run_episode
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, run_evaluation
+from lipm_push_env.envs.registration import ENV_ID_V1
+from lipm_push_env.experiments.study import StudyConfig, evaluation_set
 
 
 

@@ -23,5 +23,5 @@ LipmPush-v1:
   normalize: true
   env_kwargs: {stall_penalty: 10.0, timeout_penalty: 10.0}
   callback:
-    - lipm_push_env.training.ZeroInitActionHead:
+    - lipm_push_env.experiments.training.ZeroInitActionHead:
         log_std: [-0.693, -0.693]

@@ -30,9 +30,9 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback
 
-from lipm_push_env.registration import ENV_ID_V1
-from lipm_push_env.train_config import DEFAULT_CONFIG_PATH, PPO_ARGS, load_config
-from lipm_push_env.training import TORCH_THREADS, build_vec_env, machine_info
+from lipm_push_env.envs.registration import ENV_ID_V1
+from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, PPO_ARGS, load_config
+from lipm_push_env.experiments.training import TORCH_THREADS, build_vec_env, machine_info
 
 
 def main() -> int:

@@ -1,0 +1,56 @@
+"""The registered versions of the environment: id, entry point, time limit, and what v1 changes.
+
+Kept apart from :mod:`lipm_push_env.envs.env` so that importing the package (which registers them)
+does not import MuJoCo: ``lipm-push --help`` stays fast. :mod:`lipm_push_env.envs.env` re-exports
+the ids and :data:`MAX_EPISODE_STEPS`.
+
+Both versions are :class:`lipm_push_env.envs.env.LipmPushEnv`; ``LipmPush-v1`` is registered with the
+keyword arguments of :data:`V1_KWARGS` on top of the class defaults (which are v0's).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium
+
+ENV_ID = "LipmPush-v0"
+ENV_ID_V1 = "LipmPush-v1"
+MAX_EPISODE_STEPS = 80
+"""Registered time limit in env steps of both versions: 8 s of simulated time at the default 10 Hz."""
+ENTRY_POINT = "lipm_push_env.envs.env:LipmPushEnv"
+
+V1_KWARGS = {
+    "residual_scope": "every_decision",
+    "success_rule": "task",
+    "observation_set": "v1",
+    "randomization": {},
+    "scenario_ranges": {"board_weight": 1.0},
+    "stall_penalty": 5.0,
+}
+"""What ``LipmPush-v1`` sets beside the class defaults: the residual at every decision, the task's
+success rules, the observation of the obstacle's response, domain randomisation over its default
+ranges, and the paper's board among the obstacles. A kwarg given to ``gymnasium.make`` replaces
+the entry of the same name (a mapping for ``scenario_ranges`` or ``randomization`` replaces the
+whole group, whose unnamed fields take the group's defaults). The stall penalty, half the
+collision's, makes stopping where the task asked to walk on cost something, as the task counts it
+a failure: without it, a policy that stops in front of everything is safe and costs nothing (a
+50k-step PPO pilot without it gave up every viscous box; with it, it kept the analytic level)."""
+
+VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS}
+"""Each registered id -> its registration kwargs."""
+
+
+def register() -> None:
+    """Register every id of :data:`VERSIONS` with Gymnasium (done on importing the package; again, a no-op)."""
+    for env_id, kwargs in VERSIONS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=ENTRY_POINT, max_episode_steps=MAX_EPISODE_STEPS, kwargs=kwargs)
+
+
+def make(env_id: str, **kwargs):
+    """``gymnasium.make`` for the project's own runs: without Gymnasium's notice that v0 has been
+    superseded (a user's ``gymnasium.make("LipmPush-v0")`` still shows it)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*LipmPush-v0 is out of date", category=DeprecationWarning)
+        return gymnasium.make(env_id, **kwargs)

@@ -1,0 +1,361 @@
+"""The evaluation's episode function for ``LipmPush-v0`` and ``-v1``: one policy, one scenario, one seed.
+
+:func:`run_episode` follows the contract of :mod:`lipm_push_env.experiments.evaluation`::
+
+    run_episode(policy_name, scenario, seed, record_trajectory) -> EpisodeResult
+
+with the policies of :data:`POLICIES`:
+
+``analytic``  the paper's controller: the zero action (the residual is exactly ``Residual()``)
+``no_arm``    the same with ``PushParams(use_arm_force=False)``: the arm stays compliant after
+              contact and only the walking trajectory changes to stop
+``constant``  one action played in every step of every episode: the best constant of a grid
+              search on training seeds (:mod:`lipm_push_env.experiments.constant`; the one shipped for the env
+              id, or ``constants["constant"]``)
+``residual``  a PPO policy trained by :mod:`lipm_push_env.experiments.training`, from a model directory
+              (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
+``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
+
+and any name of the ``constants`` mapping (name -> action), which plays that action, or of the
+``kind_constants`` mapping (name -> {obstacle kind -> action}), which plays the action of the
+scenario's obstacle kind: a *privileged* policy, told what the robot cannot sense, for the
+oracle baselines of :mod:`lipm_push_env.experiments.oracle`. A name in ``from_contact`` plays the zero
+action until an observation shows the contact (its ``contact`` entry), and its action from that
+observation on: what a policy that reacts to the contact can do, where a constant played from
+the start already holds at the contact update. Which
+environment: ``env_id`` (``LipmPush-v0`` by default) with ``env_kwargs``, the keyword arguments of
+``gymnasium.make`` for every policy, so all of them meet the same environment (``direct`` adds
+``action_mode="direct"``); a trained policy must have been trained on the same (its
+``run.json`` records it), or the call raises ValueError.
+
+Where a trained policy's model directory comes from, first match wins:
+
+1. the ``model_dirs`` argument (policy name -> directory), or ``model_dir`` for ``residual``:
+   ``functools.partial(run_episode, model_dir="runs/ppo")`` is what the eval command hands to
+   :func:`~lipm_push_env.experiments.evaluation.run_evaluation` (a partial of a module-level function
+   pickles into the spawned workers);
+2. for ``residual``, the environment variable :data:`MODEL_DIR_ENV` (``LIPM_PUSH_MODEL_DIR``),
+   which spawned workers inherit.
+
+Each process keeps one environment per (env id, arm, action mode, kwargs) and one loaded model per
+directory: a reset restores everything an episode depends on, so results do not depend on which
+episodes a worker ran before.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+import os
+from collections.abc import Callable, Collection, Mapping, Sequence
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from lipm_push_env.core.params import PushParams, params_from
+from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, OBSERVATIONS, LipmPushEnv
+from lipm_push_env.envs.registration import VERSIONS, make
+from lipm_push_env.envs.scenarios import Scenario, ScenarioRanges
+from lipm_push_env.sim.simulation import PeriodLog
+
+from . import evaluation_cli
+from .results import EpisodeResult
+
+POLICIES = ("analytic", "no_arm", "constant", "residual", "direct")
+LEARNED = ("residual", "direct")
+"""The policies that load a trained model."""
+MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
+"""Environment variable naming the residual policy's model directory."""
+MIN_MARGIN_FLOOR_M = -1.0
+"""Where the reported smallest ZMP margin is floored: with no foot loaded the margin is -inf."""
+
+_envs: dict[tuple, gym.Env] = {}
+_policies: dict[str, Any] = {}
+
+
+def _env(env_id: str, no_arm: bool, action_mode: str, env_kwargs: Mapping[str, Any]) -> gym.Env:
+    key = (env_id, no_arm, action_mode, repr(sorted(env_kwargs.items())))
+    if key not in _envs:
+        kwargs = dict(env_kwargs)
+        if no_arm:
+            base = kwargs.get("push", gym.spec(env_id).kwargs.get("push"))
+            kwargs["push"] = params_from(PushParams, base, "push").replace(use_arm_force=False)
+        if action_mode != "residual":
+            kwargs["action_mode"] = action_mode
+        _envs[key] = make(env_id, **kwargs)
+    return _envs[key]
+
+
+def _model_dir(policy_name: str, model_dir, model_dirs: Mapping[str, Any] | None) -> Path:
+    chosen = (model_dirs or {}).get(policy_name)
+    if chosen is None and policy_name == "residual":
+        chosen = model_dir if model_dir is not None else os.environ.get(MODEL_DIR_ENV)
+    if not chosen:
+        raise ValueError(
+            f"the {policy_name} policy needs a model directory: pass model_dirs={{{policy_name!r}: ...}}"
+            + (f" or model_dir (functools.partial(run_episode, model_dir=...)), or set {MODEL_DIR_ENV}" if policy_name == "residual" else "")
+        )
+    return Path(chosen)
+
+
+def trained_policy(model_dir: Path, env: gym.Env, env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
+    """The trained policy in ``model_dir`` (its deterministic action), checked against the env it is
+    evaluated on: the env id and kwargs its run recorded must be ``env_id`` and ``env_kwargs``, except
+    the reward's weights (:data:`~lipm_push_env.envs.env.REWARD_KWARGS`), which change neither what the
+    policy sees nor what counts as success."""
+    from lipm_push_env.envs.env import REWARD_KWARGS
+
+    from .training import RUN_FILE, load_policy
+
+    def task_kwargs(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        return {name: value for name, value in json.loads(json.dumps(dict(kwargs))).items() if name not in REWARD_KWARGS}
+
+    key = str(model_dir.resolve())
+    if key not in _policies:
+        run_file = model_dir / RUN_FILE
+        if run_file.is_file():
+            trained = json.loads(run_file.read_text(encoding="utf-8"))["config"]
+            if trained["env_id"] != env_id or task_kwargs(trained["env_kwargs"]) != task_kwargs(env_kwargs):
+                raise ValueError(
+                    f"{model_dir} was trained on {trained['env_id']} with env_kwargs {trained['env_kwargs']}, "
+                    f"not on {env_id} with {dict(env_kwargs)}"
+                )
+        _policies[key] = load_policy(model_dir, env)
+    return _policies[key].predict
+
+
+def _zero_action(obs: np.ndarray) -> np.ndarray:
+    return np.zeros(2, dtype=np.float32)
+
+
+def constant_policy(action: Sequence[float]) -> Callable[[np.ndarray], np.ndarray]:
+    """The policy that plays ``action`` whatever it observes."""
+    played = np.asarray(action, dtype=np.float32)
+    if played.shape != (2,) or not np.all(np.abs(played) <= 1.0):
+        raise ValueError(f"a constant action must be two numbers in [-1, 1], got {list(action)!r}")
+    return lambda obs: played
+
+
+_CONTACT_ENTRY = [entry.name for entry in OBSERVATIONS].index("contact")
+"""Index of the ``contact`` entry in every observation set (v0's entries come first in v1's)."""
+
+
+def from_contact_policy(policy: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    """``policy`` from the first observation that shows the contact on; the zero action before it."""
+    zero = np.zeros(2, dtype=np.float32)
+    return lambda obs: policy(obs) if obs[_CONTACT_ENTRY] > 0.5 else zero
+
+
+def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario) -> Callable[[np.ndarray], np.ndarray]:
+    if constants and policy_name in constants:
+        return constant_policy(constants[policy_name])
+    if kind_constants and policy_name in kind_constants:
+        by_kind = kind_constants[policy_name]
+        if scenario.obstacle_kind not in by_kind:
+            raise ValueError(f"kind_constants[{policy_name!r}] has no action for obstacle kind {scenario.obstacle_kind!r} (has {sorted(by_kind)})")
+        return constant_policy(by_kind[scenario.obstacle_kind])
+    if policy_name == "constant":
+        return constant_policy(shipped_constant(env_id)["action"])
+    if policy_name in LEARNED:
+        learned_kwargs = {**env_kwargs, "action_mode": "direct"} if policy_name == "direct" else env_kwargs
+        return trained_policy(_model_dir(policy_name, model_dir, model_dirs), env, env_id, learned_kwargs)
+    return _zero_action
+
+
+def run_episode(
+    policy_name: str,
+    scenario: Scenario,
+    seed: int,
+    record_trajectory: bool,
+    model_dir: str | os.PathLike[str] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    env_id: str = ENV_ID,
+    model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
+    constants: Mapping[str, Sequence[float]] | None = None,
+    reset_options: Mapping[str, Any] | None = None,
+    kind_constants: Mapping[str, Mapping[str, Sequence[float]]] | None = None,
+    from_contact: Collection[str] = (),
+) -> EpisodeResult:
+    """One episode of ``policy_name`` on ``scenario``, the env reset with ``seed``; see the module docstring.
+
+    ``reset_options`` are added to the scenario's options (e.g. a pinned perturbation of
+    :mod:`lipm_push_env.sim.randomize`, as the robustness sweeps do); they may not name a scenario key.
+    """
+    if policy_name not in POLICIES and not any(policy_name in (named or {}) for named in (constants, kind_constants)):
+        raise ValueError(f"policy_name must be one of {POLICIES} or a name of constants or kind_constants, got {policy_name!r}")
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
+    if env_id not in VERSIONS:
+        raise ValueError(f"env_id must be one of {tuple(VERSIONS)}, got {env_id!r}")
+    env_kwargs = dict(env_kwargs or {})
+    env = _env(env_id, policy_name == "no_arm", "direct" if policy_name == "direct" else "residual", env_kwargs)
+    act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario)
+    if policy_name in from_contact:
+        act = from_contact_policy(act)
+    unwrapped: LipmPushEnv = env.unwrapped
+    unwrapped.record_periods = True
+    options = scenario.as_options()
+    clash = sorted(set(reset_options or {}) & set(options))
+    if clash:
+        raise ValueError(f"reset_options may not pin scenario keys {clash}: they belong to the scenario")
+    obs, info = env.reset(seed=seed, options={**options, **(reset_options or {})})
+    episode_return, steps, margin = 0.0, 0, math.inf
+    periods = []
+    done = False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(act(obs))
+        episode_return += float(reward)
+        steps += 1
+        margin = min(margin, info["zmp_margin_m"])
+        periods += unwrapped.periods
+        done = terminated or truncated
+    unwrapped.record_periods = False
+    push_true = [m.push_force_true_n for m, _, _ in periods]
+    return EpisodeResult.for_episode(
+        policy_name,
+        scenario,
+        seed,
+        outcome=info["outcome"],
+        is_success=info["is_success"],
+        demand=info["demand"],
+        episode_return=episode_return,
+        episode_steps=steps,
+        sim_time_s=info["time_s"],
+        final_gap_m=info["gap_m"],
+        max_push_force_n=max([0.0, *push_true]),
+        min_zmp_margin_m=max(margin, MIN_MARGIN_FLOOR_M),
+        trajectory=_trajectory(periods, unwrapped) if record_trajectory else None,
+    )
+
+
+def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
+    """The evaluation's trajectory series (one sample per control period) and constants.
+
+    The periods are recorded in a :class:`~lipm_push_env.sim.simulation.PeriodLog` under the
+    measurement's names; the stored series (:data:`~lipm_push_env.experiments.evaluation.TRAJECTORY_SERIES`)
+    take them as they are where the quantity is the same, and derive the others: the time since
+    the episode's start, the COG in the stance ankle's frame and the support's two ends.
+    """
+    log = PeriodLog(status_fields=("stance_x_m",))
+    for measurement, status, base_x in periods:
+        log.append(measurement, status, base_x_m=base_x, orbital_energy=env.energies(measurement, status)[0])
+    series = log.arrays()
+    kept = ("base_x_m", "obstacle_x_m", "push_force_est_n", "push_force_true_n", "hand_x_base_m", "hand_z_base_m", "zmp_x_m")
+    trajectory = {
+        "t_s": series["time_s"] - env.start_time_s,
+        "cog_x_m": series["com_x_m"] - series["stance_x_m"],
+        "cog_v_m_s": series["com_vx_m_s"],
+        **{key: series[key] for key in kept},
+        "support_min_m": series["support_m"][:, 0],
+        "support_max_m": series["support_m"][:, 1],
+        "orbital_energy": series["orbital_energy"],
+        "cog_height_m": np.array(env.gait.cog_height_m),
+        "robot_mass_kg": np.array(env.simulation.biped.robot_mass_kg),
+    }
+    final = periods[-1][1]
+    if final.contact and final.stop_plan is not None:
+        trajectory["contact_time_s"] = np.array(final.contact_time_s - env.start_time_s)
+        trajectory["arm_stiffness_n_m"] = np.array(final.stop_plan.k_n_m)
+        trajectory["contact_cog_x_m"] = np.array(final.stop_plan.x_c_m)
+    return trajectory
+
+
+# -- the ``lipm-push eval`` command -------------------------------------------------------------
+
+SHIPPED_POLICIES = {ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1"}
+"""The trained residual policy shipped inside the package for each env id (model.zip,
+vecnormalize.pkl, run.json); v1's exists once the study has chosen it."""
+SHIPPED_CONSTANTS = {ENV_ID_V1: "policies/constant-v1.json"}
+"""The best constant action of each env id's grid search (:mod:`lipm_push_env.experiments.constant`)."""
+DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400}
+"""Scenarios of the default evaluation set per env id (100 per obstacle kind); each policy runs every one."""
+
+
+def shipped_policy_dir(env_id: str = ENV_ID) -> str:
+    """Directory of the residual policy shipped with the package for ``env_id``."""
+    return str(files("lipm_push_env") / SHIPPED_POLICIES[env_id])
+
+
+def shipped_constant(env_id: str) -> dict[str, Any]:
+    """The shipped result of ``env_id``'s constant-action grid search (its ``action`` is the best constant)."""
+    if env_id not in SHIPPED_CONSTANTS:
+        raise ValueError(f"no constant action is shipped for {env_id} (only for {sorted(SHIPPED_CONSTANTS)})")
+    path = files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]
+    if not path.is_file():
+        raise ValueError(f"{path} is missing: run 'lipm-push constant --env-id {env_id}' to make it")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def env_scenario_ranges(env_id: str) -> ScenarioRanges:
+    """The scenario ranges ``env_id`` draws from (its registration's ``scenario_ranges``)."""
+    return params_from(ScenarioRanges, gym.spec(env_id).kwargs.get("scenario_ranges"), "scenario_ranges")
+
+
+def default_policies(env_id: str) -> list[str]:
+    """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env id."""
+    policies = ["analytic", "no_arm"]
+    if env_id in SHIPPED_CONSTANTS and (files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]).is_file():
+        policies.append("constant")
+    if (files("lipm_push_env") / SHIPPED_POLICIES[env_id] / "model.zip").is_file():
+        policies.insert(1, "residual")
+    return policies
+
+
+def add_arguments(parser) -> None:
+    """The evaluation options (:func:`lipm_push_env.experiments.evaluation_cli.add_arguments`), the env and the model."""
+    evaluation_cli.add_arguments(parser)
+    parser.set_defaults(episodes=None, policies=None)
+    parser.add_argument("--env-id", default=ENV_ID, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
+    parser.add_argument(
+        "--model-dir", default=None,
+        help="the residual policy's model directory (default: the policy shipped with the package for the env id)",
+    )
+
+
+def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
+                      constants: Mapping[str, Sequence[float]] | None = None) -> dict[str, str]:
+    """What each policy is, for an evaluation folder's resume (:func:`~lipm_push_env.experiments.evaluation.run_evaluation`'s
+    ``policy_ids``): a trained policy's model files (SHA-256 of model.zip and vecnormalize.pkl), a
+    constant's action, a baseline's name; all with the env id."""
+    import hashlib
+
+    from .training import MODEL_FILE, VECNORMALIZE_FILE
+
+    ids = {}
+    for policy in policies:
+        if constants and policy in constants:
+            what = f"constant {list(map(float, constants[policy]))}"
+        elif policy == "constant":
+            what = f"constant {shipped_constant(env_id)['action']}"
+        elif policy in LEARNED and model_dirs and policy in model_dirs:
+            digest = hashlib.sha256()
+            for name in (MODEL_FILE, VECNORMALIZE_FILE):
+                digest.update((Path(model_dirs[policy]) / name).read_bytes())
+            what = f"{policy} {digest.hexdigest()}"
+        else:
+            what = policy
+        ids[policy] = f"{env_id} {what}"
+    return ids
+
+
+def run(args) -> int:
+    """``lipm-push eval``: the baselines and the shipped policies on one seeded scenario set."""
+    env_id = args.env_id
+    args.policies = args.policies or default_policies(env_id)
+    args.episodes = args.episodes or DEFAULT_EPISODES[env_id]
+    model_dir = args.model_dir or shipped_policy_dir(env_id)
+    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id)
+    try:
+        # The workers' own checks, once, before any episode runs: a bad model or a missing constant fails here.
+        if "residual" in args.policies:
+            trained_policy(Path(model_dir), _env(env_id, False, "residual", {}), env_id, {})
+        if "constant" in args.policies:
+            shipped_constant(env_id)
+        identities = policy_identities(args.policies, env_id, {"residual": model_dir})
+    except ValueError as error:
+        raise SystemExit(f"lipm-push eval: {error}") from error
+    return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id), identities)

@@ -1,0 +1,524 @@
+"""PPO training of the residual agent (stable-baselines3), generic over a Gymnasium env id.
+
+One run, from the command line (``lipm-push train``) or from :func:`train`, goes:
+``lipm_push_env/hyperparams/ppo.yaml`` -> :func:`~lipm_push_env.experiments.train_config.load_config` (a
+validated :class:`~lipm_push_env.experiments.train_config.TrainConfig`, plus command-line overrides) ->
+:func:`build_vec_env` (Dummy- or SubprocVecEnv inside ``VecNormalize``) ->
+:func:`build_model` (PPO, as its training starts: with the file's ``callback``
+:class:`ZeroInitActionHead` the untrained residual is exactly the analytic controller) -> ``learn``
+with the config's callbacks (:func:`config_callbacks`, as rl-zoo3 runs them) and
+:class:`RolloutCheckpoint` -> the artefacts in ``out_dir``:
+
+==========================  ==============================================================
+``model.zip``               the final PPO model
+``vecnormalize.pkl``        its observation (and reward) normalisation statistics
+``run.json``                how the run was made: command, config as used, seed, timesteps,
+                            wall time, machine; one ``segments`` entry per start or resume
+``checkpoints/``            ``ppo_<N>_steps.zip`` with ``ppo_vecnormalize_<N>_steps.pkl``
+``tb/PPO_1/``               TensorBoard logs; a resumed run continues in the same folder
+==========================  ==============================================================
+
+:func:`load_policy` reads ``model.zip`` and ``vecnormalize.pkl`` back for evaluation code that
+steps a plain (non-vectorised) env.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import datetime
+import functools
+import importlib.metadata
+import json
+import math
+import os
+import pickle
+import platform
+import re
+import shlex
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import (
+    BaseCallback,
+    CallbackList,
+    CheckpointCallback,
+)
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.utils import check_for_correct_spaces, set_random_seed
+from stable_baselines3.common.vec_env import VecNormalize
+
+from lipm_push_env.envs.registration import ENV_ID
+from lipm_push_env.experiments.benchmark import cpu_model
+from lipm_push_env.experiments.train_config import (
+    DEFAULT_CONFIG_PATH,
+    PPO_ARGS,
+    QUICK_SETTINGS,
+    VEC_ENVS,
+    ZERO_INIT_ACTION_HEAD,
+    TrainConfig,
+    given,
+    load_config,
+)
+
+DEFAULT_ENV_ID = ENV_ID
+MODEL_FILE = "model.zip"
+VECNORMALIZE_FILE = "vecnormalize.pkl"
+RUN_FILE = "run.json"
+CHECKPOINT_DIR = "checkpoints"
+CHECKPOINT_PREFIX = "ppo"
+TENSORBOARD_DIR = "tb"
+TENSORBOARD_RUN = "PPO"
+
+TORCH_THREADS = 1
+"""One torch thread: with small MLPs on 2 cores, more threads only add contention (measured)."""
+
+RESUME_MAY_CHANGE = ("n_timesteps", "vec_env", "checkpoint_freq")
+"""Config fields a resumed run may change; any other change would silently mix two experiments."""
+
+
+def recorded_run(out_dir: str | os.PathLike[str], **overrides: Any) -> tuple[TrainConfig, int]:
+    """The config (with ``overrides``, None values ignored) and seed that the run in ``out_dir`` last used."""
+    run_path = Path(out_dir) / RUN_FILE
+    if not run_path.is_file():
+        raise ValueError(f"nothing to resume in {run_path.parent}: it has no {RUN_FILE}")
+    record = json.loads(run_path.read_text(encoding="utf-8"))
+    return TrainConfig.from_json({**record["config"], **given(overrides)}), record["seed"]
+
+
+def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
+    """``gymnasium.make(env_id, **env_kwargs)``.
+
+    The vector envs get this function rather than the id, so a SubprocVecEnv worker unpickles it
+    by reference and imports this package first, which registers ``LipmPush-v0`` there too.
+    """
+    return gym.make(env_id, **env_kwargs)
+
+
+def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None) -> VecNormalize:
+    """``config.n_envs`` monitored, seeded envs (env i gets seed + i) inside VecNormalize.
+
+    With ``stats_path`` the VecNormalize statistics and settings are loaded from that file
+    (a checkpoint's); otherwise they start fresh with the config's normalisation flags.
+    """
+    venv = make_vec_env(
+        functools.partial(make_env, config.env_id),
+        n_envs=config.n_envs,
+        seed=seed,
+        env_kwargs=dict(config.env_kwargs),
+        vec_env_cls=VEC_ENVS[config.vec_env],
+    )
+    if stats_path is not None:
+        return VecNormalize.load(str(stats_path), venv)
+    return VecNormalize(venv, norm_obs=config.normalize_obs, norm_reward=config.normalize_reward, gamma=config.gamma)
+
+
+class ZeroInitActionHead(BaseCallback):
+    """Zeroes the policy's action head (weights and bias) as training starts, so the untrained
+    policy's mean action is exactly 0: for the residual agent, exactly the analytic controller.
+
+    Named under ``callback`` in the hyperparameter file, where rl-zoo3 and ``lipm-push train``
+    both find it. Only a model that has neither stepped nor been updated is zeroed, so a resumed
+    run keeps its weights; the update count is checked too because rl-zoo3's ``--trained-agent``
+    restarts the timestep count at 0. The head still learns (its gradient is latent x dL/da),
+    unlike a zeroed hidden layer.
+
+    ``log_std`` sets each action entry's initial log standard deviation. Under gSDE
+    (``use_sde``), whose log-std is a (features, actions) matrix, it is the log std at features of
+    unit root mean square: each entry of action j's column becomes ``log_std[j] - log(sqrt(F))``.
+    """
+
+    def __init__(self, log_std: Sequence[float] | None = None, verbose: int = 0):
+        super().__init__(verbose)
+        self.log_std = None if log_std is None else [float(v) for v in log_std]
+        if self.log_std is not None and not all(math.isfinite(v) for v in self.log_std):
+            raise ValueError(f"log_std must be finite numbers, got {log_std!r}")
+
+    def _on_training_start(self) -> None:
+        if self.model.num_timesteps == 0 and self.model._n_updates == 0:
+            policy = self.model.policy
+            with torch.no_grad():
+                policy.action_net.weight.zero_()
+                policy.action_net.bias.zero_()
+                if self.log_std is not None:
+                    actions = policy.log_std.shape[-1]
+                    if len(self.log_std) != actions:
+                        raise ValueError(f"log_std has {len(self.log_std)} entries, the action {actions}")
+                    log_std = torch.tensor(self.log_std, dtype=policy.log_std.dtype)
+                    if policy.log_std.dim() == 2:
+                        # gSDE: action j's std is sqrt(sum_i f_i^2 exp(2 log_std[i, j])) for features f; a
+                        # column at log_std[j] - log(sqrt(F)) gives exp(log_std[j]) at features of unit RMS.
+                        log_std = log_std - 0.5 * math.log(policy.log_std.shape[0])
+                    policy.log_std.copy_(log_std.expand_as(policy.log_std))
+
+    def _on_step(self) -> bool:
+        return True
+
+
+CALLBACK_CLASSES: dict[str, type[BaseCallback]] = {ZERO_INIT_ACTION_HEAD: ZeroInitActionHead}
+"""Each name of :data:`~lipm_push_env.experiments.train_config.CALLBACKS` -> the class rl-zoo3 imports by it."""
+
+
+def config_callbacks(config: TrainConfig) -> list[BaseCallback]:
+    """New instances of the callback classes of ``config.callback``, as rl-zoo3 makes them (with
+    :attr:`~lipm_push_env.experiments.train_config.TrainConfig.action_log_std` as ZeroInitActionHead's ``log_std``)."""
+    kwargs = {ZERO_INIT_ACTION_HEAD: {"log_std": config.action_log_std}} if config.action_log_std else {}
+    return [CALLBACK_CLASSES[name](**kwargs.get(name, {})) for name in config.callback]
+
+
+def build_model(config: TrainConfig, env: VecNormalize, seed: int, tensorboard_log: Path | None) -> PPO:
+    """A fresh PPO model on ``env`` (CPU) as its training starts: the config's callbacks have had
+    their start-of-training call (``learn`` calls them again), so with :class:`ZeroInitActionHead`
+    its mean action is exactly 0 already."""
+    model = PPO(
+        config.policy,
+        env,
+        policy_kwargs=config.policy_kwargs(),
+        tensorboard_log=None if tensorboard_log is None else str(tensorboard_log),
+        seed=seed,
+        device="cpu",
+        **{name: getattr(config, name) for name in PPO_ARGS},
+    )
+    callbacks = CallbackList(config_callbacks(config))
+    callbacks.init_callback(model)
+    callbacks.on_training_start(locals_={}, globals_={})
+    return model
+
+
+class RolloutCheckpoint(CheckpointCallback):
+    """SB3's CheckpointCallback, but saving model and VecNormalize statistics only between an update
+    and the next rollout, once ``save_freq`` env steps have passed since the last save.
+
+    SB3's own callback saves mid-rollout: the weights then lag the saved timestep count by the
+    partial rollout, which a resume would silently skip. Here a checkpoint's weights, statistics
+    and timestep count always match. ``on_save(timesteps)`` runs after every save.
+    """
+
+    def __init__(self, save_freq: int, save_path: Path, on_save: Callable[[int], None]):
+        super().__init__(save_freq=save_freq, save_path=str(save_path), name_prefix=CHECKPOINT_PREFIX, save_vecnormalize=True)
+        self.on_save = on_save
+        self.last_saved = 0
+
+    def _on_training_start(self) -> None:
+        self.last_saved = self.model.num_timesteps
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        if self.model.num_timesteps - self.last_saved >= self.save_freq:
+            self.save()
+
+    def save(self) -> None:
+        """Save the model and its VecNormalize statistics at the current timestep count."""
+        self.num_timesteps = self.model.num_timesteps
+        self.model.save(self._checkpoint_path(extension="zip"))
+        self.model.get_vec_normalize_env().save(self._checkpoint_path("vecnormalize_", extension="pkl"))
+        self.last_saved = self.num_timesteps
+        self.on_save(self.num_timesteps)
+
+
+@dataclasses.dataclass(frozen=True)
+class Checkpoint:
+    """One saved checkpoint: model and VecNormalize statistics after ``timesteps`` env steps."""
+
+    timesteps: int
+    model_path: Path
+    vecnormalize_path: Path
+
+
+def latest_checkpoint(checkpoint_dir: Path) -> Checkpoint | None:
+    """The checkpoint with the most timesteps whose model and statistics both exist, or None."""
+    pattern = re.compile(rf"{CHECKPOINT_PREFIX}_(\d+)_steps\.zip")
+    found = []
+    for path in checkpoint_dir.glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
+        match = pattern.fullmatch(path.name)
+        if match is None:
+            continue
+        stats = checkpoint_dir / f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl"
+        if stats.is_file():
+            found.append(Checkpoint(int(match.group(1)), path, stats))
+    return max(found, key=lambda c: c.timesteps, default=None)
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainResult:
+    """Where a finished :func:`train` call left its artefacts, and what it did."""
+
+    out_dir: Path
+    model_path: Path
+    vecnormalize_path: Path
+    run_path: Path
+    total_timesteps: int
+    wall_time_s: float
+    resumed_from: Path | None
+
+
+def machine_info() -> dict[str, Any]:
+    """Platform, CPU and the versions that decide a run's speed and results."""
+
+    def version(package: str) -> str:
+        try:
+            return importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            return "not installed"
+
+    return {
+        "platform": platform.platform(),
+        "cpu": cpu_model(),
+        "cpu_count": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+        "python": platform.python_version(),
+        **{name: version(name) for name in ("numpy", "torch", "stable-baselines3", "gymnasium", "mujoco")},
+    }
+
+
+def _resume_seed(seed: int, timesteps: int) -> int:
+    """A seed for the envs and torch of a resumed segment: reusing ``seed`` would replay the first episodes."""
+    return int(np.random.SeedSequence([seed, timesteps]).generate_state(1)[0] % 2**31)
+
+
+def _write_json(path: Path, record: dict[str, Any]) -> None:
+    """Write atomically, so an interrupted run never leaves a truncated run.json."""
+    partial = path.with_suffix(".json.partial")
+    partial.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
+    partial.replace(path)
+
+
+def _previous_run(run_path: Path, checkpoint_dir: Path, config: TrainConfig, seed: int) -> tuple[dict[str, Any], Checkpoint]:
+    """The record and latest checkpoint of the run to resume, after checking the resume makes sense."""
+    checkpoint = latest_checkpoint(checkpoint_dir)
+    if not run_path.is_file() or checkpoint is None:
+        raise ValueError(f"nothing to resume in {run_path.parent}: it needs {RUN_FILE} and a checkpoint in {CHECKPOINT_DIR}/")
+    record = json.loads(run_path.read_text(encoding="utf-8"))
+    if record["seed"] != seed:
+        raise ValueError(f"the run in {run_path.parent} has seed {record['seed']}, not {seed}: resume it with its own seed")
+    stored, current = TrainConfig.from_json(record["config"]).as_json(), config.as_json()
+    changed = [name for name in current if name not in RESUME_MAY_CHANGE and stored.get(name) != current[name]]
+    if changed:
+        details = ", ".join(f"{name}: {stored.get(name)!r} -> {current[name]!r}" for name in changed)
+        raise ValueError(f"cannot resume the run in {run_path.parent} with a different config ({details})")
+    if checkpoint.timesteps >= config.n_timesteps:
+        raise ValueError(
+            f"the run in {run_path.parent} already has {checkpoint.timesteps} timesteps >= n_timesteps "
+            f"{config.n_timesteps}: ask for more timesteps to continue it"
+        )
+    return record, checkpoint
+
+
+def train(
+    config: TrainConfig,
+    out_dir: str | os.PathLike[str],
+    seed: int,
+    resume: bool = False,
+    quick: bool = False,
+    progress: bool = True,
+    command: str | None = None,
+) -> TrainResult:
+    """Train PPO on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
+
+    ``resume``: continue the run in ``out_dir`` from its latest checkpoint (model, VecNormalize
+    statistics, timestep count and TensorBoard curve) up to ``config.n_timesteps``; the config may
+    differ only in :data:`RESUME_MAY_CHANGE`, and the envs and torch are reseeded from
+    (seed, timesteps) so the continued run meets new episodes. Without ``resume``, ``out_dir``
+    must not hold a run already. ``quick``: use :meth:`TrainConfig.quick`. ``progress``: SB3's
+    progress bar. ``command``: what ``run.json`` records as the command (default: this process's
+    own, which for a spawned worker is not the one typed). Sets torch to :data:`TORCH_THREADS`
+    thread(s) for the process.
+    """
+    started = time.perf_counter()
+    if quick:
+        config = config.quick()
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    out = Path(out_dir)
+    run_path, checkpoint_dir, tensorboard_dir = out / RUN_FILE, out / CHECKPOINT_DIR, out / TENSORBOARD_DIR
+    if resume:
+        record, checkpoint = _previous_run(run_path, checkpoint_dir, config, seed)
+        segment_seed = _resume_seed(seed, checkpoint.timesteps)
+    else:
+        if run_path.exists() or latest_checkpoint(checkpoint_dir) is not None:
+            raise ValueError(f"{out} already holds a run: resume it or train into another directory")
+        checkpoint, segment_seed = None, seed
+        record = {
+            "env_id": config.env_id,
+            "seed": seed,
+            "config": None,
+            "total_timesteps": 0,
+            "wall_time_s": 0.0,
+            "finished": False,
+            "segments": [],
+        }
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(TORCH_THREADS)
+    segment: dict[str, Any] = {
+        "command": command or shlex.join(sys.orig_argv),
+        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "machine": machine_info(),
+        "quick": quick,
+        "seed_used": segment_seed,
+        "resumed_from": None if checkpoint is None else str(checkpoint.model_path.relative_to(out)),
+        "start_timesteps": 0 if checkpoint is None else checkpoint.timesteps,
+        "target_timesteps": config.n_timesteps,
+    }
+    record.update(config=config.as_json(), finished=False)
+    record["segments"].append(segment)
+
+    def log_progress(timesteps: int) -> None:
+        segment.update(end_timesteps=timesteps, wall_time_s=round(time.perf_counter() - started, 3))
+        record.update(total_timesteps=timesteps, wall_time_s=round(sum(s["wall_time_s"] for s in record["segments"]), 3))
+        _write_json(run_path, record)
+
+    set_random_seed(segment_seed)
+    env = build_vec_env(config, segment_seed, None if checkpoint is None else checkpoint.vecnormalize_path)
+    try:
+        if checkpoint is None:
+            model = build_model(config, env, segment_seed, tensorboard_dir)
+        else:
+            model = PPO.load(checkpoint.model_path, env=env, device="cpu", tensorboard_log=str(tensorboard_dir))
+            model.set_random_seed(segment_seed)
+        log_progress(model.num_timesteps)
+        saver = RolloutCheckpoint(config.checkpoint_freq, checkpoint_dir, log_progress)
+        model.learn(
+            config.n_timesteps - model.num_timesteps,
+            callback=[*config_callbacks(config), saver],
+            reset_num_timesteps=checkpoint is None,
+            tb_log_name=TENSORBOARD_RUN,
+            progress_bar=progress,
+        )
+        model.save(out / MODEL_FILE)
+        env.save(str(out / VECNORMALIZE_FILE))
+        if model.num_timesteps > saver.last_saved:
+            saver.save()
+    finally:
+        env.close()
+    record["finished"] = True
+    log_progress(model.num_timesteps)
+    return TrainResult(
+        out_dir=out,
+        model_path=out / MODEL_FILE,
+        vecnormalize_path=out / VECNORMALIZE_FILE,
+        run_path=run_path,
+        total_timesteps=model.num_timesteps,
+        wall_time_s=record["wall_time_s"],
+        resumed_from=None if checkpoint is None else checkpoint.model_path,
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class Policy:
+    """A trained model with its frozen observation statistics, for a plain (non-vectorised) env."""
+
+    model: PPO
+    normalizer: VecNormalize
+    """Unattached to any env; used only for ``normalize_obs`` with the saved statistics."""
+
+    @property
+    def observation_space(self) -> gym.Space:
+        return self.model.observation_space
+
+    @property
+    def action_space(self) -> gym.Space:
+        return self.model.action_space
+
+    def predict(self, obs: Any) -> np.ndarray:
+        """The deterministic action for one observation, or one action per row of a batch.
+
+        The observation is cast to the observation space's dtype and normalised exactly as the
+        training VecNormalize did; the action is clipped to the action space like SB3's predict.
+        """
+        obs = np.asarray(obs, dtype=self.observation_space.dtype)
+        action, _ = self.model.predict(self.normalizer.normalize_obs(obs), deterministic=True)
+        return action
+
+
+def load_policy(model_dir: str | os.PathLike[str], env: gym.Env | None = None) -> Policy:
+    """The policy in ``model_dir`` (``model.zip`` with ``vecnormalize.pkl``), statistics frozen.
+
+    With ``env``, its observation and action spaces must match the model's (ValueError otherwise).
+    """
+    model_dir = Path(model_dir)
+    for name in (MODEL_FILE, VECNORMALIZE_FILE):
+        if not (model_dir / name).is_file():
+            raise ValueError(f"{model_dir} has no {name}: not a training output directory")
+    model = PPO.load(model_dir / MODEL_FILE, device="cpu")
+    with (model_dir / VECNORMALIZE_FILE).open("rb") as stream:
+        normalizer = pickle.load(stream)
+    normalizer.training = False
+    normalizer.norm_reward = False
+    if env is not None:
+        check_for_correct_spaces(env, model.observation_space, model.action_space)
+    return Policy(model=model, normalizer=normalizer)
+
+
+def throughput_fps(config: TrainConfig, rollouts: int = 2, seed: int = 0) -> float:
+    """Env steps per wall second of PPO training (collection and updates) over ``rollouts`` rollouts.
+
+    One rollout and update run first, untimed, so process start-up and first-call costs are excluded.
+    """
+    torch.set_num_threads(TORCH_THREADS)
+    env = build_vec_env(config, seed)
+    try:
+        model = build_model(config, env, seed, tensorboard_log=None)
+        rollout = config.n_steps * config.n_envs
+        model.learn(rollout)
+        started = time.perf_counter()
+        model.learn(rollouts * rollout, reset_num_timesteps=False)
+        return rollouts * rollout / (time.perf_counter() - started)
+    finally:
+        env.close()
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``lipm-push train`` and ``train/train.py``."""
+    parser.add_argument("--env-id", help=f"Gymnasium env id, an entry of the config (default {DEFAULT_ENV_ID})")
+    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG_PATH, help="hyperparameter YAML (default: the package's hyperparams/ppo.yaml)")
+    parser.add_argument("--out", type=Path, required=True, help="output directory of the run, e.g. runs/NAME")
+    parser.add_argument("--seed", type=int, help="seed of torch, numpy and the envs (default 0; with --resume: the run's)")
+    parser.add_argument("--timesteps", type=int, help="override n_timesteps (with --resume: the new total)")
+    parser.add_argument("--n-envs", type=int, help="override n_envs")
+    parser.add_argument("--vec-env", choices=tuple(VEC_ENVS), help="vector env (default dummy)")
+    parser.add_argument(
+        "--checkpoint-freq", type=int, help=f"env steps between checkpoints (default {TrainConfig.checkpoint_freq})"
+    )
+    parser.add_argument(
+        "--resume", action="store_true", help="continue the run in --out from its latest checkpoint, with the config it recorded"
+    )
+    parser.add_argument("--quick", action="store_true", help=f"a tiny run for tests: {QUICK_SETTINGS} (no --timesteps)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Train as the arguments say; print where the artefacts are. Bad input: message and exit code 2."""
+    overrides = {
+        "n_timesteps": args.timesteps,
+        "n_envs": args.n_envs,
+        "vec_env": args.vec_env,
+        "checkpoint_freq": args.checkpoint_freq,
+    }
+    try:
+        if args.resume:
+            if args.quick:
+                raise ValueError("--resume continues with the config the run recorded: drop --quick")
+            config, seed = recorded_run(args.out, **overrides)
+            seed = seed if args.seed is None else args.seed
+            if args.env_id not in (None, config.env_id):
+                raise ValueError(f"the run in {args.out} trains {config.env_id}, not {args.env_id}")
+        else:
+            if args.quick and args.timesteps is not None:
+                raise ValueError("--quick sets its own timesteps: drop --timesteps")
+            config = load_config(args.config, args.env_id or DEFAULT_ENV_ID, **overrides)
+            seed = 0 if args.seed is None else args.seed
+        result = train(config, args.out, seed, resume=args.resume, quick=args.quick, progress=not args.no_progress)
+    except ValueError as error:
+        print(f"train: {error}", file=sys.stderr)
+        return 2
+    print(f"{result.total_timesteps} timesteps in {result.wall_time_s:.1f} s; model, statistics and run record in {result.out_dir}")
+    return 0
