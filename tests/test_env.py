@@ -20,18 +20,11 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from lipm_push_env.envs import env as env_module
 from lipm_push_env.experiments import episodes
-from lipm_push_env.envs.env import (
-    ENV_ID,
-    ENV_ID_V1,
-    OBSERVATIONS,
-    REWARD_TERMS,
-    ActionParams,
-    EpisodeParams,
-    LipmPushEnv,
-    RewardParams,
-    action_to_residual,
-    reward_terms,
-)
+from lipm_push_env.envs.actions import ActionParams, ResidualActions
+from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, EpisodeParams, LipmPushEnv
+from lipm_push_env.envs.observations import OBSERVATIONS
+from lipm_push_env.envs.rewards import REWARD_TERMS, RewardParams, reward_terms
+from lipm_push_env.envs.tasks import V0, V1
 from lipm_push_env.robot.model import asset_path
 from lipm_push_env.core.params import GaitParams, ObstacleParams, PushParams, Residual, SimParams
 from lipm_push_env.envs.outcomes import OUTCOMES
@@ -279,10 +272,11 @@ def test_step_before_reset_is_an_error():
 
 def test_action_mapping_is_exactly_the_analytic_controller_at_zero_and_never_negative():
     params = ActionParams(k_arm_scale_max=2.0, l_stop_shift_max_m=0.05)
-    assert action_to_residual(ZERO, params) == Residual()
-    assert action_to_residual([1.0, -1.0], params) == Residual(k_arm_scale=2.0, l_stop_shift_m=-0.05)
-    assert action_to_residual([-1.0, 0.5], params).k_arm_scale == pytest.approx(0.5)
-    scales = [action_to_residual([a, 0.0], params).k_arm_scale for a in np.linspace(-1, 1, 21)]
+    residual = ResidualActions().residual
+    assert residual(ZERO, params) == Residual()
+    assert residual([1.0, -1.0], params) == Residual(k_arm_scale=2.0, l_stop_shift_m=-0.05)
+    assert residual([-1.0, 0.5], params).k_arm_scale == pytest.approx(0.5)
+    scales = [residual([a, 0.0], params).k_arm_scale for a in np.linspace(-1, 1, 21)]
     assert min(scales) > 0 and np.all(np.diff(scales) > 0)
 
 
@@ -525,9 +519,9 @@ def test_model_data_and_frame_skip_follow_gymnasiums_mujoco_envs():
     environment.close()
 
 
-@pytest.mark.parametrize("rule", ["contact", "task"])
-def test_the_env_truncates_itself_at_its_time_limit_as_a_timeout(rule):
-    environment = LipmPushEnv(time_limit_steps=3, success_rule=rule)
+@pytest.mark.parametrize("rules", [V0.rules, V1.rules])
+def test_the_env_truncates_itself_at_its_time_limit_as_a_timeout(rules):
+    environment = LipmPushEnv(time_limit_steps=3, task=V0.replace(rules=rules))
     environment.reset(seed=0, options=WALL)
     rows = [environment.step(ZERO) for _ in range(3)]
     assert [r[3] for r in rows] == [False, False, True] and not any(r[2] for r in rows)
@@ -536,7 +530,7 @@ def test_the_env_truncates_itself_at_its_time_limit_as_a_timeout(rule):
     with pytest.raises(ValueError, match="time_limit_steps must be >= 1"):
         LipmPushEnv(time_limit_steps=0)
     # A timeout penalty is paid once, on the step that reaches the limit.
-    penalised = LipmPushEnv(time_limit_steps=3, success_rule=rule, timeout_penalty=4.0)
+    penalised = LipmPushEnv(time_limit_steps=3, task=V0.replace(rules=rules), timeout_penalty=4.0)
     penalised.reset(seed=0, options=WALL)
     again = [penalised.step(ZERO) for _ in range(3)]
     assert [r[4]["reward_timeout"] for r in again] == [0.0, 0.0, -4.0]

@@ -7,14 +7,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from lipm_push_env.envs.env import ENV_ID_V1, OBSERVATION_ENTRIES, LipmPushEnv
+from lipm_push_env.envs.env import ENV_ID_V1, LipmPushEnv
+from lipm_push_env.envs.tasks import V1
 from lipm_push_env.sim.randomize import NOMINAL, PERTURBATION_KEYS
 from lipm_push_env.core.params import Residual
 from lipm_push_env.envs.registration import V1_KWARGS
 
 ZERO = np.zeros(2, dtype=np.float32)
 NOMINAL_OPTIONS = NOMINAL.as_options()
-V1_INDEX = {e.name: i for i, e in enumerate(OBSERVATION_ENTRIES["v1"])}
+V1_INDEX = {e.name: i for i, e in enumerate(V1.observation.entries)}
 
 
 def v1_env(**changes) -> LipmPushEnv:
@@ -45,7 +46,7 @@ WALL = {**NOMINAL_OPTIONS, "obstacle_kind": "wall", "contact_phase": 0.3}
 
 def test_v1_observation_holds_the_v0_entries_and_the_response_and_checks_clean():
     env = gym.make(ENV_ID_V1)
-    assert env.observation_space.shape == (len(OBSERVATION_ENTRIES["v1"]),) == (27,)
+    assert env.observation_space.shape == (len(V1.observation.entries),) == (27,)
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     assert {"is_success", "is_safe", "demand", "perturbation"} <= set(info)
@@ -54,14 +55,14 @@ def test_v1_observation_holds_the_v0_entries_and_the_response_and_checks_clean()
 
 
 def test_a_zero_action_is_the_analytic_controller_whatever_the_residual_scope():
-    runs = [episode(v1_env(residual_scope=scope), WALL) for scope in ("contact", "every_decision")]
+    runs = [episode(v1_env(task=V1.replace(residual_scope=scope)), WALL) for scope in ("contact", "every_decision")]
     assert [m for row in runs[0] for m, _, _ in row[8]] == [m for row in runs[1] for m, _, _ in row[8]]
 
 
 @pytest.mark.parametrize("scope", ["contact", "every_decision"])
 def test_a_policy_that_acts_only_after_contact_changes_the_push_and_the_plan_only_in_v1(scope):
-    base = episode(v1_env(residual_scope=scope), WALL)
-    acted = episode(v1_env(residual_scope=scope), WALL, after_contact([0.8, -0.6]))
+    base = episode(v1_env(task=V1.replace(residual_scope=scope)), WALL)
+    acted = episode(v1_env(task=V1.replace(residual_scope=scope)), WALL, after_contact([0.8, -0.6]))
     first = next(i for i, row in enumerate(acted) if row[0][V1_INDEX["contact"]] > 0.5)
     status = acted[first][7]
     push = [np.mean([m.push_force_true_n for row in run[first: first + 3] for m, _, _ in row[8]]) for run in (base, acted)]
@@ -169,14 +170,14 @@ def test_the_response_observation_tracks_the_hand_after_contact():
 
 
 def test_direct_actions_set_k_arm_and_l_stop_over_their_documented_ranges():
-    from lipm_push_env.envs.env import ActionParams, action_to_residual
+    from lipm_push_env.envs.actions import ActionParams, DirectActions
 
-    params = ActionParams()
+    params, direct = ActionParams(), DirectActions()
     (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
-    low, high = (action_to_residual([a, a], params, "direct") for a in (-1.0, 1.0))
+    low, high = (direct.residual([a, a], params) for a in (-1.0, 1.0))
     assert (low.k_arm_n_m, low.l_stop_m, high.k_arm_n_m, high.l_stop_m) == pytest.approx((k_low, l_low, k_high, l_high))
     assert low.direct and not Residual().direct
-    middle = action_to_residual([0.0, 0.0], params, "direct")
+    middle = direct.residual([0.0, 0.0], params)
     assert middle.k_arm_n_m == pytest.approx((k_low * k_high) ** 0.5) and middle.l_stop_m == pytest.approx(0.5 * (l_low + l_high))
     with pytest.raises(ValueError, match="action_mode must be one of"):
         LipmPushEnv(action_mode="absolute")
@@ -233,7 +234,7 @@ def test_kind_constants_play_the_scenarios_kind_and_from_contact_waits_for_the_c
     reacting = run_episode("soft", board, 7, False, env_id=ENV_ID_V1, constants={"soft": soft}, from_contact=("soft",))
     env = make(ENV_ID_V1)
     obs, info = env.reset(seed=7, options=board.as_options())
-    contact = [e.name for e in OBSERVATION_ENTRIES["v1"]].index("contact")
+    contact = [e.name for e in V1.observation.entries].index("contact")
     total, steps, done, zeros_before_contact = 0.0, 0, False, 0
     while not done:
         touching = obs[contact] > 0.5

@@ -89,7 +89,7 @@ def test_a_policy_trained_under_other_reward_weights_plays_the_same_task_but_not
     import shutil
 
     from lipm_push_env.experiments import episodes
-    from lipm_push_env.envs.env import REWARD_KWARGS
+    from lipm_push_env.envs.rewards import REWARD_KWARGS
 
     assert {"stall_penalty", "timeout_penalty", "collision_penalty", "success_reward"} <= set(REWARD_KWARGS)
     source = Path(shipped_policy_dir("LipmPush-v1"))

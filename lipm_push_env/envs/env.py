@@ -1,21 +1,24 @@
-"""``LipmPush-v0`` and ``LipmPush-v1``: the Gymnasium environment of residual learning on top of the analytic controller.
+"""The Gymnasium environment of residual learning on top of the analytic controller: one class,
+:class:`LipmPushEnv`, for every task version.
 
 One episode, in one direction: :meth:`LipmPushEnv.reset` draws a
 :class:`~lipm_push_env.envs.scenarios.Scenario` and (v1) a :class:`~lipm_push_env.sim.randomize.Perturbation`
 (or pins them from ``options``), restores a cached snapshot of steady walking, places the obstacle
 where the hand will touch it at the scenario's contact phase and applies the perturbation; each
-:meth:`LipmPushEnv.step` turns the action into a :class:`~lipm_push_env.core.params.Residual` for the
-controller, runs a few control periods of the shared
-:class:`~lipm_push_env.sim.simulation.Simulation` and turns what the robot measured (and, in v1, what
-it sensed) into the observation, the reward terms and the outcome (:mod:`lipm_push_env.envs.outcomes`). The controller decides; the environment only
-observes and scores (the observation's orbital energies, eqs. 13, 24 and 26, come from
+:meth:`LipmPushEnv.step` turns the action into a :class:`~lipm_push_env.core.params.Residual` for
+the controller (the task's action mapping, :mod:`lipm_push_env.envs.actions`), runs a few control
+periods of the shared :class:`~lipm_push_env.sim.simulation.Simulation` and turns what the robot
+measured (and, in v1, what it sensed) into the observation (:mod:`lipm_push_env.envs.observations`),
+the reward terms (:mod:`lipm_push_env.envs.rewards`) and the outcome
+(:mod:`lipm_push_env.envs.outcomes`). Which of each a version uses is its task spec
+(:mod:`lipm_push_env.envs.tasks`), chosen at construction. The controller decides; the environment
+only observes and scores (the observation's orbital energies, eqs. 13, 24 and 26, come from
 :func:`lipm_push_env.control.controller.orbital_energies`, which knows the controller's decision).
 
 The class docstring is the user's reference (``help(LipmPushEnv)``); its tables of arguments and
-observations are built from :data:`OBSERVATIONS` and the parameter dataclasses below, so they
-cannot drift from the code.
+observations are built from the task specs, the registered versions and the parameter dataclasses,
+so they cannot drift from the code.
 """
-
 from __future__ import annotations
 
 import dataclasses
@@ -29,7 +32,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces, utils
 
-from lipm_push_env.control.controller import RESIDUAL_SCOPES, Mode, orbital_energies
+from lipm_push_env.control.controller import Mode, orbital_energies
 from lipm_push_env.control.gait import DOUBLE
 from lipm_push_env.core.params import (
     ArmParams,
@@ -37,7 +40,6 @@ from lipm_push_env.core.params import (
     ObstacleParams,
     Params,
     PushParams,
-    RangeParams,
     Residual,
     ServoParams,
     SimParams,
@@ -55,11 +57,13 @@ from lipm_push_env.sim.randomize import (
     pin,
 )
 from lipm_push_env.sim.rendering import OffscreenRenderer, WindowRenderer
-from lipm_push_env.sim.simulation import Simulation, with_sensed_estimates
+from lipm_push_env.sim.simulation import Simulation
 
 from . import outcomes
-from .outcomes import COLLIDED, FELL, STOPPED, TIMEOUT, OutcomeParams
-from .registration import ENV_ID, ENV_ID_V1, MAX_EPISODE_STEPS, V1_KWARGS  # noqa: F401  (re-exported: the ids and the time limit)
+from .actions import ACTION_MODES, ActionParams
+from .outcomes import TIMEOUT, OutcomeParams, StepFacts
+from .registration import ENV_ID, ENV_ID_V1, MAX_EPISODE_STEPS, VERSIONS  # noqa: F401  (re-exported: the ids and the time limit)
+from .rewards import REWARD_TERMS, RewardParams
 from .scenarios import (
     SCENARIO_KEYS,
     Scenario,
@@ -68,30 +72,16 @@ from .scenarios import (
     pin_scenario,
     sample_scenario,
 )
+from .tasks import TASKS, TaskSpec, task_spec
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
 RESET_OPTIONS = (*SCENARIO_KEYS, *PERTURBATION_KEYS, START_OPTION)
-OBSERVATION_SETS = ("v0", "v1")
 
 RENDER_MODES = ("human", "rgb_array", "depth_array")
 
 
 # ---------------------------------------------------------------- the environment's own parameters
-
-
-ACTION_MODES = ("residual", "direct")
-
-
-@dataclasses.dataclass(frozen=True)
-class ActionParams(RangeParams):
-    """How the action in [-1, 1]^2 maps onto the residual (see ``Action Space``)."""
-
-    k_arm_scale_max: float = bounded(2.0, gt=1, doc="a0 = +1 multiplies k_arm by this, a0 = -1 divides it by this (k_arm_scale = k_arm_scale_max ** a0)")
-    l_stop_shift_max_m: float = bounded(0.05, gt=0, doc="a1 = +-1 shifts l_stop by +- this [m]")
-    direct_k_arm_range_n_m: tuple[float, float] = bounded((15.0, 1500.0), gt=0, doc="action_mode='direct': (low, high) k_arm that a0 = -1 and +1 set, geometrically between: f_max reached after 1 m to 1 cm of COG travel [N/m]")
-    direct_l_stop_range_m: tuple[float, float] = bounded((-0.05, 0.35), doc="action_mode='direct': (low, high) distance of each foothold after contact ahead of the COG at touch-down that a1 = -1 and +1 set, linearly between: from just behind the COG to a long step [m]")
-
 
 
 @dataclasses.dataclass(frozen=True)
@@ -116,199 +106,6 @@ class EpisodeParams(Params):
                 f"EpisodeParams.contact_step ({self.contact_step}) must be < walk_steps - 1 ({self.walk_steps - 1}): "
                 "the contact step must be a walking step that is not the plan's last"
             )
-
-
-@dataclasses.dataclass(frozen=True)
-class RewardParams(Params):
-    """Weights of the reward terms (see ``Rewards``)."""
-
-    success_reward: float = bounded(10.0, ge=0, doc="terminal reward of a success (stopped or pushed through)")
-    collision_penalty: float = bounded(10.0, ge=0, doc="terminal penalty when a robot geom other than the hands touches the obstacle")
-    fall_penalty: float = bounded(10.0, ge=0, doc="terminal penalty of a fall")
-    zmp_margin_weight: float = bounded(0.02, ge=0, doc="per-step weight of the ZMP-margin shaping term")
-    zmp_margin_scale_m: float = bounded(0.05, gt=0, doc="ZMP margin that earns the full shaping term [m]")
-    ctrl_cost_weight: float = bounded(0.01, ge=0, doc="per-step weight of the action-magnitude penalty |a|^2")
-    gap_weight: float = bounded(10.0, ge=0, doc="weight of the terminal gap term of a stop, per metre off the target gap [1/m]")
-    gap_target_m: float = bounded(0.05, ge=0, doc="target distance from the front surface to the obstacle at a stop [m]")
-    stall_penalty: float = bounded(0.0, ge=0, doc="terminal penalty of a stall (stopped where that is no success: a task failure, if a safe one)")
-    timeout_penalty: float = bounded(
-        0.0, ge=0, doc="penalty on the step that reaches the time limit with no other outcome (no success: a task failure, if a safe one)"
-    )
-
-
-REWARD_KWARGS = tuple(f.name for f in dataclasses.fields(RewardParams))
-"""The env kwargs that weigh the reward's terms and nothing else: the dynamics, the observation and
-the outcome (success, safety) do not depend on them, so a policy trained under other weights plays
-the same task."""
-
-REWARD_TERMS = (
-    "reward_success", "reward_collision", "reward_fall", "reward_zmp", "reward_ctrl", "reward_gap", "reward_stall", "reward_timeout",
-)
-"""The reward's terms, each in ``info``; the reward is their sum."""
-
-
-# ---------------------------------------------------------------- observation
-
-
-@dataclasses.dataclass(frozen=True)
-class ObservationEntry:
-    name: str
-    low: float
-    high: float
-    doc: str
-
-
-_MODES = (Mode.WALK, Mode.PUSH, Mode.PUSH_THROUGH, Mode.STAND)
-_ONE_HOT = tuple(tuple(float(mode is m) for m in _MODES) for mode in _MODES)
-"""The one-hot row of each mode, in :data:`_MODES`' order; ``_MODES.index(mode)`` finds it (by
-identity, in C: an Enum's hash and its ``value`` are Python calls, and the env reads both at every step)."""
-_MODE_VALUES = tuple(mode.value for mode in _MODES)
-
-OBSERVATIONS = (
-    ObservationEntry("cog_x_stance_m", -0.5, 0.5, "COG x relative to the stance ankle (the support frame) [m]"),
-    ObservationEntry("cog_vx_m_s", -1.0, 1.0, "COG x velocity [m/s]"),
-    ObservationEntry("cog_height_error_m", -0.5, 0.5, "COG height minus its planned height z_b above the ankles [m]"),
-    ObservationEntry("phase", 0.0, 1.0, "fraction of the current single-support step elapsed (0 in double support)"),
-    ObservationEntry("double_support", 0.0, 1.0, "1 while both feet carry the robot, else 0"),
-    ObservationEntry("contact", 0.0, 1.0, "1 once the hand has felt the obstacle, else 0"),
-    ObservationEntry("time_since_contact_s", 0.0, 10.0, "time since the first contact, 0 before it [s]"),
-    ObservationEntry("steps_since_contact", 0.0, 10.0, "steps begun since the contact step, 0 before contact"),
-    ObservationEntry("push_force_est_n", -50.0, 50.0, "push force of both hands estimated by the reaction-force observer, + forward [N]"),
-    ObservationEntry("hand_x_base_m", -1.0, 1.0, "arm tip x in the pelvis frame [m]"),
-    ObservationEntry("hand_z_base_m", -1.0, 1.0, "arm tip z in the pelvis frame [m]"),
-    ObservationEntry("k_arm_n_m", 0.0, 2000.0, "the analytic arm spring k_arm of eq. 20 (eq. 30 where it stops on the stance foot), 0 before contact [N/m]"),
-    ObservationEntry("l_stop_m", -1.0, 1.0, "the analytic l_stop of eq. 29, 0 before contact or without a step [m]"),
-    ObservationEntry("k_arm_used_n_m", 0.0, 4000.0, "k_arm after the residual [N/m]"),
-    ObservationEntry("l_stop_used_m", -1.0, 1.0, "l_stop after the residual [m]"),
-    ObservationEntry("orbital_energy", -5.0, 5.0, "orbital energy per unit mass: eq. 13 before contact, eq. 24 after [J/kg]"),
-    ObservationEntry("equilibrium_energy", -5.0, 5.0, "the energy to compare it with: 0 before contact (rest above the ankle), eq. 26 after, +5 where w_f^2 <= 0 (no saddle) [J/kg]"),
-    ObservationEntry("zmp_margin_m", -0.3, 0.3, "smallest ZMP distance inside the support interval over the last step, -0.3 with no foot loaded [m]"),
-    *(ObservationEntry(f"mode_{m.value}", 0.0, 1.0, f"1 in the controller's {m.name} mode, else 0 (one-hot)") for m in _MODES),
-)
-"""The entries of the observation vector (``observation_set="v0"``), in order; every value is clipped into its bounds."""
-
-RESPONSE_OBSERVATIONS = (
-    ObservationEntry("push_force_rate_n_s", -500.0, 500.0, "change of the estimated push over the last env step, per second [N/s]"),
-    ObservationEntry("hand_travel_m", -0.5, 2.0, "world x travel of the front of the hand since contact, 0 before it [m]"),
-    ObservationEntry("hand_speed_m_s", -1.0, 1.0, "world x speed of the front of the hand over the last env step [m/s]"),
-    ObservationEntry("plan_l_stop_m", -1.0, 1.0, "the analytic l_stop of eq. 29 in the current plan (the contact's, a landing's or a re-plan's), 0 without one [m]"),
-    ObservationEntry("plan_l_stop_used_m", -1.0, 1.0, "that l_stop after the residual [m]"),
-)
-"""The entries ``observation_set="v1"`` appends: how the obstacle responds to the push, and the
-analytic controller's current decision."""
-
-OBSERVATION_ENTRIES = {"v0": OBSERVATIONS, "v1": OBSERVATIONS + RESPONSE_OBSERVATIONS}
-"""The entries of each observation set."""
-OBS_LOW = np.array([e.low for e in OBSERVATIONS], dtype=np.float32)
-OBS_HIGH = np.array([e.high for e in OBSERVATIONS], dtype=np.float32)
-_OBS_LOW_64, _OBS_HIGH_64 = OBS_LOW.astype(np.float64).tolist(), OBS_HIGH.astype(np.float64).tolist()
-_CLIP_BOUNDS = {
-    "v0": (_OBS_LOW_64, _OBS_HIGH_64),
-    "v1": (_OBS_LOW_64 + [e.low for e in RESPONSE_OBSERVATIONS], _OBS_HIGH_64 + [e.high for e in RESPONSE_OBSERVATIONS]),
-}
-"""The float64 bounds each entry is clipped into, per observation set: v0's as float32 rounds them
-(its observation space), the response entries' as written."""
-
-
-def _clipped(values: list, bounds: tuple[list, list]) -> np.ndarray:
-    """``values`` clipped into ``bounds`` as float64, NaN to 0, then rounded to float32.
-
-    ``low if v < low else high if v > high else v`` is ``min(max(v, low), high)`` (bounds with
-    low < high), entry by entry in Python: for ~30 values faster than numpy, and than the builtins.
-    """
-    return np.array(
-        [0.0 if v != v else (low if v < low else (high if v > high else v)) for v, low, high in zip(values, *bounds)],
-        dtype=np.float32,
-    )
-
-
-def observation_values(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> list:
-    """The entries of :data:`OBSERVATIONS` (see :func:`observation`), not yet clipped."""
-    contact = bool(status.contact)
-    since = measurement.time_s - status.contact_time_s if contact else 0.0
-    return [
-        measurement.com_x_m - status.stance_x_m,
-        measurement.com_vx_m_s,
-        measurement.com_z_m - cog_z_m,
-        status.phase,
-        float(status.support == DOUBLE),
-        float(contact),
-        since,
-        float(status.steps_since_contact),
-        measurement.push_force_est_n,
-        measurement.hand_x_base_m,
-        measurement.hand_z_base_m,
-        status.k_arm_n_m,
-        status.l_stop_m,
-        status.k_arm_used_n_m,
-        status.l_stop_used_m,
-        *energies,
-        zmp_margin_m,
-        *_ONE_HOT[_MODES.index(status.mode)],
-    ]
-
-
-def observation(measurement, status, energies: tuple[float, float], cog_z_m: float, zmp_margin_m: float) -> np.ndarray:
-    """The observation vector of :data:`OBSERVATIONS` from a Measurement, a ControllerStatus and
-    :func:`~lipm_push_env.control.controller.orbital_energies`.
-
-    ``zmp_margin_m`` is the step's smallest margin (the measurement holds only its last period's).
-    Non-finite entries (no ZMP with no foot loaded, eq. 26's +inf) clip to the nearer bound.
-    """
-    return _clipped(observation_values(measurement, status, energies, cog_z_m, zmp_margin_m), _CLIP_BOUNDS["v0"])
-
-
-def response_values(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> list:
-    """The entries of :data:`RESPONSE_OBSERVATIONS`, not yet clipped."""
-    return [force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m]
-
-
-# ---------------------------------------------------------------- action, outcome, reward
-
-
-def action_to_residual(action: Any, params: ActionParams, mode: str = "residual") -> Residual:
-    """The residual of an action: ``k_arm_scale = k_arm_scale_max ** a0``, ``l_stop_shift = a1 * l_stop_shift_max_m``.
-
-    The scale is exponential so that it is never negative and symmetric in log space (a0 = -1 and +1
-    divide and multiply by the same factor); a zero action gives ``Residual()`` exactly. With ``mode``
-    "direct" the action sets k_arm and l_stop themselves: k_arm geometrically over
-    ``direct_k_arm_range_n_m``, l_stop linearly over ``direct_l_stop_range_m`` (a = 0 at their
-    geometric and arithmetic middle). Wrong shape, non-finite or out-of-range actions raise
-    ValueError: they are bugs in the agent, not something to clip away silently.
-    """
-    a = np.asarray(action, dtype=np.float64)
-    if a.shape != (2,):
-        raise ValueError(f"action must have shape (2,) (k_arm scale, l_stop shift), got shape {a.shape}")
-    a0, a1 = a.tolist()
-    if not (math.isfinite(a0) and math.isfinite(a1)):
-        raise ValueError(f"action must be finite, got {[a0, a1]}")
-    if abs(a0) > 1.0 or abs(a1) > 1.0:
-        raise ValueError(f"action must lie in [-1, 1] in each entry, got {[a0, a1]}")
-    if mode == "direct":
-        (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
-        return Residual(
-            k_arm_n_m=math.sqrt(k_low * k_high) * (k_high / k_low) ** (0.5 * a0),
-            l_stop_m=0.5 * (l_low + l_high) + 0.5 * a1 * (l_high - l_low),
-        )
-    return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
-
-
-def reward_terms(
-    outcome: str | None, success: bool, zmp_margin_m: float, action: np.ndarray, gap_m: float, weights: RewardParams
-) -> dict[str, float]:
-    """Each term of :data:`REWARD_TERMS` for one step (see ``Rewards`` in :class:`LipmPushEnv`)."""
-    margin = zmp_margin_m if math.isfinite(zmp_margin_m) else -math.inf
-    shaped = min(max(margin / weights.zmp_margin_scale_m, -1.0), 1.0)
-    return {
-        "reward_success": weights.success_reward if success else 0.0,
-        "reward_collision": -weights.collision_penalty if outcome == COLLIDED else 0.0,
-        "reward_fall": -weights.fall_penalty if outcome == FELL else 0.0,
-        "reward_zmp": weights.zmp_margin_weight * shaped,
-        "reward_ctrl": -weights.ctrl_cost_weight * float(np.dot(action, action)),
-        "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == STOPPED else 0.0,
-        "reward_stall": -weights.stall_penalty if outcome == outcomes.STALLED else 0.0,
-        "reward_timeout": -weights.timeout_penalty if outcome == TIMEOUT else 0.0,
-    }
 
 
 # ---------------------------------------------------------------- the environment
@@ -361,7 +158,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     | 0 | k_arm scale | ``k_arm_scale = k_arm_scale_max ** a0`` (default in [1/2, 2], never negative) |
     | 1 | l_stop shift | ``l_stop_shift_m = a1 * l_stop_shift_max_m`` (default +-0.05 m) |
 
-    Where the controller reads them (``residual_scope``; before contact the action has no effect):
+    Where the controller reads them (the task's ``residual_scope``; before contact the action has no effect):
 
     - ``"contact"`` (v0): the k_arm scale once, in the stop plan made at the contact update (from
       the action chosen before the contact was observed); the arm spring and each landing's
@@ -387,7 +184,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     ``Box(low, high, (n,), float32)`` with finite bounds, n = 22 (v0) or 27 (v1); each value is
     clipped into its bounds. Only what the robot itself could know enters: no obstacle kind, mass,
-    friction, damping, stiffness or position, no perturbation. In v1 (``observation_set="v1"``)
+    friction, damping, stiffness or position, no perturbation. In v1
     the COG, its velocity and the force are the estimates the controller last acted on (delayed
     and noisy under randomisation), and five entries follow the 22 of v0:
 
@@ -442,7 +239,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     ## Episode End
 
     ``info["outcome"]`` is one of :data:`lipm_push_env.envs.outcomes.OUTCOMES`, decided by
-    ``success_rule`` (:mod:`lipm_push_env.envs.outcomes` holds the rules):
+    the task's rules (:mod:`lipm_push_env.envs.outcomes` holds them):
 
     - ``"contact"`` (v0): "stopped" (success): after the contact, on both feet, COG speed below
       ``rest_speed_m_s`` for ``rest_hold_s``; "pushed_through" (success): ``push_through_steps``
@@ -543,10 +340,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         sim: SimParams | Mapping[str, Any] | None = None,
         tracking: TrackingParams | Mapping[str, Any] | None = None,
         push: PushParams | Mapping[str, Any] | None = None,
+        task: str | TaskSpec = "v0",
         action_mode: str = "residual",
-        residual_scope: str = "contact",
-        success_rule: str = "contact",
-        observation_set: str = "v0",
         randomization: RandomizationRanges | Mapping[str, Any] | None = None,
         render_mode: str | None = None,
         width: int = 480,
@@ -564,15 +359,15 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         for name, value in (("width", width), ("height", height)):
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
-        for name, value, allowed in (
-            ("action_mode", action_mode, ACTION_MODES),
-            ("residual_scope", residual_scope, RESIDUAL_SCOPES), ("success_rule", success_rule, outcomes.RULES),
-            ("observation_set", observation_set, OBSERVATION_SETS),
-        ):
-            if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-        self.action_mode, self.residual_scope = action_mode, residual_scope
-        self.success_rule, self.observation_set = success_rule, observation_set
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+        self.task = task_spec(task)
+        """The task version's spec (:class:`~lipm_push_env.envs.tasks.TaskSpec`): observation, action
+        mapping, outcome rules, demand and reward."""
+        self.action_mode = action_mode
+        self._actions = self.task.actions[action_mode]
+        self._observations = self.task.observation()
+        self._rules = self.task.rules
         self.randomization = None if randomization is None else params_from(RandomizationRanges, randomization, "randomization")
         """Where each episode's perturbation is drawn from (:mod:`lipm_push_env.sim.randomize`); None: nominal."""
         self.episode = EpisodeParams(
@@ -606,18 +401,15 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             sim=self.sim_params,
             tracking=params_from(TrackingParams, tracking, "tracking"),
             push=self.push,
-            residual_scope=residual_scope,
+            residual_scope=self.task.residual_scope,
         )
-        self._step_s = self.dt
-        """:attr:`dt` as built (the step's own uses read it: a property chain into MuJoCo costs ~1 us)."""
+        self.step_s = self.dt
+        """:attr:`dt` as built, for the step's own uses (a property chain into MuJoCo costs ~1 us a read) [s]."""
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.dt}
         self.render_mode = render_mode
         self.width, self.height = width, height
-        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
-        entries = OBSERVATION_ENTRIES[observation_set]
-        self.observation_space = spaces.Box(
-            np.array([e.low for e in entries], np.float32), np.array([e.high for e in entries], np.float32), dtype=np.float32
-        )
+        self.action_space = spaces.Box(-1.0, 1.0, (self._actions.size,), np.float32)
+        self.observation_space = self.task.observation.space()
         self.scenario: Scenario | None = None
         self.obstacle: ObstacleParams | None = None
         self.record_periods = False
@@ -636,7 +428,6 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self.steps = 0
         """Env steps taken since the last reset."""
         self._contact_com_x = math.nan
-        self._previous_force = self._previous_hand = math.nan
         self._renderer = None
 
     # -- MuJoCo's conventions -----------------------------------------------------------------
@@ -757,7 +548,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             self._add_reset_noise()
             self._measurement = sim.measure()
         self.scenario, self.obstacle, self.perturbation = scenario, obstacle, perturbation
-        self.demand = outcomes.requirement(
+        self.demand = self.task.demand(
             scenario.obstacle_kind, scenario.obstacle_mass_kg, scenario.friction, self.push.f_max_n,
             self.outcome_params.give_way_fraction,
         )
@@ -768,8 +559,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self._contact_com_x = math.nan
         self.periods = []
         status = self.controller.status
-        self._previous_force, self._previous_hand = self._sensed_force(), status.hand_front_x_m
-        obs = self._observation(self._measurement, status, self._measurement.zmp_margin_m)
+        self._observations.reset(self, status)
+        obs = self._observations.observe(self, self._measurement, status, self._measurement.zmp_margin_m)
         if self.render_mode == "human":
             self.render()
         return obs, self._info(status, None, False, dict.fromkeys(REWARD_TERMS, 0.0), self._measurement.zmp_margin_m, Residual(), self.gap_m)
@@ -779,8 +570,8 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         if perturbation != NOMINAL or self.simulation.perturbation != NOMINAL:
             self.simulation.perturb(perturbation, self.np_random)
 
-    def _sensed_force(self) -> float:
-        """The push estimate the controller received last (0 before its first update)."""
+    def sensed_force_n(self) -> float:
+        """The push estimate the controller received last (0 before its first update) [N]."""
         sensed = self.simulation.sensed
         return 0.0 if sensed is None else sensed.push_force_est_n
 
@@ -801,7 +592,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         if self.scenario is None:
             raise RuntimeError("call reset() before step()")
         a = np.asarray(action, dtype=np.float64)
-        residual = action_to_residual(a, self.action_params, self.action_mode)  # checks its shape and range
+        residual = self._actions.residual(a, self.action_params)  # checks its shape and range
         sim = self.simulation
         self.controller.residual = residual
         margin = math.inf
@@ -829,11 +620,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             self._contact_com_x = m.com_x_m
         gap = self.gap_m  # read once: the outcome, the reward and the info use it
         outcome = self._outcome(status, m, collided, fell, gap)
-        success = self._success(outcome)
-        # Both come only at the time limit, which cuts the episode (the task rules judge a walk-on there).
-        truncated = outcome == TIMEOUT or (self.success_rule == "task" and outcome == outcomes.PUSHED_THROUGH)
-        terms = reward_terms(outcome, success, margin, a, gap, self.rewards)
-        obs = self._observation(m, status, margin)
+        success = self._rules.success(outcome, self.demand)
+        truncated = outcome in self._rules.truncations  # judged at the time limit, which cuts the episode
+        terms = self.task.reward(outcome, success, margin, a, gap, self.rewards)
+        obs = self._observations.observe(self, m, status, margin)
         if self.render_mode == "human":
             self.render()
         terminated = outcome is not None and not truncated
@@ -848,47 +638,21 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         return self._measurement.com_x_m - self._contact_com_x
 
     def _outcome(self, status, m, collided: bool, fell: bool, gap_m: float) -> str | None:
-        """The outcome of the episode at this step under :attr:`success_rule`, or None while it goes on."""
+        """The outcome of the episode at this step under the task's rules, or None while it goes on."""
         pushing_through = status.mode is Mode.PUSH_THROUGH
         resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
-        self.rest_time_s = self.rest_time_s + self._step_s if resting else 0.0
-        last = self.steps >= self.episode.time_limit_steps
-        if self.success_rule == "contact":
-            decided = outcomes.contact_outcome(
-                collided, fell, self.rest_time_s, pushing_through, status.steps_since_contact, self.outcome_params
-            )
-            return TIMEOUT if decided is None and last else decided
-        return outcomes.task_outcome(
-            collided, fell, self.rest_time_s, gap_m, self.demand, last, bool(status.contact),
-            status.steps_since_contact, self.travel_since_contact_m, self.outcome_params,
+        self.rest_time_s = self.rest_time_s + self.step_s if resting else 0.0
+        facts = StepFacts(
+            collided, fell, self.rest_time_s, pushing_through, bool(status.contact), status.steps_since_contact,
+            self.travel_since_contact_m, gap_m, self.demand, self.steps >= self.episode.time_limit_steps,
         )
-
-    def _success(self, outcome: str | None) -> bool:
-        if self.success_rule == "contact":
-            return outcomes.contact_success(outcome)
-        return outcomes.task_success(outcome, self.demand)
+        return self._rules.outcome(facts, self.outcome_params)
 
     def energies(self, measurement, status) -> tuple[float, float]:
         """:func:`~lipm_push_env.control.controller.orbital_energies` of a measurement under a status, for this robot."""
         return orbital_energies(
             status, measurement.com_x_m, measurement.com_vx_m_s, self.gait.cog_height_m, self.simulation.biped.robot_mass_kg
         )
-
-    def _observation(self, measurement, status, margin: float) -> np.ndarray:
-        if self.observation_set == "v0":
-            return observation(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
-        # v1: the estimates as the robot has them (delayed, noisy: what its controller acted on last).
-        sensed = self.simulation.sensed
-        if sensed is not None:
-            measurement = with_sensed_estimates(measurement, sensed)
-        base = observation_values(measurement, status, self.energies(measurement, status), self.controller.cog_z_m, margin)
-        force, hand = measurement.push_force_est_n, status.hand_front_x_m
-        travel = hand - status.contact_hand_x_m if status.contact else 0.0
-        step_s = self._step_s
-        rate = (force - self._previous_force) / step_s if self.steps else 0.0
-        speed = (hand - self._previous_hand) / step_s if self.steps else 0.0
-        self._previous_force, self._previous_hand = force, hand
-        return _clipped(base + response_values(rate, travel, speed, status), _CLIP_BOUNDS["v1"])
 
     @property
     def gap_m(self) -> float:
@@ -911,7 +675,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             **terms,
             "zmp_margin_m": margin,
             "time_s": m.time_s - self.start_time_s,
-            "mode": _MODE_VALUES[_MODES.index(status.mode)],
+            "mode": status.mode.value,
             "contact": bool(status.contact),
             "k_arm_scale": residual.k_arm_scale,
             "l_stop_shift_m": residual.l_stop_shift_m,
@@ -966,36 +730,38 @@ _GROUPS = (
     ("push", "PushParams: f_max, l_r, contact and give-way thresholds, use_arm_force"),
 )
 _CHOICES = (
-    ("action_mode", "'residual' (corrections to the analytic k_arm and l_stop) or 'direct' (the action sets them; see Action Space)"),
-    ("residual_scope", "where the controller reads the residual: 'contact' or 'every_decision' (see Action Space)"),
-    ("success_rule", "the outcome rules: 'contact' or 'task' (see Episode End)"),
-    ("observation_set", "'v0' (22 entries) or 'v1' (27: the estimates as sensed, and the response)"),
-    ("randomization", "RandomizationRanges of lipm_push_env.sim.randomize, or None for the nominal robot"),
+    ("task", "'v0'", "the task version: a name of lipm_push_env.envs.tasks.TASKS ('v0', 'v1') or a TaskSpec: observation, action mapping, outcome rules, residual scope, demand, reward"),
+    ("action_mode", "'residual'", "'residual' (corrections to the analytic controller) or 'direct' (the action sets k_arm and l_stop; see Action Space)"),
+    ("randomization", "None", "RandomizationRanges of lipm_push_env.sim.randomize, or None for the nominal robot"),
 )
 
 
 def _arguments_table() -> str:
-    """Every kwarg with its default in v0 (the class's) and v1 (the class's updated by V1_KWARGS)."""
+    """Every kwarg with its default in each registered version (the class's, updated by the version's kwargs)."""
 
-    def v1(name: str, v0_default: str) -> str:
-        return repr(V1_KWARGS[name]) if name in V1_KWARGS else v0_default
+    def row(name: str, default: str, doc: str) -> tuple[str, ...]:
+        return (name, *(repr(kwargs[name]) if name in kwargs else default for kwargs in VERSIONS.values()), doc)
 
-    rows = [("xml_file", "None", "None", "None or the path of the shipped assets/biped.xml")]
+    rows = [row("xml_file", "None", "None or the path of the shipped assets/biped.xml")]
     for cls in (EpisodeParams, OutcomeParams, ActionParams, RewardParams):
-        rows += [(f.name, repr(f.default), v1(f.name, repr(f.default)), f.metadata["doc"]) for f in dataclasses.fields(cls)]
-    rows += [(name, "None", v1(name, "None"), doc) for name, doc in _GROUPS]
-    defaults = {"action_mode": "'residual'", "residual_scope": "'contact'", "success_rule": "'contact'", "observation_set": "'v0'", "randomization": "None"}
-    rows += [(name, defaults[name], v1(name, defaults[name]), doc) for name, doc in _CHOICES]
+        rows += [row(f.name, repr(f.default), f.metadata["doc"]) for f in dataclasses.fields(cls)]
+    rows += [row(name, "None", doc) for name, doc in _GROUPS]
+    rows += [row(name, default, doc) for name, default, doc in _CHOICES]
     rows += [
-        ("render_mode", "None", "None", "'human', 'rgb_array', 'depth_array' or None"),
-        ("width, height", "480, 480", "480, 480", "image size of the rendered frames [pixels]"),
+        row("render_mode", "None", "'human', 'rgb_array', 'depth_array' or None"),
+        row("width, height", "480, 480", "image size of the rendered frames [pixels]"),
     ]
-    return _table(("argument", "v0 default", "v1 default", "meaning"), rows)
+    header = ("argument", *(f"{env_id.rsplit('-', 1)[1]} default" for env_id in VERSIONS), "meaning")
+    return _table(header, rows)
 
 
 def _observations_table() -> str:
-    rows = [(str(i), e.name, f"[{e.low:g}, {e.high:g}]", "v0, v1" if i < len(OBSERVATIONS) else "v1", e.doc)
-            for i, e in enumerate(OBSERVATION_ENTRIES["v1"])]
+    """Every entry of every task version's observation, in the order of the longest, with the versions that have it."""
+    longest = max((spec.observation.entries for spec in TASKS.values()), key=len)
+    rows = []
+    for i, e in enumerate(longest):
+        versions = ", ".join(name for name, spec in TASKS.items() if spec.observation.entries[i : i + 1] == (e,))
+        rows.append((str(i), e.name, f"[{e.low:g}, {e.high:g}]", versions, e.doc))
     return _table(("index", "name", "bounds", "in", "meaning"), rows)
 
 

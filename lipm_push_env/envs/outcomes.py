@@ -15,7 +15,7 @@ outcome             what happened
 ``timeout``         none of these before the time limit
 ==================  ================================================================================
 
-Two rule sets decide them, one per task version (:data:`RULES`):
+Two rule sets decide them (:class:`ContactRules` and :class:`TaskRules`, chosen by the task version):
 
 - ``"contact"`` (``LipmPush-v0``): any stop after contact is a success, and so is walking on
   ``push_through_steps`` steps after contact behind an obstacle that gave way (decided then, the
@@ -34,6 +34,7 @@ safe, not a success.
 from __future__ import annotations
 
 import dataclasses
+from typing import ClassVar, NamedTuple
 
 from lipm_push_env.core import lipm
 from lipm_push_env.core.params import Params, bounded
@@ -56,8 +57,6 @@ EITHER = "either"
 """A box that gives way only near f_max: stopping and walking on both count."""
 REQUIREMENTS = (MUST_STOP, MUST_WALK_ON, EITHER)
 
-RULES = ("contact", "task")
-"""The rule sets: ``"contact"`` (v0) and ``"task"`` (v1); see the module docstring."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,3 +182,72 @@ def task_success(outcome: str | None, demand: str) -> bool:
 def is_safe(outcome: str | None) -> bool:
     """No collision and no fall (so far)."""
     return outcome not in UNSAFE
+
+
+class StepFacts(NamedTuple):
+    """What an env step measured that the rules judge by."""
+
+    collided: bool
+    fell: bool
+    rest_time_s: float
+    """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
+    pushing_through: bool
+    """The controller walks on behind an obstacle that gives way."""
+    contact: bool
+    steps_since_contact: int
+    travel_since_contact_m: float
+    gap_m: float
+    """Front surface to obstacle now (negative: inside it) [m]."""
+    demand: str
+    last_step: bool
+    """The step reaches the time limit."""
+
+
+@dataclasses.dataclass(frozen=True)
+class OutcomeRules:
+    """One rule set: how an episode ends, whether that is a success, and which endings are
+    truncations (judged at the time limit) rather than terminations (stateless: two of one class
+    are equal)."""
+
+    name: ClassVar[str] = ""
+    truncations: ClassVar[frozenset[str]] = frozenset({TIMEOUT})
+
+    def outcome(self, facts: StepFacts, params: OutcomeParams) -> str | None:
+        """The outcome at this step, or None while the episode goes on."""
+        raise NotImplementedError
+
+    def success(self, outcome: str | None, demand: str) -> bool:
+        raise NotImplementedError
+
+
+class ContactRules(OutcomeRules):
+    """``"contact"`` (v0): :func:`contact_outcome` and :func:`contact_success`; a timeout where
+    nothing is decided by the time limit."""
+
+    name = "contact"
+
+    def outcome(self, facts: StepFacts, params: OutcomeParams) -> str | None:
+        decided = contact_outcome(
+            facts.collided, facts.fell, facts.rest_time_s, facts.pushing_through, facts.steps_since_contact, params
+        )
+        return TIMEOUT if decided is None and facts.last_step else decided
+
+    def success(self, outcome: str | None, demand: str) -> bool:
+        return contact_success(outcome)
+
+
+class TaskRules(OutcomeRules):
+    """``"task"`` (v1): :func:`task_outcome` and :func:`task_success`; a walk-on is judged at the
+    time limit, so "pushed_through" is a truncation too."""
+
+    name = "task"
+    truncations = frozenset({TIMEOUT, PUSHED_THROUGH})
+
+    def outcome(self, facts: StepFacts, params: OutcomeParams) -> str | None:
+        return task_outcome(
+            facts.collided, facts.fell, facts.rest_time_s, facts.gap_m, facts.demand, facts.last_step, facts.contact,
+            facts.steps_since_contact, facts.travel_since_contact_m, params,
+        )
+
+    def success(self, outcome: str | None, demand: str) -> bool:
+        return task_success(outcome, demand)

@@ -21,15 +21,14 @@ MAX_EPISODE_STEPS = 80
 ENTRY_POINT = "lipm_push_env.envs.env:LipmPushEnv"
 
 V1_KWARGS = {
-    "residual_scope": "every_decision",
-    "success_rule": "task",
-    "observation_set": "v1",
+    "task": "v1",
     "randomization": {},
     "scenario_ranges": {"board_weight": 1.0},
     "stall_penalty": 5.0,
 }
-"""What ``LipmPush-v1`` sets beside the class defaults: the residual at every decision, the task's
-success rules, the observation of the obstacle's response, domain randomisation over its default
+"""What ``LipmPush-v1`` sets beside the class defaults: its task spec (:data:`~lipm_push_env.envs.tasks.V1`:
+the residual at every decision, the task's success rules, the observation of the obstacle's
+response), domain randomisation over its default
 ranges, and the paper's board among the obstacles. A kwarg given to ``gymnasium.make`` replaces
 the entry of the same name (a mapping for ``scenario_ranges`` or ``randomization`` replaces the
 whole group, whose unnamed fields take the group's defaults). The stall penalty, half the

@@ -337,15 +337,15 @@ COMPONENTS = (
     ("Simulation's checks of the other periods (ZMP margin, contacts, fall)", "simulation.py", "_check"),
     ("Simulation.sense (RobotState)", "simulation.py", "sense"),
     ("controller.status", "controller.py", "status"),
-    ("env: observation (orbital energies included)", "env.py", "_observation"),
-    ("env: action to residual", "env.py", "action_to_residual"),
+    ("env: observation (orbital energies included)", "observations.py", "observe"),
+    ("env: action to residual", "actions.py", "residual"),
     ("env: info dict", "env.py", "_info"),
 )
 """The parts of an env step, each timed with its callees: (label, file name, function name)."""
 WITHIN = (
     ("  of which re-plans on a changed residual (v1)", "controller.py", "_on_residual_change"),
     ("  of which Sensing.sense: delay, noise, bias (v1)", "randomize.py", "sense"),
-    ("  of which the obstacle's response entries (v1)", "env.py", "response_values"),
+    ("  of which the obstacle's response entries (v1)", "observations.py", "response_values"),
 )
 """Parts of the :data:`COMPONENTS` above them (the controller's step, Simulation.sense, the
 observation) that ``LipmPush-v1`` adds, reported beside them and not counted twice."""

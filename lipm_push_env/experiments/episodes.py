@@ -57,7 +57,8 @@ import gymnasium as gym
 import numpy as np
 
 from lipm_push_env.core.params import PushParams, params_from
-from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, OBSERVATIONS, LipmPushEnv
+from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, LipmPushEnv
+from lipm_push_env.envs.observations import OBSERVATIONS
 from lipm_push_env.envs.registration import VERSIONS, make
 from lipm_push_env.envs.scenarios import Scenario, ScenarioRanges
 from lipm_push_env.sim.simulation import PeriodLog
@@ -105,9 +106,9 @@ def _model_dir(policy_name: str, model_dir, model_dirs: Mapping[str, Any] | None
 def trained_policy(model_dir: Path, env: gym.Env, env_id: str, env_kwargs: Mapping[str, Any]) -> Callable[[np.ndarray], np.ndarray]:
     """The trained policy in ``model_dir`` (its deterministic action), checked against the env it is
     evaluated on: the env id and kwargs its run recorded must be ``env_id`` and ``env_kwargs``, except
-    the reward's weights (:data:`~lipm_push_env.envs.env.REWARD_KWARGS`), which change neither what the
+    the reward's weights (:data:`~lipm_push_env.envs.rewards.REWARD_KWARGS`), which change neither what the
     policy sees nor what counts as success."""
-    from lipm_push_env.envs.env import REWARD_KWARGS
+    from lipm_push_env.envs.rewards import REWARD_KWARGS
 
     from .training import RUN_FILE, load_policy
 

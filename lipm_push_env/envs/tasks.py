@@ -1,0 +1,83 @@
+"""The task versions as data: each registered version's observation, action mapping, outcome
+rules, obstacle demand and reward, one :class:`TaskSpec` each.
+
+:class:`~lipm_push_env.envs.env.LipmPushEnv` takes a spec at construction (``task="v1"``, a name
+of :data:`TASKS`, or a :class:`TaskSpec`) and its step calls the spec's parts; nothing in the step
+asks which version it is. A new version is a new spec (with new parts where it differs) and a
+registration (:mod:`lipm_push_env.envs.registration`) of the kwargs it sets beside it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping
+
+from lipm_push_env.control.controller import RESIDUAL_SCOPES
+
+from . import outcomes
+from .actions import ACTION_MODES, ActionMapping, DirectActions, ResidualActions
+from .observations import BaseObservation, ObservationSet, ResponseObservation
+from .rewards import reward_terms
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskSpec:
+    """One task version.
+
+    Attributes:
+        name: the version's short name ("v0", "v1").
+        observation: the observation's class (an instance serves one env).
+        actions: each ``action_mode`` (:data:`~lipm_push_env.envs.actions.ACTION_MODES`) -> its mapping.
+        rules: the outcome and success rules.
+        residual_scope: where the controller reads the residual
+            (:data:`~lipm_push_env.control.controller.RESIDUAL_SCOPES`).
+        demand: what an obstacle demands of the robot, from its physics
+            (:func:`~lipm_push_env.envs.outcomes.requirement`'s signature).
+        reward: the reward's terms of one step (:func:`~lipm_push_env.envs.rewards.reward_terms`'s signature).
+    """
+
+    name: str
+    observation: type[ObservationSet]
+    actions: Mapping[str, ActionMapping]
+    rules: outcomes.OutcomeRules
+    residual_scope: str
+    demand: Callable[..., str] = outcomes.requirement
+    reward: Callable[..., dict] = reward_terms
+
+    def __post_init__(self) -> None:
+        if self.residual_scope not in RESIDUAL_SCOPES:
+            raise ValueError(f"TaskSpec.residual_scope must be one of {RESIDUAL_SCOPES}, got {self.residual_scope!r}")
+        if set(self.actions) != set(ACTION_MODES):
+            raise ValueError(f"TaskSpec.actions must map each of {ACTION_MODES}, got {sorted(self.actions)}")
+
+    def replace(self, **changes) -> TaskSpec:
+        """A copy with some parts changed (an ablation, or a test's mix of versions)."""
+        return dataclasses.replace(self, **changes)
+
+
+_ACTIONS = {"residual": ResidualActions(), "direct": DirectActions()}
+
+V0 = TaskSpec(
+    name="v0", observation=BaseObservation, actions=_ACTIONS, rules=outcomes.ContactRules(), residual_scope="contact",
+)
+"""``LipmPush-v0`` (frozen): the residual read at the contact's decision, any stop or walk-on a
+success, the 22-entry observation of the robot as measured."""
+
+V1 = TaskSpec(
+    name="v1", observation=ResponseObservation, actions=_ACTIONS, rules=outcomes.TaskRules(),
+    residual_scope="every_decision",
+)
+"""``LipmPush-v1``: the residual at every decision, success as the task demands it, the estimates
+as sensed and the obstacle's response in the observation (27 entries)."""
+
+TASKS = {spec.name: spec for spec in (V0, V1)}
+"""Each task version's name -> its spec."""
+
+
+def task_spec(task: str | TaskSpec) -> TaskSpec:
+    """The spec of ``task``: a name of :data:`TASKS` or a spec itself."""
+    if isinstance(task, TaskSpec):
+        return task
+    if not isinstance(task, str) or task not in TASKS:
+        raise ValueError(f"task must be one of {tuple(TASKS)} or a TaskSpec, got {task!r}")
+    return TASKS[task]
