@@ -1,58 +1,85 @@
-"""Print a hash of LipmPush-v0's trajectories, to check that a refactor changes nothing.
+"""Check that LipmPush-v0 is as it was frozen: a hash of its trajectories where one is recorded,
+else its evaluation's outcomes, episode by episode.
 
-Twelve seeded episodes, zero actions in the even ones and uniform random actions (numpy seed 0)
-in the odd ones; the SHA-256 covers every observation and reward bit for bit. Run it before and
-after a change that should leave the environment as it is (a speed-up, a cleanup): any
+The hash: twelve seeded episodes, zero actions in the even ones and uniform random actions (numpy
+seed 0) in the odd ones; the SHA-256 covers every observation and reward bit for bit. Run it
+before and after a change that should leave the environment as it is (a speed-up, a cleanup): any
 difference, even in the last bit of one float, changes the hash, and the shipped policy was
 trained on the environment as it was. A changed hash is not a bug in itself (the closed loop
 amplifies rounding differences), but then the policy should be retrained and re-evaluated.
 
-    python scripts/env_fingerprint.py [--episodes 12] [--check] [--env-id LipmPush-v1]
+    python scripts/env_fingerprint.py [--episodes 12] [--check] [--outcomes] [--env-id LipmPush-v1]
 
 ``--env-id LipmPush-v1`` hashes v1's episodes the same way (no hash is recorded for it: v1 may
 change; compare before and after a change that should not change it).
 
 The hash also depends on MuJoCo's release (4.1.0 changed contact arithmetic in the last bits)
-and on the CPU: with the same code and packages, an Intel Xeon and an AMD EPYC without AVX-512
-(numpy ``X86_V3``) hash v0 differently (most likely numpy's AVX-512 float64 kernels for exp,
-sinh, cosh and the like, which differ from libm's in the last bit; a failed check names the
-CPU's numpy dispatch level). :data:`KNOWN` holds, for each release, the 12-episode hash of the
-frozen v0 on each CPU kind it was checked on; ``--check`` exits 0 when the hash is one of the
-installed release's, 1 when it is none of them (or other than 12 episodes are hashed), 2 when
-no hash is recorded for the release.
+and on the CPU: with the same code and packages, the Intel Xeon and the AMD EPYC machines this
+project runs on hash v0 differently (numpy's float64 kernels for exp, sinh, cosh and the like
+differ in the last bit between CPU kinds; both kinds of EPYC seen, with and without AVX-512, hash
+alike). :data:`KNOWN` holds, for each release and CPU kind, the 12-episode hash of the frozen v0.
+
+``--check`` compares the hash where :data:`KNOWN` has one for the installed release and this
+CPU kind (:func:`cpu_kind`); where it has none (a new MuJoCo release, another CPU kind) it compares what
+does not hang on the last floating-point bit: the outcome of each of the 900 episodes of v0's
+evaluation (``lipm-push eval --env-id LipmPush-v0``: 300 scenarios, analytic, residual and no_arm)
+and their counts per policy and obstacle kind, against :data:`OUTCOMES_FILE` (recorded where the
+hash matched). ``--outcomes`` runs that comparison whatever is recorded. Exit 0: as frozen;
+1: changed (what changed is printed).
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
+import csv
 import hashlib
 import sys
+import tempfile
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from lipm_push_env.experiments.benchmark import numpy_dispatch_level
+from lipm_push_env.experiments.benchmark import cpu_model, numpy_dispatch_level
 from lipm_push_env.envs.registration import make
 
 
-_XEON_AVX512 = "Intel Xeon (2 cores, KVM), where the shipped policies were trained"
-_EPYC_AVX2 = "AMD EPYC (2 cores, KVM), numpy X86_V3: AVX2, no AVX-512"
-
 KNOWN = {
     "4.0.0": {
-        "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11": _XEON_AVX512,
-        "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f": _EPYC_AVX2,
+        "Intel Xeon": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
+        "AMD EPYC": "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f",
     },
     "4.0.1": {
-        "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11": _XEON_AVX512,
-        "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f": _EPYC_AVX2,
+        "Intel Xeon": "8174485f150cc0acb4610c0d6aea74f26cb6bc3b409a400d5a01b34c00eb4c11",
+        "AMD EPYC": "3fb931440b3de1cf5092b75a0bc2e8352c221c93deb789c82bbec7689c72994f",
     },
     "4.1.0": {
-        "50127b0c1b4324832e0d5368ff1c93ba867c6ccc2b1ce0ad507aad26e4482da5": _XEON_AVX512,
-        "b6fa8c7793c7d914acd5eabfd1c9b1e6a8a2a03bbd1b90a440e7531b792a83dd": _EPYC_AVX2,
+        "Intel Xeon": "50127b0c1b4324832e0d5368ff1c93ba867c6ccc2b1ce0ad507aad26e4482da5",
+        "AMD EPYC": "b6fa8c7793c7d914acd5eabfd1c9b1e6a8a2a03bbd1b90a440e7531b792a83dd",
+    },
+    "4.2.0": {
+        "AMD EPYC": "b6fa8c7793c7d914acd5eabfd1c9b1e6a8a2a03bbd1b90a440e7531b792a83dd",
     },
 }
-"""MuJoCo release -> {the frozen LipmPush-v0's 12-episode hash: the CPU kind it was recorded on}."""
+"""MuJoCo release -> {CPU kind (:func:`cpu_kind`) -> the frozen LipmPush-v0's 12-episode hash}: the
+Intel Xeon (2 cores, KVM) where the shipped policies were trained, the AMD EPYC (2 cores, KVM)."""
+
+CPU_KINDS = ("Intel Xeon", "AMD EPYC")
+
+
+def cpu_kind() -> str:
+    """The kind of :data:`CPU_KINDS` this CPU's model name names, else the model name itself."""
+    model = cpu_model()
+    return next((kind for kind in CPU_KINDS if kind.split()[1] in model and kind.split()[0] in model), model)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+OUTCOMES_FILE = ROOT / "results" / "v0-frozen" / "outcomes.csv"
+"""Each episode of v0's evaluation as frozen: policy, scenario id, seed, obstacle kind, outcome, success, steps."""
+COMPARED = ("policy", "scenario_id", "seed", "obstacle_kind", "outcome", "is_success")
+"""The columns the outcome check compares (``episode_steps`` is kept for the record: a step earlier
+or later can come from the last bit)."""
 
 
 def fingerprint(episodes: int = 12, env_id: str = "LipmPush-v0") -> str:
@@ -76,27 +103,92 @@ def fingerprint(episodes: int = 12, env_id: str = "LipmPush-v0") -> str:
     return digest.hexdigest()
 
 
-def main() -> int:
+def recorded_hash() -> str | None:
+    """The hash :data:`KNOWN` holds for the installed MuJoCo release and this CPU kind, or None."""
+    return KNOWN.get(mujoco.__version__, {}).get(cpu_kind())
+
+
+def evaluation_outcomes(out_dir: Path, workers: int | None = None) -> list[dict[str, str]]:
+    """v0's evaluation (``lipm-push eval --env-id LipmPush-v0``, its defaults) run into ``out_dir``:
+    each episode's :data:`COMPARED` columns and its steps, sorted by policy and scenario."""
+    from lipm_push_env import cli
+
+    argv = ["eval", "--env-id", "LipmPush-v0", "--out-dir", str(out_dir), "--examples", "0", "--no-progress", "--no-resume"]
+    if workers is not None:
+        argv += ["--workers", str(workers)]
+    if cli.main(argv) != 0:
+        raise RuntimeError("lipm-push eval --env-id LipmPush-v0 failed")
+    return _rows(out_dir / "episodes.csv")
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="", encoding="utf-8") as file:
+        rows = [{key: row[key] for key in (*COMPARED, "episode_steps")} for row in csv.DictReader(file)]
+    return sorted(rows, key=lambda row: (row["policy"], int(row["scenario_id"])))
+
+
+def outcome_changes(rows: list[dict[str, str]], frozen: list[dict[str, str]]) -> list[str]:
+    """What differs between an evaluation's rows and the frozen ones: the episodes whose compared
+    columns differ, and the counts of each outcome per policy and obstacle kind; empty if none."""
+    changes = []
+    if len(rows) != len(frozen):
+        changes.append(f"{len(rows)} episodes, frozen {len(frozen)}")
+    for row, then in zip(rows, frozen):
+        now, was = tuple(row[k] for k in COMPARED), tuple(then[k] for k in COMPARED)
+        if now != was:
+            changes.append(f"episode {dict(zip(COMPARED, was))} is now {dict(zip(COMPARED, now))}")
+
+    def counts(table):
+        return collections.Counter((r["policy"], r["obstacle_kind"], r["outcome"]) for r in table)
+
+    now, was = counts(rows), counts(frozen)
+    for key in sorted(set(now) | set(was)):
+        if now[key] != was[key]:
+            changes.append(f"{key[0]} on {key[1]}: {key[2]} {was[key]} -> {now[key]}")
+    return changes
+
+
+def check_outcomes(workers: int | None = None) -> int:
+    """The outcome check: 0 when every episode of v0's evaluation ends as frozen, else 1."""
+    frozen = _rows(OUTCOMES_FILE)
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = evaluation_outcomes(Path(tmp), workers)
+    changes = outcome_changes(rows, frozen)
+    steps = sum(a["episode_steps"] != b["episode_steps"] for a, b in zip(rows, frozen))
+    if changes:
+        print(f"LipmPush-v0 changed: {len(changes)} differences from {OUTCOMES_FILE.name}:", file=sys.stderr)
+        for change in changes:
+            print(f"  {change}", file=sys.stderr)
+        return 1
+    print(f"LipmPush-v0's {len(rows)} evaluation episodes end as frozen ({steps} of them a step earlier or later)")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=12, help="seeded episodes (default 12)")
-    parser.add_argument("--check", action="store_true", help="compare with the hash recorded for this MuJoCo release (v0 only)")
+    parser.add_argument("--check", action="store_true", help="v0 as frozen: the recorded hash, or where none is, the evaluation's outcomes")
+    parser.add_argument("--outcomes", action="store_true", help="compare v0's evaluation outcomes with the frozen ones (whatever hash is recorded)")
     parser.add_argument("--env-id", default="LipmPush-v0", choices=("LipmPush-v0", "LipmPush-v1"), help="the env to hash")
-    args = parser.parse_args()
-    if args.check and args.env_id != "LipmPush-v0":
-        parser.error("--check compares LipmPush-v0's hash only (none is recorded for v1)")
+    args = parser.parse_args(argv)
+    if (args.check or args.outcomes) and args.env_id != "LipmPush-v0":
+        parser.error("--check and --outcomes check LipmPush-v0 only (v1 is not frozen)")
+    if args.outcomes:
+        return check_outcomes()
     digest = fingerprint(args.episodes, args.env_id)
     print(digest)
     if not args.check:
         return 0
-    expected = KNOWN.get(mujoco.__version__)
+    expected = recorded_hash()
     if expected is None:
-        print(f"no hash recorded for MuJoCo {mujoco.__version__} (known: {sorted(KNOWN)})", file=sys.stderr)
-        return 2
-    if args.episodes != 12 or digest not in expected:
-        recorded = "; ".join(f"{value} on {cpu}" for value, cpu in expected.items())
         print(
-            f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} recorded {recorded} "
-            f"(this CPU: numpy {numpy_dispatch_level()})",
+            f"no hash recorded for MuJoCo {mujoco.__version__} on {cpu_kind()}: comparing the evaluation's outcomes",
+            file=sys.stderr,
+        )
+        return check_outcomes()
+    if args.episodes != 12 or digest != expected:
+        print(
+            f"LipmPush-v0 changed: MuJoCo {mujoco.__version__} on {cpu_kind()} (numpy {numpy_dispatch_level()}) recorded {expected}",
             file=sys.stderr,
         )
         return 1

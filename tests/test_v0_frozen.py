@@ -1,4 +1,8 @@
-"""LipmPush-v0 is frozen: its shipped policy was trained on it, so its trajectories must not move."""
+"""LipmPush-v0 is frozen: its shipped policy was trained on it, so its trajectories must not move.
+
+Where a hash is recorded for the installed MuJoCo release and this CPU kind, the 12 episodes must
+hash to it; where none is, the 900 episodes of v0's evaluation must end as recorded (the check
+never skips)."""
 
 from __future__ import annotations
 
@@ -9,29 +13,66 @@ import pytest
 from repo_scripts import load_script
 
 
-def _script():
+@pytest.fixture(scope="module")
+def script():
     return load_script("scripts/env_fingerprint.py")
 
 
-def test_v0_trajectories_hash_as_recorded_for_this_mujoco_release():
-    script = _script()
-    expected = script.KNOWN.get(mujoco.__version__)
-    if expected is None:
-        pytest.skip(f"no LipmPush-v0 hash recorded for MuJoCo {mujoco.__version__} (known: {sorted(script.KNOWN)})")
-    digest = script.fingerprint(12)
-    assert digest in expected, (
-        f"LipmPush-v0's hash {digest} on this CPU (numpy {script.numpy_dispatch_level()}) is none of those recorded "
-        f"for MuJoCo {mujoco.__version__}: {expected}"
-    )
-
-
-def test_the_check_refuses_a_hash_it_has_not_recorded(monkeypatch, capsys):
-    script = _script()
-    monkeypatch.setattr(script, "fingerprint", lambda episodes, env_id: "0" * 64)
-    monkeypatch.setattr(sys, "argv", ["env_fingerprint.py", "--check"])
-    code = script.main()
-    if mujoco.__version__ not in script.KNOWN:
-        assert code == 2
+def test_v0_is_as_frozen(script):
+    expected = script.recorded_hash()
+    if expected is not None:
+        digest = script.fingerprint(12)
+        assert digest == expected, (
+            f"LipmPush-v0's hash {digest} is not the one recorded for MuJoCo {mujoco.__version__} on {script.cpu_kind()}: {expected}"
+        )
     else:
-        assert code == 1
-        assert "LipmPush-v0 changed" in capsys.readouterr().err
+        assert script.check_outcomes() == 0
+
+
+def _row(policy="analytic", scenario_id="0", kind="wall", outcome="stopped", success="True", steps="28"):
+    return {"policy": policy, "scenario_id": scenario_id, "seed": str(1000000 + int(scenario_id)), "obstacle_kind": kind,
+            "outcome": outcome, "is_success": success, "episode_steps": steps}
+
+
+def test_the_outcome_comparison_names_each_changed_episode_and_count(script):
+    frozen = [_row(), _row(scenario_id="1", kind="sliding", outcome="pushed_through"), _row("residual")]
+    assert script.outcome_changes([dict(r) for r in frozen], frozen) == []
+    assert script.outcome_changes([_row(steps="30"), *frozen[1:]], frozen) == []  # a step later is not a change
+    moved = [_row(), _row(scenario_id="1", kind="sliding", outcome="collided", success="False"), _row("residual")]
+    changes = script.outcome_changes(moved, frozen)
+    assert len(changes) == 3 and "collided" in changes[0]
+    assert "analytic on sliding: collided 0 -> 1" in changes and "analytic on sliding: pushed_through 1 -> 0" in changes
+    assert script.outcome_changes(frozen[:2], frozen)[0] == "2 episodes, frozen 3"
+
+
+def test_the_frozen_outcomes_cover_v0s_whole_evaluation(script):
+    rows = script._rows(script.OUTCOMES_FILE)
+    assert len(rows) == 900 and {r["policy"] for r in rows} == {"analytic", "residual", "no_arm"}
+    assert sorted({int(r["scenario_id"]) for r in rows}) == list(range(300))
+
+
+def test_a_hash_that_differs_from_the_recorded_one_fails_the_check(script, monkeypatch, capsys):
+    monkeypatch.setattr(script, "fingerprint", lambda episodes, env_id: "0" * 64)
+    monkeypatch.setattr(script, "recorded_hash", lambda: "1" * 64)
+    assert script.main(["--check"]) == 1
+    assert "LipmPush-v0 changed" in capsys.readouterr().err
+
+
+def test_without_a_recorded_hash_the_check_compares_the_outcomes(script, monkeypatch):
+    monkeypatch.setattr(script, "fingerprint", lambda episodes, env_id: "0" * 64)
+    monkeypatch.setattr(script, "recorded_hash", lambda: None)
+    calls = []
+    monkeypatch.setattr(script, "check_outcomes", lambda workers=None: calls.append(workers) or 1)
+    assert script.main(["--check"]) == 1 and calls == [None]
+    monkeypatch.setattr(sys, "argv", ["env_fingerprint.py"])
+    with pytest.raises(SystemExit):
+        script.main(["--check", "--env-id", "LipmPush-v1"])
+
+
+def test_the_cpu_kind_is_read_from_the_model_name(script, monkeypatch):
+    monkeypatch.setattr(script, "cpu_model", lambda: "AMD EPYC 9R14 96-Core Processor")
+    assert script.cpu_kind() == "AMD EPYC"
+    monkeypatch.setattr(script, "cpu_model", lambda: "Intel(R) Xeon(R) Platinum 8375C CPU @ 2.90GHz")
+    assert script.cpu_kind() == "Intel Xeon"
+    monkeypatch.setattr(script, "cpu_model", lambda: "Apple M3")
+    assert script.cpu_kind() == "Apple M3"
