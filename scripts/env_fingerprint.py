@@ -41,9 +41,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from lipm_push_env.experiments.benchmark import cpu_model, numpy_dispatch_level
 from lipm_push_env.envs.registration import make
-
+from lipm_push_env.experiments.benchmark import cpu_model, numpy_dispatch_level
 
 KNOWN = {
     "4.0.0": {

@@ -39,8 +39,8 @@ _MJ_STEP = re.compile(r"^\s*([\d,]+)\s.*:mj_step\s")
 
 def workload(env_id: str, episodes: int, resets_only: bool) -> int:
     """Run the episodes (or only their resets); return the env steps taken."""
-    from lipm_push_env.experiments.benchmark import zero_action_episodes
     from lipm_push_env.envs.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
 
     env = make(env_id)
     if resets_only:
@@ -84,8 +84,8 @@ class _BytecodeCounter:
 def bytecodes(env_id: str, episodes: int, top: int) -> str:
     """Python bytecodes executed per env step (``sys.settrace`` with opcode events), by module and
     by function: where the interpreter's share of the instructions goes, without valgrind."""
-    from lipm_push_env.experiments.benchmark import zero_action_episodes
     from lipm_push_env.envs.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
 
     env = make(env_id)
     counter = _BytecodeCounter()

@@ -119,8 +119,8 @@ def report(sampler: LineSampler, top: int = 30) -> str:
 
 def sample_episodes(env_id: str, episodes: int, passes: int, interval_s: float) -> LineSampler:
     """Zero-action episodes of seeds 0..episodes-1 (after one warm-up episode), ``passes`` times, sampled."""
-    from lipm_push_env.experiments.benchmark import zero_action_episodes
     from lipm_push_env.envs.registration import make
+    from lipm_push_env.experiments.benchmark import zero_action_episodes
 
     env = make(env_id)
     try:

@@ -1,4 +1,4 @@
-# LipmPush-v1's entry of lipm_push_env/hyperparams/ppo.yaml with gSDE (as results/v1-gsde/pilot.py:
+# LipmPush-v1's entry of lipm_push_env/hyperparams/ppo.yaml with gSDE (as results/v1-gsde/ppo.yaml:
 # a new noise matrix every 64 steps, std 0.5 on both entries at features of unit RMS) and a reward
 # that ranks every failure of the task alike: a stall and a timeout cost as much as a collision
 # (10; v1: stall 5, timeout 0), so stopping in front of a box that had to be pushed no longer pays

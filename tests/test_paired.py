@@ -1,21 +1,19 @@
-"""eval/paired_table.py: the sign test's arithmetic and a table from hand-made episode files."""
+"""lipm-push paired: the sign test's arithmetic and a table from hand-made episode files."""
 
 from __future__ import annotations
 
 import csv
 import json
 import math
+import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from repo_scripts import load_script
+from repo_scripts import ROOT
 
+from lipm_push_env import cli
 from lipm_push_env.experiments.stats import sign_test_p
-
-
-def _script():
-    return load_script("eval/paired_table.py")
 
 
 def test_the_sign_test_is_the_exact_binomial_one():
@@ -38,14 +36,12 @@ def _write(path: Path, policy: str, rows: list[tuple[int, str, bool, str]]) -> s
 
 
 def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
-    script = _script()
     base = _write(tmp_path / "base.csv", "analytic", [(1, "wall", True, "stopped"), (2, "board", False, "collided"),
                                                      (3, "viscous", True, "pushed_through"), (4, "board", False, "stalled")])
     # Wins scenario 2, loses 3 (collides), ties 1 and 4; rows in another order.
     other = _write(tmp_path / "other.csv", "residual", [(4, "board", False, "stalled"), (3, "viscous", False, "collided"),
                                                        (2, "board", True, "stopped"), (1, "wall", True, "stopped")])
-    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"mine={other}"])
-    assert script.main() == 0
+    assert cli.main(["paired", base, f"mine={other}"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[2].startswith("| base: analytic | 50.0% ") and lines[2].endswith("| 0 / 0 | 1.00 |")
     assert lines[3].startswith("| mine | 50.0% ") and "| 75.0% | 1 | 0 | 0 | 1 | 1 / 1 | 1.00 |" in lines[3]
@@ -54,10 +50,12 @@ def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
     with open(tmp_path / "other.csv", newline="", encoding="utf-8") as handle:
         records = [{**r, "seed": int(r["seed"]), "is_success": r["is_success"] == "True"} for r in csv.DictReader(handle)]
     store.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
-    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"mine={store}:residual"])
-    assert script.main() == 0
+    assert cli.main(["paired", base, f"mine={store}:residual"]) == 0
     assert capsys.readouterr().out.splitlines()[3] == lines[3]
     short = _write(tmp_path / "short.csv", "residual", [(1, "wall", True, "stopped")])
-    monkeypatch.setattr(sys, "argv", ["paired_table.py", base, f"short={short}"])
     with pytest.raises(SystemExit, match="other scenarios than the base"):
-        script.main()
+        cli.main(["paired", base, f"short={short}"])
+    # eval/paired_table.py is the same command.
+    wrapper = subprocess.run([sys.executable, str(ROOT / "eval" / "paired_table.py"), base, f"mine={other}"],
+                             capture_output=True, text=True, check=True)
+    assert wrapper.stdout.splitlines()[3] == lines[3]
