@@ -59,10 +59,11 @@ class ActionMapping:
             names = ", ".join(e.name for e in self.entries)
             raise ValueError(f"action must have shape ({self.size},) ({names}), got shape {a.shape}")
         values = a.tolist()
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"action must be finite, got {values}")
-        if any(abs(v) > 1.0 for v in values):
-            raise ValueError(f"action must lie in [-1, 1] in each entry, got {values}")
+        for v in values:
+            if not math.isfinite(v):
+                raise ValueError(f"action must be finite, got {values}")
+            if abs(v) > 1.0:
+                raise ValueError(f"action must lie in [-1, 1] in each entry, got {values}")
         return values
 
     def residual(self, action: Any, params: ActionParams) -> Residual:
