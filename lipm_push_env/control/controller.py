@@ -61,6 +61,7 @@ from lipm_push_env.robot.names import SIDES
 
 from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
 from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles
+from .observer import ForceTare
 from .stopping import STOP_ON_STANCE, StopPlan, plan_stop, push_through_step
 
 HAND_HEIGHT_KP_N_PER_M = 300.0
@@ -276,7 +277,7 @@ class BipedController:
         "mode", "stop_plan", "analytic_plan", "contact_time_s", "contact_step_index", "step_change", "residual",
         "_anchor_x", "_obstacle_x", "_k_arm", "_z_tip", "_f_v", "_step_seen", "_force_cmd", "_stopping", "_yielding",
         "_push_average_n", "_legs_now", "_t_reset", "_updates", "_t", "_k_arm_analytic", "_planned_residual",
-        "_plan_l_stop", "_state", "_state_qpos",
+        "_plan_l_stop", "_state", "_state_qpos", "_tare", "_hand_speed_m_s", "_hand_previous_x",
     )
     """The attributes that change while the controller runs: what :meth:`snapshot` saves, beside
     the plan and the posture solver's warm start. Every other attribute is set once in ``__init__``
@@ -285,7 +286,7 @@ class BipedController:
     CONFIGURATION = (
         "biped", "plan", "period_s", "cog_z_m", "arm_reference", "solver", "gait", "push", "_lead_s", "_arm_kp",
         "_arm_kv", "_arm_nominal_tip", "_arms_of", "_arms", "residual_scope", "_every_decision", "_push_average_gain",
-        "_arm_reference_list",
+        "_arm_reference_list", "_robust_detection", "_tare_gain", "_tare_lag",
     )
     """Attributes fixed at construction (the plan object is replaced on restore, not mutated), and
     the per-update cache of the arms' kinematics (``_arms_of``, ``_arms``), cleared on restore."""
@@ -320,6 +321,10 @@ class BipedController:
         self.period_s = 1.0 / sim.control_rate_hz
         self._push_average_gain = min(self.period_s / PUSH_AVERAGE_S, 1.0)
         """Gain of the push's running average per update (a first-order filter of PUSH_AVERAGE_S)."""
+        self._robust_detection = push.robust_detection
+        self._tare_lag = round(push.tare_lag_s / self.period_s)
+        self._tare_gain = min(self.period_s / push.tare_time_constant_s, 1.0)
+        """Gain of the tare's running mean and variance per update, once its first samples are in."""
         self.cog_z_m = self.biped.ankle_height_m + gait.cog_height_m
         theta = contact_arm_angles(self.biped, arm)
         self.arm_reference = np.array(theta * len(SIDES))
@@ -371,6 +376,14 @@ class BipedController:
         self._stopping = False
         self._yielding = False
         self._push_average_n = 0.0
+        self._hand_speed_m_s = 0.0
+        self._hand_previous_x = math.nan
+        self.restart_tare()
+
+    def restart_tare(self) -> None:
+        """Start the force estimate's tare and noise measurement afresh (at a reset, or when the
+        sensing changes: the simulation calls it when it applies a perturbation)."""
+        self._tare = ForceTare(self._tare_lag)
 
     def snapshot(self) -> dict:
         """A copy of everything that changes while the controller runs (:data:`EPISODE_STATE`, the
@@ -517,22 +530,27 @@ class BipedController:
         t = self._t
         sample = self.plan.pose(t)
         single = sample.support != DOUBLE
-        self._push_average_n += self._push_average_gain * (state.push_force_est_n - self._push_average_n)
+        force = state.push_force_est_n if not self.push.tare else state.push_force_est_n - self._tare.mean_n
+        self._push_average_n += self._push_average_gain * (force - self._push_average_n)
         if self.mode is Mode.WALK:
-            if (
-                state.push_force_est_n >= self.push.contact_threshold_n
-                and single
-                and self.plan.steps[sample.step_index].kind == "walk"
-            ):
+            felt = (
+                self._detect(state.push_force_est_n) if self._robust_detection
+                else state.push_force_est_n >= self.push.contact_threshold_n
+            )
+            if felt and single and self.plan.steps[sample.step_index].kind == "walk":
                 self._on_contact(state, sample)
             return
         step_index = int(sample.step_index)
+        if self.push.walk_on_from_stop:
+            self._track_hand(state)
         if (
             self.mode is Mode.PUSH
             and not self._yielding
-            and self._hand_front_x(state) - self._obstacle_x > self.push.obstacle_motion_threshold_m
+            and self._hand_front_x(state) - self._obstacle_x > self.give_way_threshold_m
         ):
             self._on_give_way(state, sample)
+        elif self.mode is Mode.STAND and self.push.walk_on_from_stop and self._obstacle_yields_to_standing(state):
+            self._walk_on_from_stop(sample)
         elif (
             single
             and step_index != self._step_seen
@@ -547,6 +565,90 @@ class BipedController:
         if self.mode is Mode.PUSH and not single and t >= self.plan.end_time_s:
             self.mode = Mode.STAND
         self._step_seen = step_index if single else self._step_seen
+
+    @property
+    def contact_threshold_n(self) -> float:
+        """The contact detector's threshold now: ``PushParams.contact_threshold_n``, or (with
+        ``noise_sigmas``) ``noise_sigmas`` times the tare's measured noise where that is larger,
+        times the residual's ``contact_threshold_scale`` (or the residual's own threshold, where it
+        sets one) [N]."""
+        direct = self.residual.contact_threshold_n
+        if direct is not None:
+            return direct
+        threshold = self.push.contact_threshold_n
+        if self.push.noise_sigmas > 0:
+            noise = self.push.noise_sigmas * self._tare.std_n
+            threshold = noise if noise > threshold else threshold
+        return threshold * self.residual.contact_threshold_scale
+
+    @property
+    def give_way_threshold_m(self) -> float:
+        """The hand's travel past the touch that shows the obstacle gives way, now:
+        ``PushParams.obstacle_motion_threshold_m`` times the residual's ``give_way_scale`` (or the
+        residual's own threshold, where it sets one) [m]."""
+        direct = self.residual.give_way_threshold_m
+        return self.push.obstacle_motion_threshold_m * self.residual.give_way_scale if direct is None else direct
+
+    @property
+    def force_tare_n(self) -> float:
+        """The offset the tare has measured on the force estimate (0 without the tare) [N]."""
+        return self._tare.mean_n if self.push.tare else 0.0
+
+    @property
+    def force_noise_n(self) -> float:
+        """The force estimate's noise the tare has measured (its running standard deviation) [N]."""
+        return self._tare.std_n
+
+    def _detect(self, force_est_n: float) -> bool:
+        """The robust contact detector (``PushParams.robust_detection``), one update: whether the
+        tared estimate has now stayed at or above :attr:`contact_threshold_n` for
+        ``persistence_updates`` updates, the detector armed ``tare_settle_s`` after the tare
+        started (the contact is taken at the first such update in a walking step). While the
+        estimate stays below it, the tare takes the sample."""
+        tare = self._tare
+        push = self.push
+        armed = tare.samples * self.period_s >= push.tare_settle_s or not push.tare
+        force = force_est_n - tare.mean_n if push.tare else force_est_n
+        if armed and force >= self.contact_threshold_n:
+            tare.above += 1
+            return tare.above >= push.persistence_updates
+        tare.above = 0
+        tare.offer(force_est_n, self._tare_gain, push.tare_gate_sigmas if armed else math.inf)
+        return False
+
+    def _track_hand(self, state: RobotState) -> None:
+        """The running mean of the hand's forward speed (over ``PUSH_AVERAGE_S``), for the walk-on from a stop."""
+        x = self._hand_front_x(state)
+        if self._hand_previous_x == self._hand_previous_x:  # not nan: a previous update to differentiate from
+            speed = (x - self._hand_previous_x) / self.period_s
+            self._hand_speed_m_s += self._push_average_gain * (speed - self._hand_speed_m_s)
+        self._hand_previous_x = x
+
+    def _obstacle_yields_to_standing(self, state: RobotState) -> bool:
+        """Standing after a stop: the give-way was decided where the robot could not walk on at once,
+        or the hand has travelled past the give-way threshold and still moves forward (a board the
+        hand deflects settles; a box that gives way keeps moving)."""
+        if self._yielding:
+            return True
+        travel = self._hand_front_x(state) - self._obstacle_x
+        return travel > self.give_way_threshold_m and self._hand_speed_m_s > self.push.walk_on_speed_m_s
+
+    def _walk_on_from_stop(self, sample) -> None:
+        """Gait initiation into eqs. 31-32's constant-force walking: from standing, the start's ZMP
+        shift sized for the push of the moment, then walking on while pushing (each landing then
+        plans the next step as in push-through). Where the ZMP shift would leave the sole, the
+        robot keeps standing (and tries again at the next update)."""
+        z_b, m = self.gait.cog_height_m, self.biped.robot_mass_kg
+        f_v = float(lipm.cog_force(max(self._push_average_n, 0.0), self._z_tip, z_b))
+        depth = self.plan.walk_on_depth_m(f_v, m)
+        if not 0.0 < depth + f_v / (m * lipm.G / z_b) < 0.5 * self.biped.sole_length_m:
+            return
+        self.plan.walk_on(self._t, f_v, m)
+        self._f_v = f_v
+        self._yielding = True
+        self._stopping = False
+        self.mode = Mode.PUSH_THROUGH
+        self._step_seen = int(sample.step_index)
 
     def _hand_front_x(self, state: RobotState) -> float:
         """World x of the front of the hands (the arm tips plus the hand radius), left arm."""

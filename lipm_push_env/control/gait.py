@@ -768,6 +768,66 @@ class WalkPlan:
             },
         )
 
+    # -- walking on from a stop ----------------------------------------------------------------
+
+    def _walk_on_shift(self, depth_m: float) -> MovingZmpSegment:
+        """The start's ZMP shift of the given depth, from rest above the ankles."""
+        gait = self.gait
+        return MovingZmpSegment(0.0, 0.0, gait.cog_height_m, _bump_coefficients(gait.start_shift_s, -depth_m))
+
+    def walk_on_depth_m(self, f_v_n: float, m_kg: float) -> float:
+        """How far behind the ankles the start's ZMP shift must reach (in the frame where the push
+        acts as a ZMP offset, see :meth:`walk_on`) for the first step against the constant COG
+        force ``f_v_n`` (eqs. 31-32) to end at the periodic orbit's velocity [m].
+
+        The shift's end state is linear in the depth (it starts at rest) and the step's end
+        velocity affine in that state, so two evaluations give it.
+        """
+        gait = self.gait
+        f_v, m = _finite("f_v_n", f_v_n), _finite("m_kg", m_kg)
+
+        def end_velocity(depth: float) -> float:
+            x, v, _ = self._walk_on_shift(depth).state(gait.start_shift_s)
+            return float(ConstantForceSegment(float(x), float(v), gait.cog_height_m, f_v, m).velocity(gait.step_period_s))
+
+        at_zero = end_velocity(0.0)
+        return (self.orbit_velocity_m_s - at_zero) / (end_velocity(1.0) - at_zero)
+
+    def walk_on(self, t_s: float, f_v_n: float, m_kg: float) -> None:
+        """From standing at t_s (the plan's closing rest, feet together): walk on against the
+        constant backward COG force ``f_v_n`` of eqs. 31-32, a gait initiation into push-through.
+
+        Under the force, ``x'' = g/z_b (x - p) - f_v/m`` is the LIPM with its ZMP at
+        ``p + f_v z_b / (m g)``: standing at rest above the ankles the real ZMP is ``f_v z_b/(m g)``
+        behind them, and the start's ZMP shift (:meth:`walk_on_depth_m`'s depth, in that frame)
+        sets the COG moving as at the start from standing (the reported ZMP is that frame's). Then
+        one walking step of duration T under the force (:class:`ConstantForceSegment`), its foot
+        landing where the next step starts on the orbit about the point ``f_v / (m w^2)`` ahead of
+        the new ankle (as :func:`~lipm_push_env.control.stopping.push_through_step` places it),
+        and the closing stop after it, as after a :meth:`replan`. The foot that swung last swings
+        first again.
+        """
+        t_s = _finite("t_s", t_s)
+        i = self._span_index(t_s)
+        span = self._spans[i]
+        if span.support != DOUBLE or span.t1 != math.inf or span.t0 > t_s:
+            raise ValueError(f"t_s = {t_s!r} s is not in the plan's closing rest (from {self.end_time_s!r} s)")
+        gait = self.gait
+        f_v, m = _finite("f_v_n", f_v_n), _finite("m_kg", m_kg)
+        x_f = span.origin_x
+        shift = self._walk_on_shift(self.walk_on_depth_m(f_v, m))
+        t_step = t_s + gait.start_shift_s
+        self._set_spans([*self._spans[:i], *([dataclasses.replace(span, t1=t_s)] if t_s > span.t0 else [])])
+        self._append_double(t_s, t_step, x_f, _CogPath(shift, gait.start_shift_s), self._zmp_path(t_s, shift), span.step_index)
+        x, v, _ = shift.state(gait.start_shift_s)
+        segment = ConstantForceSegment(float(x), float(v), gait.cog_height_m, f_v, m)
+        x_end, v_end = _end_state(segment, gait.step_period_s)
+        pivot = f_v / (m * G / gait.cog_height_m)
+        landing_x = x_f + x_end - pivot + 0.5 * gait.stride_m
+        stance = self._steps[-1].stance if self._steps else FEET[0]
+        self._append_step(t_step, stance, x_f, x_f, landing_x, segment, "walk")
+        self._append_stop(t_step + gait.step_period_s, _other(stance), landing_x, x_f, x_f + x_end, v_end)
+
     # -- replanning --------------------------------------------------------------------------
 
     def replan(self, t_s: float, segment: CogSegment, next_foot_x: float, end_time_s: float | None = None) -> None:

@@ -193,3 +193,69 @@ class ReactionForceObserver:
         (raw_x, raw_z), (fx, fz) = self._raw, self._force
         self._force = force = (fx + alpha * (raw_x - fx), fz + alpha * (raw_z - fz))
         return force[0]
+
+
+class ForceTare:
+    """The force estimate's offset and noise, measured while the hand touches nothing: a running
+    mean and variance of the estimate, and the count of consecutive updates the contact detector
+    has seen above its threshold.
+
+    A robot tares a force estimate that way before it touches anything: the offset of an estimate
+    from joint torques (model errors, friction, sensor drift) is steady over seconds, its noise
+    white at the control rate. Each sample reaches the mean and variance ``lag`` updates late, so
+    the onset of a push (the force rising through the noise before the detector fires) is still
+    held back when the contact is detected, and never taken; the samples the detector sees above
+    its threshold are not offered at all. The first samples are averaged evenly, later ones
+    exponentially (:meth:`add`).
+    """
+
+    __slots__ = ("lag", "samples", "mean_n", "variance_n2", "above", "_pending")
+
+    def __init__(self, lag: int = 0) -> None:
+        if isinstance(lag, bool) or not isinstance(lag, int) or lag < 0:
+            raise ValueError(f"ForceTare.lag must be a whole number >= 0, got {lag!r}")
+        self.lag = lag
+        self.samples = 0
+        self.mean_n = 0.0
+        """The measured offset [N]."""
+        self.variance_n2 = 0.0
+        """The measured variance about it [N^2]."""
+        self.above = 0
+        """Consecutive updates above the contact threshold (their samples are not offered)."""
+        self._pending: list[float] = []
+
+    @property
+    def std_n(self) -> float:
+        """The measured noise, the running standard deviation [N]."""
+        return math.sqrt(self.variance_n2)
+
+    def offer(self, force_n: float, gain: float, gate_sigmas: float = math.inf) -> None:
+        """Hold a sample back for ``lag`` updates, and :meth:`add` the one held longest."""
+        pending = self._pending
+        pending.append(force_n)
+        if len(pending) > self.lag:
+            self.add(pending.pop(0), gain, gate_sigmas)
+
+    def add(self, force_n: float, gain: float, gate_sigmas: float = math.inf) -> None:
+        """Take one sample into an exponentially weighted mean and variance with weight
+        ``max(gain, 1 / samples)`` for the newest (so the first samples average evenly), unless it
+        lies more than ``gate_sigmas`` measured standard deviations from the mean (a 3-sigma gate
+        leaves the variance of white noise ~1.5% low)."""
+        delta = force_n - self.mean_n
+        if delta * delta > gate_sigmas * gate_sigmas * self.variance_n2:
+            return
+        self.samples += 1
+        weight = 1.0 / self.samples
+        weight = gain if gain > weight else weight
+        self.mean_n += weight * delta
+        self.variance_n2 = (1.0 - weight) * (self.variance_n2 + weight * delta * delta)
+
+    def __deepcopy__(self, memo) -> ForceTare:
+        other = ForceTare.__new__(ForceTare)
+        for name in self.__slots__[:-1]:
+            setattr(other, name, getattr(self, name))
+        other._pending = list(self._pending)
+        return other
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, ForceTare) and all(getattr(self, n) == getattr(other, n) for n in self.__slots__)

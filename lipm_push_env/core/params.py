@@ -115,30 +115,62 @@ class PushParams(Params):
     observer_time_constant_s: float = bounded(0.01, gt=0, doc="low-pass time constant of the reaction-force observer [s]")
     use_arm_force: bool = True
     """False: the arm stays compliant after contact and only the walking trajectory changes to stop."""
+    tare: bool = False
+    """True: the controller tares its force estimate while it walks free before contact (a running
+    mean of the estimate, subtracted from it) and measures the estimate's noise there (a running
+    standard deviation); every use of the estimate (the contact detector, the push that sets
+    eqs. 31-32's f_v) takes the tared one. False (v0, v1): the raw estimate."""
+    tare_time_constant_s: float = bounded(0.3, gt=0, doc="time constant of the tare's running mean and variance (the first samples are averaged evenly) [s]")
+    tare_settle_s: float = bounded(0.2, ge=0, doc="the detector is armed this long after the tare starts (the tare takes every sample until then) [s]")
+    tare_gate_sigmas: float = bounded(3.0, gt=0, doc="once armed, the tare takes only samples within this many measured standard deviations of its mean")
+    tare_lag_s: float = bounded(0.1, ge=0, doc="how long a sample is held back before the tare takes it, so that the onset of a push is not taken (rounded to whole control periods) [s]")
+    noise_sigmas: float = bounded(0.0, ge=0, doc="the contact threshold is max(contact_threshold_n, noise_sigmas times the measured noise std) (0: the fixed threshold)")
+    persistence_updates: int = bounded(1, ge=1, doc="consecutive control updates the estimate must stay above the threshold for a contact")
+    walk_on_from_stop: bool = False
+    """True: a robot that has stopped in front of an obstacle walks on again while it pushes once the
+    obstacle gives way (the hand has travelled past the give-way threshold and still moves forward,
+    or the give-way was decided where the robot could not walk on at once). False (v0, v1): it stays."""
+    walk_on_speed_m_s: float = bounded(0.005, gt=0, doc="forward speed of the hand (its running mean) above which a standing robot's obstacle still gives way [m/s]")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.persistence_updates != int(self.persistence_updates):
+            raise ValueError(f"PushParams.persistence_updates must be a whole number, got {self.persistence_updates!r}")
+
+    @property
+    def robust_detection(self) -> bool:
+        """Whether the contact detector differs from the fixed threshold on the raw estimate (v0's, v1's)."""
+        return self.tare or self.noise_sigmas > 0 or self.persistence_updates > 1
 
 
 @dataclasses.dataclass(frozen=True)
 class Residual(Params):
     """Corrections to the analytic controller; the defaults leave it exactly as the paper has it.
 
-    ``k_arm_n_m`` and ``l_stop_m``, when set, replace the analytic values outright (the "direct"
-    ablation: the same controller structure, its two numbers chosen by the agent); the scale and
-    the shift are then not used.
+    ``k_arm_n_m`` and ``l_stop_m`` (and ``give_way_threshold_m``, ``contact_threshold_n``), when
+    set, replace the analytic values outright (the "direct" ablation: the same controller
+    structure, its numbers chosen by the agent); the scales and the shift are then not used.
     """
 
     k_arm_scale: float = bounded(1.0, ge=0, doc="factor on eq. 20's k_arm (dimensionless, never negative)")
     l_stop_shift_m: float = bounded(0.0, doc="shift added to eq. 29's l_stop [m]")
+    give_way_scale: float = bounded(1.0, gt=0, doc="factor on the give-way threshold, the hand's travel past the touch that shows the obstacle gives way (dimensionless)")
+    contact_threshold_scale: float = bounded(1.0, gt=0, doc="factor on the contact detector's threshold (dimensionless)")
     k_arm_n_m: float | None = None
     """The arm spring to use instead of eq. 20's (and eq. 30's) [N/m], > 0; None: the analytic one, scaled."""
     l_stop_m: float | None = None
     """The distance of every foothold after contact ahead of the COG's state at touch-down, instead of
     eq. 29's l_stop (and of the push-through step's foothold) [m]; None: the analytic one, shifted."""
+    give_way_threshold_m: float | None = None
+    """The give-way threshold to use instead of the controller's [m], > 0; None: the controller's, scaled."""
+    contact_threshold_n: float | None = None
+    """The contact threshold to use instead of the controller's [N], > 0; None: the controller's, scaled."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.k_arm_n_m is None and self.l_stop_m is None:
+        if not self.direct:
             return  # the residual case (an env step builds one): nothing direct to check
-        for name, positive in (("k_arm_n_m", True), ("l_stop_m", False)):
+        for name, positive in (("k_arm_n_m", True), ("l_stop_m", False), ("give_way_threshold_m", True), ("contact_threshold_n", True)):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -147,8 +179,11 @@ class Residual(Params):
 
     @property
     def direct(self) -> bool:
-        """Whether the residual replaces the analytic values (:attr:`k_arm_n_m` or :attr:`l_stop_m` set)."""
-        return self.k_arm_n_m is not None or self.l_stop_m is not None
+        """Whether the residual replaces any analytic value (a direct field set)."""
+        return not (
+            self.k_arm_n_m is None and self.l_stop_m is None and self.give_way_threshold_m is None
+            and self.contact_threshold_n is None
+        )
 
 
 @dataclasses.dataclass(frozen=True)

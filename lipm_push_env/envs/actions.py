@@ -31,6 +31,10 @@ class ActionParams(RangeParams):
     l_stop_shift_max_m: float = bounded(0.05, gt=0, doc="a1 = +-1 shifts l_stop by +- this [m]")
     direct_k_arm_range_n_m: tuple[float, float] = bounded((15.0, 1500.0), gt=0, doc="action_mode='direct': (low, high) k_arm that a0 = -1 and +1 set, geometrically between: f_max reached after 1 m to 1 cm of COG travel [N/m]")
     direct_l_stop_range_m: tuple[float, float] = bounded((-0.05, 0.35), doc="action_mode='direct': (low, high) distance of each foothold after contact ahead of the COG at touch-down that a1 = -1 and +1 set, linearly between: from just behind the COG to a long step [m]")
+    give_way_scale_max: float = bounded(8.0, gt=1, doc="v2: a2 = +1 multiplies the give-way threshold by this, a2 = -1 divides it by this (give_way_scale = give_way_scale_max ** a2): 5 mm becomes 0.6-40 mm")
+    contact_threshold_scale_max: float = bounded(4.0, gt=1, doc="v2: a3 = +1 multiplies the contact threshold by this, a3 = -1 divides it by this (contact_threshold_scale = contact_threshold_scale_max ** a3)")
+    direct_give_way_range_m: tuple[float, float] = bounded((0.001, 0.1), gt=0, doc="v2, action_mode='direct': (low, high) give-way threshold that a2 = -1 and +1 set, geometrically between [m]")
+    direct_contact_threshold_range_n: tuple[float, float] = bounded((0.25, 8.0), gt=0, doc="v2, action_mode='direct': (low, high) contact threshold that a3 = -1 and +1 set, geometrically between [N]")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,6 +93,12 @@ class ResidualActions(ActionMapping):
         return Residual(k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m)
 
 
+def _geometric(value_range: tuple[float, float], a: float) -> float:
+    """The value a in [-1, 1] sets geometrically over ``(low, high)``: their geometric mean at 0."""
+    low, high = value_range
+    return math.sqrt(low * high) * (high / low) ** (0.5 * a)
+
+
 class DirectActions(ActionMapping):
     """The action sets k_arm and l_stop themselves: k_arm geometrically over
     ``direct_k_arm_range_n_m``, the foothold distance linearly over ``direct_l_stop_range_m``
@@ -101,8 +111,50 @@ class DirectActions(ActionMapping):
 
     def residual(self, action: Any, params: ActionParams) -> Residual:
         a0, a1 = self.checked(action)
-        (k_low, k_high), (l_low, l_high) = params.direct_k_arm_range_n_m, params.direct_l_stop_range_m
+        return Residual(k_arm_n_m=_geometric(params.direct_k_arm_range_n_m, a0), l_stop_m=_linear(params.direct_l_stop_range_m, a1))
+
+
+def _linear(value_range: tuple[float, float], a: float) -> float:
+    """The value a in [-1, 1] sets linearly over ``(low, high)``: their middle at 0."""
+    low, high = value_range
+    return 0.5 * (low + high) + 0.5 * a * (high - low)
+
+
+class DecisionActions(ActionMapping):
+    """v2's residual: :class:`ResidualActions`' two corrections, and the scales of the controller's
+    two decisions' thresholds, ``give_way_scale = give_way_scale_max ** a2`` (the hand's travel
+    past the touch that shows the obstacle gives way) and ``contact_threshold_scale =
+    contact_threshold_scale_max ** a3`` (the contact detector's). All of them act at every
+    decision; a zero action gives ``Residual()`` exactly."""
+
+    entries = (
+        *ResidualActions.entries,
+        ActionEntry("give_way_scale", "``give_way_scale = give_way_scale_max ** a2`` (default in [1/8, 8])"),
+        ActionEntry("contact_threshold_scale", "``contact_threshold_scale = contact_threshold_scale_max ** a3`` (default in [1/4, 4])"),
+    )
+
+    def residual(self, action: Any, params: ActionParams) -> Residual:
+        a0, a1, a2, a3 = self.checked(action)
         return Residual(
-            k_arm_n_m=math.sqrt(k_low * k_high) * (k_high / k_low) ** (0.5 * a0),
-            l_stop_m=0.5 * (l_low + l_high) + 0.5 * a1 * (l_high - l_low),
+            k_arm_scale=params.k_arm_scale_max**a0, l_stop_shift_m=a1 * params.l_stop_shift_max_m,
+            give_way_scale=params.give_way_scale_max**a2, contact_threshold_scale=params.contact_threshold_scale_max**a3,
+        )
+
+
+class DirectDecisionActions(ActionMapping):
+    """v2's direct ablation: :class:`DirectActions`' k_arm and l_stop, and both thresholds set
+    geometrically over ``direct_give_way_range_m`` and ``direct_contact_threshold_range_n``."""
+
+    entries = (
+        *DirectActions.entries,
+        ActionEntry("give_way_threshold", "the give-way threshold geometrically over ``direct_give_way_range_m``"),
+        ActionEntry("contact_threshold", "the contact threshold geometrically over ``direct_contact_threshold_range_n``"),
+    )
+
+    def residual(self, action: Any, params: ActionParams) -> Residual:
+        a0, a1, a2, a3 = self.checked(action)
+        return Residual(
+            k_arm_n_m=_geometric(params.direct_k_arm_range_n_m, a0), l_stop_m=_linear(params.direct_l_stop_range_m, a1),
+            give_way_threshold_m=_geometric(params.direct_give_way_range_m, a2),
+            contact_threshold_n=_geometric(params.direct_contact_threshold_range_n, a3),
         )

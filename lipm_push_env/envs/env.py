@@ -323,6 +323,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         l_stop_shift_max_m: float = ActionParams.l_stop_shift_max_m,
         direct_k_arm_range_n_m: tuple[float, float] = ActionParams.direct_k_arm_range_n_m,
         direct_l_stop_range_m: tuple[float, float] = ActionParams.direct_l_stop_range_m,
+        give_way_scale_max: float = ActionParams.give_way_scale_max,
+        contact_threshold_scale_max: float = ActionParams.contact_threshold_scale_max,
+        direct_give_way_range_m: tuple[float, float] = ActionParams.direct_give_way_range_m,
+        direct_contact_threshold_range_n: tuple[float, float] = ActionParams.direct_contact_threshold_range_n,
         success_reward: float = RewardParams.success_reward,
         collision_penalty: float = RewardParams.collision_penalty,
         fall_penalty: float = RewardParams.fall_penalty,
@@ -382,6 +386,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self.action_params = ActionParams(
             k_arm_scale_max=k_arm_scale_max, l_stop_shift_max_m=l_stop_shift_max_m,
             direct_k_arm_range_n_m=_pair(direct_k_arm_range_n_m), direct_l_stop_range_m=_pair(direct_l_stop_range_m),
+            give_way_scale_max=give_way_scale_max, contact_threshold_scale_max=contact_threshold_scale_max,
+            direct_give_way_range_m=_pair(direct_give_way_range_m),
+            direct_contact_threshold_range_n=_pair(direct_contact_threshold_range_n),
         )
         self.rewards = RewardParams(
             success_reward=success_reward, collision_penalty=collision_penalty, fall_penalty=fall_penalty,
@@ -549,8 +556,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             self._measurement = sim.measure()
         self.scenario, self.obstacle, self.perturbation = scenario, obstacle, perturbation
         self.demand = self.task.demand(
-            scenario.obstacle_kind, scenario.obstacle_mass_kg, scenario.friction, self.push.f_max_n,
-            self.outcome_params.give_way_fraction,
+            scenario, self.push.f_max_n, self.outcome_params.give_way_fraction, self.gait.stride_m / self.gait.step_period_s
         )
         self._scenario_options, self._perturbation_options = scenario.as_options(), perturbation.as_options()
         self.start_time_s = self._measurement.time_s
@@ -619,9 +625,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         if status.contact and self._contact_com_x != self._contact_com_x:
             self._contact_com_x = m.com_x_m
         gap = self.gap_m  # read once: the outcome, the reward and the info use it
-        outcome = self._outcome(status, m, collided, fell, gap)
+        outcome, facts = self._outcome(status, m, collided, fell, gap)
         success = self._rules.success(outcome, self.demand)
-        truncated = outcome in self._rules.truncations  # judged at the time limit, which cuts the episode
+        truncated = self._rules.truncated(outcome, facts)  # judged at the time limit, which cuts the episode
         terms = self.task.reward(outcome, success, margin, a, gap, self.rewards)
         obs = self._observations.observe(self, m, status, margin)
         if self.render_mode == "human":
@@ -637,8 +643,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             return 0.0
         return self._measurement.com_x_m - self._contact_com_x
 
-    def _outcome(self, status, m, collided: bool, fell: bool, gap_m: float) -> str | None:
-        """The outcome of the episode at this step under the task's rules, or None while it goes on."""
+    def _outcome(self, status, m, collided: bool, fell: bool, gap_m: float) -> tuple[str | None, StepFacts]:
+        """The outcome of the episode at this step under the task's rules (None while it goes on),
+        and the facts it was judged by."""
         pushing_through = status.mode is Mode.PUSH_THROUGH
         resting = outcomes.at_rest(status.contact, status.support == DOUBLE, pushing_through, m.com_vx_m_s, self.outcome_params)
         self.rest_time_s = self.rest_time_s + self.step_s if resting else 0.0
@@ -646,7 +653,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             collided, fell, self.rest_time_s, pushing_through, bool(status.contact), status.steps_since_contact,
             self.travel_since_contact_m, gap_m, self.demand, self.steps >= self.episode.time_limit_steps,
         )
-        return self._rules.outcome(facts, self.outcome_params)
+        return self._rules.outcome(facts, self.outcome_params), facts
 
     def energies(self, measurement, status) -> tuple[float, float]:
         """:func:`~lipm_push_env.control.controller.orbital_energies` of a measurement under a status, for this robot."""

@@ -193,3 +193,25 @@ class ResponseObservation(ObservationSet):
 def response_values(force_rate_n_s: float, hand_travel_m: float, hand_speed_m_s: float, status) -> list:
     """The entries of :data:`RESPONSE_OBSERVATIONS`, not yet clipped."""
     return [force_rate_n_s, hand_travel_m, hand_speed_m_s, status.plan_l_stop_m, status.plan_l_stop_used_m]
+
+
+DECISION_OBSERVATIONS = (
+    ObservationEntry("push_force_tared_n", -50.0, 50.0, "the sensed push estimate less the controller's tare, the force its decisions read [N]"),
+    ObservationEntry("force_noise_n", 0.0, 5.0, "the estimate's noise the tare has measured before contact (its running standard deviation) [N]"),
+    ObservationEntry("contact_threshold_n", 0.0, 40.0, "the contact detector's threshold now, after the residual [N]"),
+    ObservationEntry("give_way_threshold_m", 0.0, 0.5, "the give-way threshold now (the hand's travel past the touch), after the residual [m]"),
+)
+"""The entries v2 appends: the force the controller's decisions read and the thresholds they use."""
+
+
+class DecisionObservation(ResponseObservation):
+    """v2's observation: v1's (:class:`ResponseObservation`), then :data:`DECISION_OBSERVATIONS`."""
+
+    entries = ResponseObservation.entries + DECISION_OBSERVATIONS
+
+    def values(self, env, measurement, status, zmp_margin_m: float) -> list:
+        controller = env.controller
+        tared = env.sensed_force_n() - controller.force_tare_n
+        return super().values(env, measurement, status, zmp_margin_m) + [
+            tared, controller.force_noise_n, controller.contact_threshold_n, controller.give_way_threshold_m,
+        ]

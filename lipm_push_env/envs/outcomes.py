@@ -91,13 +91,43 @@ def requirement(kind: str, mass_kg: float, friction: float, f_max_n: float, give
     if kind == "viscous":
         return MUST_WALK_ON
     if kind == "sliding":
-        resistance = friction * mass_kg * g
-        if resistance <= give_way_fraction * f_max_n:
-            return MUST_WALK_ON
-        return MUST_STOP if resistance >= f_max_n else EITHER
+        return resistance_requirement(friction * mass_kg * g, f_max_n, give_way_fraction)
     if kind in ("wall", "board"):
         return MUST_STOP
     raise ValueError(f"requirement: unknown obstacle kind {kind!r}")
+
+
+def resistance_requirement(resistance_n: float, f_max_n: float, give_way_fraction: float) -> str:
+    """What an obstacle that resists with ``resistance_n`` demands: walk on where that is at most
+    ``give_way_fraction * f_max`` (the arms can push it and keep a reserve), stop where it is at
+    least ``f_max`` (they cannot), either in between."""
+    if resistance_n <= give_way_fraction * f_max_n:
+        return MUST_WALK_ON
+    return MUST_STOP if resistance_n >= f_max_n else EITHER
+
+
+def scenario_requirement(scenario, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
+    """:func:`requirement` of a :class:`~lipm_push_env.envs.scenarios.Scenario` (v0's and v1's
+    demand: every viscous box must be walked on; the walking speed is not used)."""
+    return requirement(scenario.obstacle_kind, scenario.obstacle_mass_kg, scenario.friction, f_max_n, give_way_fraction)
+
+
+def physical_requirement(scenario, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float, g: float = lipm.G) -> str:
+    """What an obstacle demands from its physics, every kind judged alike (v2): by the force it
+    resists with while the robot walks on at its gait's nominal speed, against the same fractions
+    of f_max (:func:`resistance_requirement`).
+
+    A sliding box resists with its Coulomb friction ``mu m g`` at any speed; a viscous box with
+    ``c v`` at the speed v it is pushed at, so at the walking speed (stride / T, 0.1 m/s by
+    default) ``c v_walk``: a box of 200 N s/m resists with 20 N there, more than the arms' 15 N,
+    and must be stopped at, as a heavy box must. A wall and a board must be stopped at.
+    """
+    kind = scenario.obstacle_kind
+    if kind == "viscous":
+        return resistance_requirement(scenario.damping_n_s_m * walking_speed_m_s, f_max_n, give_way_fraction)
+    if kind == "sliding":
+        return resistance_requirement(scenario.friction * scenario.obstacle_mass_kg * g, f_max_n, give_way_fraction)
+    return requirement(kind, scenario.obstacle_mass_kg, scenario.friction, f_max_n, give_way_fraction, g)
 
 
 def at_rest(contact: bool, double_support: bool, pushing_through: bool, com_vx_m_s: float, params: OutcomeParams) -> bool:
@@ -216,6 +246,10 @@ class OutcomeRules:
         """The outcome at this step, or None while the episode goes on."""
         raise NotImplementedError
 
+    def truncated(self, outcome: str | None, facts: StepFacts) -> bool:
+        """Whether the episode ends by truncation (judged at the time limit) rather than termination."""
+        return outcome in self.truncations
+
     def success(self, outcome: str | None, demand: str) -> bool:
         raise NotImplementedError
 
@@ -251,3 +285,47 @@ class TaskRules(OutcomeRules):
 
     def success(self, outcome: str | None, demand: str) -> bool:
         return task_success(outcome, demand)
+
+
+def resumable_task_outcome(facts: StepFacts, params: OutcomeParams) -> str | None:
+    """The ``"resumable"`` rules (v2): :func:`task_outcome`'s, for a robot that can walk on again
+    after it has stopped. A rest in front of an obstacle that must be walked on ends nothing yet;
+    at the time limit a robot at rest (for ``rest_hold_s``) is "stalled", one that walked on since
+    contact (``walk_on_steps`` steps, ``walk_on_travel_m`` of COG travel) "pushed_through", else it
+    is a "timeout". A rest where a stop is allowed ends the episode as before: "stopped" within
+    reach, "stalled" out of it.
+    """
+    if facts.demand not in REQUIREMENTS:
+        raise ValueError(f"demand must be one of {REQUIREMENTS}, got {facts.demand!r}")
+    if facts.collided:
+        return COLLIDED
+    if facts.fell:
+        return FELL
+    resting = facts.rest_time_s >= params.rest_hold_s
+    if resting and facts.demand != MUST_WALK_ON:
+        return STOPPED if 0.0 <= facts.gap_m <= params.stop_gap_max_m else STALLED
+    if facts.last_step:
+        if resting:
+            return STALLED
+        walked_on = (
+            facts.contact and facts.steps_since_contact >= params.walk_on_steps
+            and facts.travel_since_contact_m >= params.walk_on_travel_m
+        )
+        return PUSHED_THROUGH if walked_on else TIMEOUT
+    return None
+
+
+class ResumableTaskRules(OutcomeRules):
+    """``"resumable"`` (v2): :func:`resumable_task_outcome` and :func:`task_success`; the endings
+    at the time limit (a walk-on, a stall there, a timeout) are truncations."""
+
+    name = "resumable"
+
+    def outcome(self, facts: StepFacts, params: OutcomeParams) -> str | None:
+        return resumable_task_outcome(facts, params)
+
+    def success(self, outcome: str | None, demand: str) -> bool:
+        return task_success(outcome, demand)
+
+    def truncated(self, outcome: str | None, facts: StepFacts) -> bool:
+        return outcome in (TIMEOUT, PUSHED_THROUGH) or (outcome == STALLED and facts.last_step)

@@ -15,8 +15,20 @@ from collections.abc import Callable, Mapping
 from lipm_push_env.control.controller import RESIDUAL_SCOPES
 
 from . import outcomes
-from .actions import ACTION_MODES, ActionMapping, DirectActions, ResidualActions
-from .observations import BaseObservation, ObservationSet, ResponseObservation
+from .actions import (
+    ACTION_MODES,
+    ActionMapping,
+    DecisionActions,
+    DirectActions,
+    DirectDecisionActions,
+    ResidualActions,
+)
+from .observations import (
+    BaseObservation,
+    DecisionObservation,
+    ObservationSet,
+    ResponseObservation,
+)
 from .rewards import reward_terms
 
 
@@ -31,8 +43,10 @@ class TaskSpec:
         rules: the outcome and success rules.
         residual_scope: where the controller reads the residual
             (:data:`~lipm_push_env.control.controller.RESIDUAL_SCOPES`).
-        demand: what an obstacle demands of the robot, from its physics
-            (:func:`~lipm_push_env.envs.outcomes.requirement`'s signature).
+        demand: what an obstacle demands of the robot, from its physics:
+            ``demand(scenario, f_max_n, give_way_fraction, walking_speed_m_s)``
+            (:func:`~lipm_push_env.envs.outcomes.scenario_requirement`,
+            :func:`~lipm_push_env.envs.outcomes.physical_requirement`).
         reward: the reward's terms of one step (:func:`~lipm_push_env.envs.rewards.reward_terms`'s signature).
     """
 
@@ -41,7 +55,7 @@ class TaskSpec:
     actions: Mapping[str, ActionMapping]
     rules: outcomes.OutcomeRules
     residual_scope: str
-    demand: Callable[..., str] = outcomes.requirement
+    demand: Callable[..., str] = outcomes.scenario_requirement
     reward: Callable[..., dict] = reward_terms
 
     def __post_init__(self) -> None:
@@ -70,7 +84,16 @@ V1 = TaskSpec(
 """``LipmPush-v1``: the residual at every decision, success as the task demands it, the estimates
 as sensed and the obstacle's response in the observation (27 entries)."""
 
-TASKS = {spec.name: spec for spec in (V0, V1)}
+V2 = TaskSpec(
+    name="v2", observation=DecisionObservation, actions={"residual": DecisionActions(), "direct": DirectDecisionActions()},
+    rules=outcomes.ResumableTaskRules(), residual_scope="every_decision", demand=outcomes.physical_requirement,
+)
+"""``LipmPush-v2``: v1's residual and two more entries that scale the controller's decisions (the
+give-way and contact thresholds), the thresholds and the tared force in the observation (31
+entries), every obstacle's demand from its resistance at the walking speed, and rules under which
+a robot that stopped may still walk on."""
+
+TASKS = {spec.name: spec for spec in (V0, V1, V2)}
 """Each task version's name -> its spec."""
 
 

@@ -239,6 +239,7 @@ class Simulation:
             observer.dynamics_scale = 1.0 / perturbation.robot_mass_scale
         self.perturbation = perturbation
         self._sensing = None if perturbation.senses_exactly else Sensing(perturbation, self.period_s, rng)
+        self.controller.restart_tare()  # the estimate the tare measured is gone with the old sensing
         mujoco.mj_forward(self.model, self.data)
 
     def settle_noise(self) -> None:
