@@ -210,7 +210,7 @@ def test_the_episode_function_runs_v1_baselines_and_named_constants():
     assert played.outcome == analytic.outcome and played.episode_steps == analytic.episode_steps
     with pytest.raises(ValueError, match="policy_name must be one of"):
         run_episode("grid-2", scenario, 5, False, env_id=ENV_ID_V1, constants={"grid-1": (0.0, 0.0)})
-    with pytest.raises(ValueError, match="a constant action must be two numbers in \\[-1, 1\\]"):
+    with pytest.raises(ValueError, match="a constant action must be 2 numbers in \\[-1, 1\\]"):
         run_episode("bad", scenario, 5, False, env_id=ENV_ID_V1, constants={"bad": (2.0, 0.0)})
     with pytest.raises(ValueError, match="env_id must be one of"):
         run_episode("analytic", scenario, 5, False, env_id="LipmPush-v9")

@@ -62,7 +62,7 @@ from lipm_push_env.sim.simulation import Simulation
 from . import outcomes
 from .actions import ACTION_MODES, ActionParams
 from .outcomes import TIMEOUT, OutcomeParams, StepFacts
-from .registration import ENV_ID, ENV_ID_V1, MAX_EPISODE_STEPS, VERSIONS  # noqa: F401  (re-exported: the ids and the time limit)
+from .registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, MAX_EPISODE_STEPS, VERSIONS  # noqa: F401  (re-exported: the ids and the time limit)
 from .rewards import REWARD_TERMS, RewardParams
 from .scenarios import (
     SCENARIO_KEYS,

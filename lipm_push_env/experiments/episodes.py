@@ -9,9 +9,15 @@ with the policies of :data:`POLICIES`:
 ``analytic``  the paper's controller: the zero action (the residual is exactly ``Residual()``)
 ``no_arm``    the same with ``PushParams(use_arm_force=False)``: the arm stays compliant after
               contact and only the walking trajectory changes to stop
-``constant``  one action played in every step of every episode: the best constant of a grid
-              search on training seeds (:mod:`lipm_push_env.experiments.constant`; the one shipped for the env
+``constant``  one action played in every step of every episode: the best constant of a search
+              on training seeds (:mod:`lipm_push_env.experiments.constant`; the one shipped for the env
               id, or ``constants["constant"]``)
+``tuned``     the analytic controller with its thresholds and gains tuned on training seeds, and a
+              constant residual (v2; :mod:`lipm_push_env.experiments.baselines`)
+``identify``  online identification of the obstacle from the push's response, deciding the give
+              way by rule (v2; :mod:`lipm_push_env.experiments.baselines`)
+``oracle``    told the obstacle and what it demands: the best training constant of its class (v2;
+              privileged)
 ``residual``  a PPO policy trained by :mod:`lipm_push_env.experiments.training`, from a model directory
               (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
 ``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
@@ -57,16 +63,16 @@ import gymnasium as gym
 import numpy as np
 
 from lipm_push_env.core.params import PushParams, params_from
-from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, LipmPushEnv
+from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, ENV_ID_V2, LipmPushEnv
 from lipm_push_env.envs.observations import OBSERVATIONS
 from lipm_push_env.envs.registration import VERSIONS, make
 from lipm_push_env.envs.scenarios import Scenario, ScenarioRanges
 from lipm_push_env.sim.simulation import PeriodLog
 
-from . import evaluation_cli
+from . import baselines, evaluation_cli
 from .results import EpisodeResult
 
-POLICIES = ("analytic", "no_arm", "constant", "residual", "direct")
+POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "oracle", "residual", "direct")
 LEARNED = ("residual", "direct")
 """The policies that load a trained model."""
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
@@ -129,42 +135,40 @@ def trained_policy(model_dir: Path, env: gym.Env, env_id: str, env_kwargs: Mappi
     return _policies[key].predict
 
 
-def _zero_action(obs: np.ndarray) -> np.ndarray:
-    return np.zeros(2, dtype=np.float32)
-
-
-def constant_policy(action: Sequence[float]) -> Callable[[np.ndarray], np.ndarray]:
-    """The policy that plays ``action`` whatever it observes."""
-    played = np.asarray(action, dtype=np.float32)
-    if played.shape != (2,) or not np.all(np.abs(played) <= 1.0):
-        raise ValueError(f"a constant action must be two numbers in [-1, 1], got {list(action)!r}")
-    return lambda obs: played
+def _zero_action(env: gym.Env) -> Callable[[np.ndarray], np.ndarray]:
+    return baselines.constant_policy(np.zeros(env.action_space.shape, dtype=np.float32), env.action_space.shape[0])
 
 
 _CONTACT_ENTRY = [entry.name for entry in OBSERVATIONS].index("contact")
 """Index of the ``contact`` entry in every observation set (v0's entries come first in v1's)."""
 
 
-def from_contact_policy(policy: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
-    """``policy`` from the first observation that shows the contact on; the zero action before it."""
-    zero = np.zeros(2, dtype=np.float32)
+def from_contact_policy(policy: Callable[[np.ndarray], np.ndarray], size: int = 2) -> Callable[[np.ndarray], np.ndarray]:
+    """``policy`` from the first observation that shows the contact on; the zero action (of
+    ``size`` entries) before it."""
+    zero = np.zeros(size, dtype=np.float32)
     return lambda obs: policy(obs) if obs[_CONTACT_ENTRY] > 0.5 else zero
 
 
 def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario) -> Callable[[np.ndarray], np.ndarray]:
+    size = env.action_space.shape[0]
     if constants and policy_name in constants:
-        return constant_policy(constants[policy_name])
+        return baselines.constant_policy(constants[policy_name], size)
     if kind_constants and policy_name in kind_constants:
         by_kind = kind_constants[policy_name]
         if scenario.obstacle_kind not in by_kind:
             raise ValueError(f"kind_constants[{policy_name!r}] has no action for obstacle kind {scenario.obstacle_kind!r} (has {sorted(by_kind)})")
-        return constant_policy(by_kind[scenario.obstacle_kind])
-    if policy_name == "constant":
-        return constant_policy(shipped_constant(env_id)["action"])
+        return baselines.constant_policy(by_kind[scenario.obstacle_kind], size)
+    if policy_name in ("constant", "tuned"):
+        return baselines.constant_policy(baselines.shipped(policy_name, env_id)["action"], size)
+    if policy_name == "oracle":
+        return baselines.oracle_policy(env, env_id)
+    if policy_name == "identify":
+        return baselines.identify_policy(env)
     if policy_name in LEARNED:
         learned_kwargs = {**env_kwargs, "action_mode": "direct"} if policy_name == "direct" else env_kwargs
         return trained_policy(_model_dir(policy_name, model_dir, model_dirs), env, env_id, learned_kwargs)
-    return _zero_action
+    return _zero_action(env)
 
 
 def run_episode(
@@ -193,10 +197,11 @@ def run_episode(
     if env_id not in VERSIONS:
         raise ValueError(f"env_id must be one of {tuple(VERSIONS)}, got {env_id!r}")
     env_kwargs = dict(env_kwargs or {})
-    env = _env(env_id, policy_name == "no_arm", "direct" if policy_name == "direct" else "residual", env_kwargs)
+    played_kwargs = baselines.tuned_env_kwargs(env_id, env_kwargs) if policy_name == "tuned" else env_kwargs
+    env = _env(env_id, policy_name == "no_arm", "direct" if policy_name == "direct" else "residual", played_kwargs)
     act = _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constants, kind_constants, scenario)
     if policy_name in from_contact:
-        act = from_contact_policy(act)
+        act = from_contact_policy(act, env.action_space.shape[0])
     unwrapped: LipmPushEnv = env.unwrapped
     unwrapped.record_periods = True
     options = scenario.as_options()
@@ -270,9 +275,7 @@ def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
 SHIPPED_POLICIES = {ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1"}
 """The trained residual policy shipped inside the package for each env id (model.zip,
 vecnormalize.pkl, run.json); v1's exists once the study has chosen it."""
-SHIPPED_CONSTANTS = {ENV_ID_V1: "policies/constant-v1.json"}
-"""The best constant action of each env id's grid search (:mod:`lipm_push_env.experiments.constant`)."""
-DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400}
+DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400, ENV_ID_V2: 400}
 """Scenarios of the default evaluation set per env id (100 per obstacle kind); each policy runs every one."""
 
 
@@ -282,13 +285,8 @@ def shipped_policy_dir(env_id: str = ENV_ID) -> str:
 
 
 def shipped_constant(env_id: str) -> dict[str, Any]:
-    """The shipped result of ``env_id``'s constant-action grid search (its ``action`` is the best constant)."""
-    if env_id not in SHIPPED_CONSTANTS:
-        raise ValueError(f"no constant action is shipped for {env_id} (only for {sorted(SHIPPED_CONSTANTS)})")
-    path = files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]
-    if not path.is_file():
-        raise ValueError(f"{path} is missing: run 'lipm-push constant --env-id {env_id}' to make it")
-    return json.loads(path.read_text(encoding="utf-8"))
+    """The shipped result of ``env_id``'s constant-action search (its ``action`` is the best constant)."""
+    return baselines.shipped("constant", env_id)
 
 
 def env_scenario_ranges(env_id: str) -> ScenarioRanges:
@@ -297,13 +295,14 @@ def env_scenario_ranges(env_id: str) -> ScenarioRanges:
 
 
 def default_policies(env_id: str) -> list[str]:
-    """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env id."""
-    policies = ["analytic", "no_arm"]
-    if env_id in SHIPPED_CONSTANTS and (files("lipm_push_env") / SHIPPED_CONSTANTS[env_id]).is_file():
-        policies.append("constant")
-    if (files("lipm_push_env") / SHIPPED_POLICIES[env_id] / "model.zip").is_file():
-        policies.insert(1, "residual")
-    return policies
+    """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env
+    id. v0, v1: analytic, the residual, no_arm, the constant; v2: analytic, the residual, the fixed
+    rules (constant, tuned, identify), the oracle, no_arm (a policy whose file is not shipped is left out)."""
+    learned = ["residual"] if env_id in SHIPPED_POLICIES and (files("lipm_push_env") / SHIPPED_POLICIES[env_id] / "model.zip").is_file() else []
+    if env_id == ENV_ID_V2:
+        fixed = [name for name in ("constant", "tuned") if baselines.is_shipped(name, env_id)] + ["identify"]
+        return ["analytic", *learned, *fixed, *(["oracle"] if baselines.is_shipped("oracle", env_id) else []), "no_arm"]
+    return ["analytic", *learned, "no_arm", *(["constant"] if baselines.is_shipped("constant", env_id) else [])]
 
 
 def add_arguments(parser) -> None:

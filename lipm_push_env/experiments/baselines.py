@@ -1,0 +1,97 @@
+"""The fixed rules a control engineer brings, as policies of the evaluation: each one's settings
+shipped as a small JSON file the evaluation reads.
+
+==============  ==================================================================================
+``constant``    one action in every step of every episode, the best over the whole action box on
+                training seeds (:mod:`lipm_push_env.experiments.constant`'s grid, or
+                :mod:`lipm_push_env.experiments.tuning`'s search)
+``tuned``       the analytic controller with its own thresholds and gains tuned on training seeds
+                (:class:`~lipm_push_env.core.params.PushParams` fields) and a constant residual
+                beside them: the best fixed rule (:mod:`lipm_push_env.experiments.tuning`)
+``oracle``      told the obstacle's kind and what its physics demands (privileged: the robot cannot
+                know either), it plays the best constant of that class of obstacles on training
+                seeds; a ceiling, not a baseline a robot could run
+==============  ==================================================================================
+
+The shipped files live in ``lipm_push_env/policies/`` (:data:`SHIPPED`); a missing one is a
+ValueError that names the command that makes it.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping, Sequence
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2
+
+SHIPPED = {
+    "constant": {ENV_ID_V1: "policies/constant-v1.json", ENV_ID_V2: "policies/constant-v2.json"},
+    "tuned": {ENV_ID_V2: "policies/tuned-v2.json"},
+    "oracle": {ENV_ID_V2: "policies/oracle-v2.json"},
+}
+"""Each baseline -> {env id -> its shipped file, relative to the package}."""
+MAKES = {
+    "constant": "lipm-push constant --env-id {env_id} --ship (or lipm-push tune --baseline constant --env-id {env_id} --ship)",
+    "tuned": "lipm-push tune --baseline tuned --env-id {env_id} --ship",
+    "oracle": "lipm-push constant --env-id {env_id} --ship-oracle",
+}
+"""The command that makes each baseline's file."""
+
+
+def shipped_path(baseline: str, env_id: str) -> Path:
+    """Where the package keeps ``baseline``'s file for ``env_id`` (in a source checkout: the file to commit)."""
+    if baseline not in SHIPPED or env_id not in SHIPPED[baseline]:
+        known = {name: sorted(by_env) for name, by_env in SHIPPED.items()}
+        raise ValueError(f"no {baseline} baseline is shipped for {env_id} (shipped: {known})")
+    return Path(str(files("lipm_push_env") / SHIPPED[baseline][env_id]))
+
+
+def is_shipped(baseline: str, env_id: str) -> bool:
+    """Whether ``baseline``'s file exists for ``env_id``."""
+    return env_id in SHIPPED.get(baseline, {}) and shipped_path(baseline, env_id).is_file()
+
+
+def shipped(baseline: str, env_id: str) -> dict[str, Any]:
+    """The contents of ``baseline``'s shipped file for ``env_id``."""
+    path = shipped_path(baseline, env_id)
+    if not path.is_file():
+        raise ValueError(f"{path} is missing: run '{MAKES[baseline].format(env_id=env_id)}' to make it")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def constant_policy(action: Sequence[float], size: int) -> Callable[[np.ndarray], np.ndarray]:
+    """The policy that plays ``action``, ``size`` numbers in [-1, 1], whatever it observes."""
+    played = np.asarray(action, dtype=np.float32)
+    if played.shape != (size,) or not np.all(np.abs(played) <= 1.0):
+        raise ValueError(f"a constant action must be {size} numbers in [-1, 1], got {list(action)!r}")
+    return lambda obs: played
+
+
+def tuned_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the tuned baseline's controller settings: the registered ``push`` group
+    (or the one in ``env_kwargs``) updated with the tuned fields."""
+    import gymnasium as gym
+
+    tuned = shipped("tuned", env_id)
+    base = dict(env_kwargs.get("push", gym.spec(env_id).kwargs.get("push")) or {})
+    return {**env_kwargs, "push": {**base, **tuned["push"]}}
+
+
+def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
+    """The oracle: the best training constant of the episode's (kind, demand) class, read from the
+    env's scenario and demand once it is reset (privileged)."""
+    table = shipped("oracle", env_id)["by_class"]
+    unwrapped = env.unwrapped
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        name = f"{unwrapped.scenario.obstacle_kind}/{unwrapped.demand}"
+        if name not in table:
+            raise ValueError(f"the oracle has no action for obstacle class {name!r} (has {sorted(table)})")
+        return np.asarray(table[name]["action"], dtype=np.float32)
+
+    return act
