@@ -8,6 +8,8 @@ shipped as a small JSON file the evaluation reads.
 ``tuned``       the analytic controller with its own thresholds and gains tuned on training seeds
                 (:class:`~lipm_push_env.core.params.PushParams` fields) and a constant residual
                 beside them: the best fixed rule (:mod:`lipm_push_env.experiments.tuning`)
+``identify``    online identification of the obstacle from the push's response after contact, and
+                the give-way decision from the fit by rule (:class:`IdentifyPolicy`)
 ``oracle``      told the obstacle's kind and what its physics demands (privileged: the robot cannot
                 know either), it plays the best constant of that class of obstacles on training
                 seeds; a ceiling, not a baseline a robot could run
@@ -95,3 +97,51 @@ def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
         return np.asarray(table[name]["action"], dtype=np.float32)
 
     return act
+
+
+class IdentifyPolicy:
+    """The model-based engineer's rule: after contact, identify what the hand pushes against from
+    the push's response (:class:`~lipm_push_env.control.identification.ObstacleIdentifier`: least
+    squares of the tared force on the hand's travel and speed, spring, damper or Coulomb), and take
+    the give-way decision from the fit: give way at once (``give_way_scale`` at its smallest) where
+    the fit says the obstacle yields under a push the arms can keep up at the walking speed, else
+    hold the decision back (at its largest: waiting costs a stopped robot time, not the episode).
+    Once it has decided to give way, it keeps to it. It reads only the observation (the entries a
+    robot has: the tared force, the measured noise, the hand's travel and speed) and the robot's
+    own f_max and walking speed. v2's action only.
+    """
+
+    def __init__(self, env) -> None:
+        from lipm_push_env.control.identification import ObstacleIdentifier
+
+        unwrapped = env.unwrapped
+        names = [entry.name for entry in unwrapped.task.observation.entries]
+        needed = ("contact", "push_force_tared_n", "force_noise_n", "hand_travel_m", "hand_speed_m_s")
+        missing = [name for name in needed if name not in names]
+        if missing or env.action_space.shape != (4,):
+            raise ValueError(f"the identify policy needs v2's observation and action (missing entries {missing})")
+        self._index = {name: names.index(name) for name in needed}
+        self._f_max_n = unwrapped.push.f_max_n
+        self._walking_speed_m_s = unwrapped.gait.stride_m / unwrapped.gait.step_period_s
+        self._identifier = ObstacleIdentifier()
+        self._gave_way = False
+        self.decisions: list = []
+        """Each step's decision after contact (for reports)."""
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        from lipm_push_env.control.identification import GIVE_WAY
+
+        i = self._index
+        if obs[i["contact"]] < 0.5:
+            return np.zeros(4, dtype=np.float32)
+        if not self._gave_way:
+            self._identifier.add(float(obs[i["push_force_tared_n"]]), float(obs[i["hand_travel_m"]]), float(obs[i["hand_speed_m_s"]]))
+            decision = self._identifier.decision(float(obs[i["force_noise_n"]]), self._f_max_n, self._walking_speed_m_s)
+            self.decisions.append(decision)
+            self._gave_way = decision.action == GIVE_WAY
+        return np.array([0.0, 0.0, -1.0 if self._gave_way else 1.0, 0.0], dtype=np.float32)
+
+
+def identify_policy(env) -> Callable[[np.ndarray], np.ndarray]:
+    """A fresh :class:`IdentifyPolicy` for one episode of ``env``."""
+    return IdentifyPolicy(env)

@@ -1,0 +1,97 @@
+"""v2's fixed-rule baselines: the grid over any action size, the per-class best constants, the
+Optuna search (tiny, resumable), the shipped files and the policies built from them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from lipm_push_env import cli
+from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2, make
+from lipm_push_env.envs.scenarios import Scenario
+from lipm_push_env.experiments import baselines, tuning
+from lipm_push_env.experiments.constant import action_size, best_constant, grid_actions
+from lipm_push_env.experiments.episodes import run_episode
+from lipm_push_env.experiments.results import EpisodeResult
+
+
+def test_the_grid_covers_the_action_box_of_any_size():
+    grid = grid_actions(3, 4)
+    assert len(grid) == 81 and grid["grid-0"] == (-1.0,) * 4 and grid["grid-40"] == (0.0,) * 4
+    assert grid_actions(3) == {name: action for name, action in grid_actions(3, 2).items()}
+    assert (action_size("LipmPush-v0"), action_size(ENV_ID_V1), action_size(ENV_ID_V2)) == (2, 2, 4)
+    with pytest.raises(ValueError, match="size must be an integer >= 1"):
+        grid_actions(3, 0)
+
+
+def test_each_kind_and_demand_class_gets_its_own_best_constant():
+    actions = {"zero": (0.0, 0.0), "defer": (0.0, 1.0)}
+    results = []
+    for name, won in (("zero", {("viscous", "walk_on")}), ("defer", {("viscous", "stop"), ("board", "stop")})):
+        for kind, demand in (("viscous", "walk_on"), ("viscous", "stop"), ("board", "stop")):
+            results.append(EpisodeResult.for_episode(
+                name, Scenario(obstacle_kind=kind), 0, outcome="stopped" if (kind, demand) in won else "collided",
+                is_success=(kind, demand) in won, demand=demand, episode_return=0.0, episode_steps=1, sim_time_s=0.1,
+                final_gap_m=0.05, max_push_force_n=1.0, min_zmp_margin_m=0.05,
+            ))
+    found = best_constant(results, actions)
+    assert {name: row["name"] for name, row in found["by_class"].items()} == {
+        "viscous/walk_on": "zero", "viscous/stop": "defer", "board/stop": "defer",
+    }
+
+
+def test_a_baseline_without_its_file_names_the_command_that_makes_it(monkeypatch, tmp_path):
+    monkeypatch.setitem(baselines.SHIPPED, "tuned", {ENV_ID_V2: "policies/no-such-file.json"})
+    assert not baselines.is_shipped("tuned", ENV_ID_V2)
+    with pytest.raises(ValueError, match="lipm-push tune --baseline tuned --env-id LipmPush-v2 --ship"):
+        baselines.shipped("tuned", ENV_ID_V2)
+    with pytest.raises(ValueError, match="no oracle baseline is shipped for LipmPush-v1"):
+        baselines.shipped_path("oracle", ENV_ID_V1)
+    with pytest.raises(ValueError, match="a constant action must be 4 numbers in"):
+        baselines.constant_policy([0.0, 0.0], 4)
+
+
+def _ship(monkeypatch, tmp_path, baseline: str, contents: dict) -> None:
+    path = tmp_path / f"{baseline}.json"
+    path.write_text(json.dumps(contents), encoding="utf-8")
+    monkeypatch.setattr(baselines, "shipped_path", lambda name, env_id, _real=baselines.shipped_path: path if name == baseline else _real(name, env_id))
+
+
+def test_tuned_plays_its_controller_settings_and_its_constant(monkeypatch, tmp_path):
+    _ship(monkeypatch, tmp_path, "tuned", {"action": [0.0, 0.0, 0.0, 0.0], "push": {"obstacle_motion_threshold_m": 0.04}})
+    kwargs = baselines.tuned_env_kwargs(ENV_ID_V2, {})
+    assert kwargs["push"]["obstacle_motion_threshold_m"] == 0.04 and kwargs["push"]["tare"] is True  # on top of v2's
+    scenario = Scenario("board", stiffness_n_m=500.0, contact_phase=0.5)
+    analytic = run_episode("analytic", scenario, 3, False, env_id=ENV_ID_V2)
+    tuned = run_episode("tuned", scenario, 3, False, env_id=ENV_ID_V2)
+    deferred = run_episode("d", scenario, 3, False, env_id=ENV_ID_V2, env_kwargs=kwargs, constants={"d": (0.0,) * 4})
+    assert tuned.replace(policy="d") == deferred and tuned.outcome != analytic.outcome
+
+
+def test_the_oracle_plays_its_class_constant(monkeypatch, tmp_path):
+    _ship(monkeypatch, tmp_path, "oracle", {"by_class": {"board/stop": {"action": [0.0, 0.0, 1.0, 0.0]}}})
+    scenario = Scenario("board", stiffness_n_m=500.0, contact_phase=0.5)
+    oracle = run_episode("oracle", scenario, 3, False, env_id=ENV_ID_V2)
+    played = run_episode("defer", scenario, 3, False, env_id=ENV_ID_V2, constants={"defer": (0.0, 0.0, 1.0, 0.0)})
+    assert oracle.replace(policy="defer") == played
+    with pytest.raises(ValueError, match="the oracle has no action for obstacle class 'wall/stop'"):
+        run_episode("oracle", Scenario("wall"), 3, False, env_id=ENV_ID_V2)
+
+
+def test_the_search_starts_from_the_registered_controller_and_resumes(tmp_path, capsys):
+    out = tmp_path / "tune"
+    found = tuning.search(ENV_ID_V2, "tuned", 2, 4, out, workers=1, progress=False)
+    assert len(found["trials"]) == 2 and found["trials"][0]["params"]["obstacle_motion_threshold_m"] == 0.005
+    assert found["registered"]["successes"] == found["trials"][0]["successes"]
+    assert set(found["push"]) == set(tuning.TUNED_PUSH) and found["action"][2:] == [0.0, 0.0]
+    again = tuning.search(ENV_ID_V2, "tuned", 3, 4, out, workers=1, progress=False)  # one more trial, the two kept
+    assert [t["params"] for t in again["trials"][:2]] == [t["params"] for t in found["trials"]] and len(again["trials"]) == 3
+    constant = tuning.search(ENV_ID_V2, "constant", 2, 4, tmp_path / "c", workers=1, progress=False, start_from=[0.0, 0.0, 1.0, 0.0])
+    assert [t["params"] for t in constant["trials"]] == [{f"a{i}": 0.0 for i in range(4)}, {"a0": 0.0, "a1": 0.0, "a2": 1.0, "a3": 0.0}]
+    assert constant["push"] == {} and len(constant["action"]) == 4
+    with pytest.raises(ValueError, match="baseline must be one of"):
+        tuning.search(ENV_ID_V2, "magic", 2, 4, tmp_path / "x")
+    with pytest.raises(SystemExit, match="trials must be an integer >= 1"):
+        cli.main(["tune", "--baseline", "constant", "--trials", "0", "--out-dir", str(tmp_path / "y")])
