@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import json
 
-import numpy as np
 import pytest
 
 from lipm_push_env import cli
-from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2, make
+from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2
 from lipm_push_env.envs.scenarios import Scenario
 from lipm_push_env.experiments import baselines, tuning
 from lipm_push_env.experiments.constant import action_size, best_constant, grid_actions
