@@ -20,6 +20,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "robustness": ("lipm_push_env.experiments.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
     "constant": ("lipm_push_env.experiments.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
     "tune": ("lipm_push_env.experiments.tuning", "Optuna search on training seeds of the best constant action or the best tuned controller (v2's constant and tuned baselines)"),
+    "audit": ("lipm_push_env.experiments.audit", "which evaluation scenarios some policy solves: a grid of constants in hindsight and the policies of eval folders (the task's feasibility)"),
     "paired": ("lipm_push_env.experiments.paired", "policies evaluated on the same scenarios, paired against a base: success, safety, wins and losses, exact sign test"),
     "oracle": ("lipm_push_env.experiments.oracle", "what knowing the obstacle kind is worth, before contact or from it: privileged per-kind constants vs the baselines on v1"),
 }
