@@ -169,3 +169,9 @@ def test_bad_arguments_are_refused(flag, value):
     setattr(args, flag, value)
     with pytest.raises(SystemExit, match=flag.replace("_", "-")):
         benchmark.run(args)
+
+
+def test_v2_is_timed_against_v1_in_alternate_passes():
+    assert benchmark.TARGETS["LipmPush-v2"].compared_with == "LipmPush-v1"
+    ratios = benchmark.step_time_ratio("LipmPush-v2", "LipmPush-v1", range(3, 4), 2)
+    assert len(ratios) == 2 and all(0.3 < r < 3.0 for r in ratios)

@@ -58,7 +58,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from lipm_push_env.envs.registration import ENV_ID, ENV_ID_V1, make
+from lipm_push_env.envs.registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, make
 
 TARGET_REAL_TIME_FACTOR = 80.0
 TARGET_STEP_OVER_PHYSICS = 2.0
@@ -78,11 +78,16 @@ class Targets:
     """The real-time factor over :data:`SCALE_ENV`'s in the same pass (median over passes), at least."""
     real_time_factor_min: float | None = None
     """The absolute real-time factor (fastest pass), at least; None: no absolute target."""
+    compared_with: str | None = None
+    """Another env id whose env.step this one's is timed against in the same run (alternate passes)."""
+    over_compared_max: float | None = None
+    """env.step's time per step over the compared env's (median over the alternate passes), at most."""
 
 
 TARGETS = {
     ENV_ID: Targets(TARGET_STEP_OVER_PHYSICS, 1.0, TARGET_REAL_TIME_FACTOR),
     ENV_ID_V1: Targets(TARGET_STEP_OVER_PHYSICS, 1.2),
+    ENV_ID_V2: Targets(TARGET_STEP_OVER_PHYSICS, 1.2, compared_with=ENV_ID_V1, over_compared_max=1.1),
 }
 """Each registered env id's targets (the ``--env-id`` choices)."""
 
@@ -224,6 +229,26 @@ def zero_action_episodes(
         physics += simulation.physics_wall_s - physics_0
         control += simulation.control_wall_s - control_0
     return steps, steps * env.unwrapped.dt, wall, LoopSplit(physics, control, wall - physics - control)
+
+
+def step_time_ratio(env_id: str, other_id: str, seeds: range, passes: int) -> list[float]:
+    """Each pass's wall time per env step of ``env_id`` over ``other_id``'s, the two timed in
+    alternate passes over the same seeds' zero-action episodes (which one goes first alternates)."""
+    envs = {name: make(name) for name in (env_id, other_id)}
+    try:
+        for env in envs.values():
+            zero_action_episodes(env, range(seeds.start, seeds.start + 1))  # warm-up: the cached start
+        ratios = []
+        for index in range(passes):
+            per_step = {}
+            for name in (env_id, other_id) if index % 2 == 0 else (other_id, env_id):
+                steps, _, wall, _ = zero_action_episodes(envs[name], seeds)
+                per_step[name] = wall / steps
+            ratios.append(per_step[env_id] / per_step[other_id])
+        return ratios
+    finally:
+        for env in envs.values():
+            env.close()
 
 
 def reference_real_time_factor(env: gym.Env, steps: int = 2000) -> float:
@@ -506,6 +531,13 @@ def run(args: argparse.Namespace) -> int:
     print(f"pinned to core {core}" if core is not None else "could not pin to one core on this platform")
     result = measure(args.episodes, args.seed, args.repeats, args.reference_steps, args.env_id)
     print(report(result, args.top))
+    targets = TARGETS[args.env_id]
+    if targets.compared_with is not None:
+        ratios = step_time_ratio(args.env_id, targets.compared_with, range(args.seed, args.seed + args.episodes), args.repeats)
+        ratio = statistics.median(ratios)
+        met = "met" if ratio <= targets.over_compared_max else "MISSED"
+        print(f"  env.step per step over {targets.compared_with}'s, alternate passes: {ratio:.3f}x (median of "
+              f"{', '.join(f'{r:.3f}' for r in ratios)}; target <= {targets.over_compared_max:g}x: {met})")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result.as_json(), indent=2) + "\n")
