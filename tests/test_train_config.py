@@ -27,7 +27,7 @@ with DEFAULT_CONFIG_PATH.open() as _stream:
 def test_the_default_config_ships_inside_the_package():
     assert DEFAULT_CONFIG_PATH.is_file()
     assert DEFAULT_CONFIG_PATH.parent.parent == Path(lipm_push_env.__file__).parent
-    assert sorted(ENTRIES) == ["LipmPush-v0", "LipmPush-v1", ENV_ID]
+    assert sorted(ENTRIES) == ["LipmPush-v0", "LipmPush-v1", "LipmPush-v2", ENV_ID]
 
 
 @pytest.mark.parametrize("env_id", sorted(ENTRIES))
@@ -54,6 +54,8 @@ def test_lipm_push_v1_is_v0s_hyperparameters_with_less_exploration_noise_least_o
     v0 = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v0")
     expected = v0.replace(env_id="LipmPush-v1", n_timesteps=400_000, log_std_init=-2.3, action_log_std=(-2.3, -4.6))
     assert load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1") == expected
+    v2 = v0.replace(env_id="LipmPush-v2", n_timesteps=400_000, log_std_init=-2.3, action_log_std=(-2.3, -4.6, -1.6, -2.3))
+    assert load_config(DEFAULT_CONFIG_PATH, "LipmPush-v2") == v2
 
 
 def test_a_fresh_model_explores_with_the_entrys_log_std_per_action_entry():

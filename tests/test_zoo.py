@@ -1,5 +1,5 @@
 """rl-baselines3-zoo as a second client of the packaged hyperparameters: it builds the same PPO model
-as ``lipm-push train`` from every entry, and trains LipmPush-v1 from the file as is.
+as ``lipm-push train`` from every entry, and trains LipmPush-v1 and -v2 from the file as is.
 
 rl-zoo3 patches Gymnasium's TimeLimit when imported, so it runs in subprocesses only, never in the
 test process: this file's ``__main__`` builds rl-zoo3's models, ``python -m rl_zoo3.train`` trains.
@@ -120,23 +120,24 @@ def test_rl_zoo3_builds_the_model_lipm_push_train_builds_from_every_entry(zoo_bu
     }
 
 
-def test_rl_zoo3_trains_lipm_push_v1_from_the_packaged_file(tmp_path):
-    config = load_config(DEFAULT_CONFIG_PATH, "LipmPush-v1")
+@pytest.mark.parametrize("env_id", ["LipmPush-v1", "LipmPush-v2"])
+def test_rl_zoo3_trains_the_task_versions_from_the_packaged_file(tmp_path, env_id):
+    config = load_config(DEFAULT_CONFIG_PATH, env_id)
     rollout = config.n_steps * config.n_envs
     # -n 300: one rollout (PPO rounds up) and its update. rl-zoo3's checkpoint every `rollout` env
     # steps saves as the first rollout ends, before the update: the weights training started from.
     run(
         [
-            *(sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "LipmPush-v1"),
+            *(sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", env_id),
             *("--gym-packages", "lipm_push_env", "-conf", str(DEFAULT_CONFIG_PATH), "-n", "300"),
             *("--log-folder", str(tmp_path), "--seed", "0", "--eval-freq", "-1", "--save-freq", str(rollout)),
             *("--num-threads", str(training.TORCH_THREADS), "--device", "cpu", "--verbose", "0"),
         ],
         cwd=tmp_path,
     )
-    run_dir = tmp_path / "ppo" / "LipmPush-v1_1"
-    assert (run_dir / "LipmPush-v1" / "vecnormalize.pkl").is_file()
-    final = PPO.load(run_dir / "LipmPush-v1.zip", device="cpu")
+    run_dir = tmp_path / "ppo" / f"{env_id}_1"
+    assert (run_dir / env_id / "vecnormalize.pkl").is_file()
+    final = PPO.load(run_dir / f"{env_id}.zip", device="cpu")
     start = PPO.load(run_dir / f"rl_model_{rollout}_steps.zip", device="cpu")
     assert (start.num_timesteps, start._n_updates) == (rollout, 0)
     assert_same_policy(start, fresh_model(config))
