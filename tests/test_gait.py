@@ -538,18 +538,3 @@ def test_the_stop_segments_2x2_solve_is_numpys():
     for _ in range(50):
         a, b = rng.normal(size=(2, 2)), rng.normal(size=2)
         assert np.array_equal(_solve_2x2(a, b), np.linalg.solve(a, b))
-
-
-def test_each_segments_velocity_is_its_states_bit_for_bit():
-    """velocity(tau) (UntilRest's search uses it) is state(tau)[1], for a float tau and for arrays."""
-    taus = np.concatenate([[0.0], np.random.default_rng(2).uniform(0.0, 2.0, 300)])
-    for segment in (
-        LipmSegment(-0.05, 0.3, 0.45),
-        PushSegment(0.02, 0.25, 0.45, 40.0, 30.0, x_spring=-0.1),
-        PushSegment(0.02, 0.25, 0.45, 900.0, 30.0),  # w_f^2 < 0: the harmonic regime
-        ConstantForceSegment(-0.04, 0.35, 0.45, 5.0, 30.0),
-    ):
-        assert np.array_equal(segment.velocity(taus), segment.state(taus)[1])
-        for tau in taus[:40]:
-            fast = segment.velocity(float(tau))
-            assert fast == segment.state(float(tau))[1] and type(fast) is float

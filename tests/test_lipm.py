@@ -118,22 +118,6 @@ def test_affine_flow_scalar_path_matches_integration_and_the_array_path(s, rng):
         assert xs[1] == pytest.approx(x, rel=1e-14, abs=1e-15) and vs[1] == pytest.approx(v, rel=1e-14, abs=1e-15)
 
 
-@pytest.mark.parametrize("s", [4.0, 1e-12, 0.0, -1e-12, -9.0])
-def test_affine_velocity_is_affine_flows_velocity_bit_for_bit(s, rng):
-    for t in [0.0, *rng.uniform(0.0, 1.5, 20)]:
-        x0, v0, a = rng.uniform(-0.2, 0.2), rng.uniform(-0.8, 0.8), rng.choice([0.0, rng.uniform(-3.0, 3.0)])
-        assert lipm.affine_velocity(x0, v0, float(t), s, a) == lipm.affine_flow(x0, v0, float(t), s, a)[1]
-
-
-@pytest.mark.parametrize("s", [4.0, 1e-12, 0.0, -1e-12, -9.0])
-def test_the_flow_basis_of_one_regime_is_the_mixed_ones_bit_for_bit(s, rng):
-    """A scalar s takes its regime's functions only; an array of s picks them by np.where: equal."""
-    t = np.concatenate([[0.0], rng.uniform(0.0, 1.5, 200)])
-    one = lipm._flow_basis(s, t)
-    mixed = lipm._flow_basis(np.full_like(t, s), t)
-    assert all(np.array_equal(a, b) for a, b in zip(one, mixed))
-
-
 def test_constant_force_state_matches_integration(rng):
     for _ in range(15):
         x_v, v_v, z_b, m = random_contact(rng)
@@ -462,10 +446,3 @@ def test_validated_checks_scalars_and_arrays_alike_and_takes_a_rule_override():
     with pytest.raises(ValueError, match=r"^x_c must be nonzero"):
         lipm.validated({"x_c": "nonzero"}, x_c=0.0)
     assert lipm.validated(x_c=0.0) == (0.0,)  # finite is all it needs without the override
-
-
-def test_affine_velocity_of_arrays_and_numpy_scalars_is_affine_flows(rng):
-    t = np.concatenate([[0.0], rng.uniform(0.0, 1.5, 50)])
-    for s in (4.0, 0.0, -9.0, np.array([4.0, -9.0, 0.0] * 17)):
-        assert np.array_equal(lipm.affine_velocity(0.1, -0.3, t, s, 0.7), lipm.affine_flow(0.1, -0.3, t, s, 0.7)[1])
-    assert lipm.affine_velocity(0.1, -0.3, np.float64(0.4), np.float64(4.0), 0.7) == lipm.affine_flow(0.1, -0.3, np.float64(0.4), np.float64(4.0), 0.7)[1]

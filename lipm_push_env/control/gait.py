@@ -49,7 +49,6 @@ import numpy as np
 from lipm_push_env.core.lipm import (
     G,
     affine_flow,
-    affine_velocity,
     constant_force_state,
     lipm_state,
     orbit_velocity,
@@ -154,10 +153,6 @@ class LipmSegment:
         x, v = affine_flow(self.x0, self.v0, tau, self._s, 0.0)
         return x, v, self._s * x
 
-    def velocity(self, tau):
-        """``state(tau)[1]`` alone, bit for bit."""
-        return affine_velocity(self.x0, self.v0, tau, self._s, 0.0)
-
 
 class PushSegment:
     """The COG pushed back by the arm spring ``f = k (x - x_spring)`` (eqs. 19, 21-23, 27).
@@ -184,10 +179,6 @@ class PushSegment:
         x = x - self._shift
         return x, v, self.g / self.z_b * x - self.k / self.m * (x - self.x_spring)
 
-    def velocity(self, tau):
-        """``state(tau)[1]`` alone, bit for bit."""
-        return affine_velocity(self.x_c + self._shift, self.v_c, tau, self._s, self._a)
-
 
 class ConstantForceSegment:
     """The COG pushing a moving obstacle with a constant force f_v (eqs. 31-32), ``a = g/z_b x - f_v/m``."""
@@ -201,10 +192,6 @@ class ConstantForceSegment:
         x, v = affine_flow(self.x_v, self.v_v, tau, self._s, self._a)
         return x, v, self._s * x + self._a
 
-    def velocity(self, tau):
-        """``state(tau)[1]`` alone, bit for bit."""
-        return affine_velocity(self.x_v, self.v_v, tau, self._s, self._a)
-
 
 class UntilRest:
     """Another segment until its velocity first reaches zero, then at rest there.
@@ -217,10 +204,8 @@ class UntilRest:
 
     def __init__(self, segment: CogSegment, horizon_s: float, resolution_s: float = 0.005):
         self.segment = segment
-        # The segment's velocity alone where it has one (the package's closed forms), else its state's.
-        velocity = getattr(segment, "velocity", None) or (lambda tau: segment.state(tau)[1])
         taus = np.linspace(0.0, horizon_s, max(2, math.ceil(horizon_s / resolution_s) + 1))
-        v = np.asarray(velocity(taus), dtype=float)
+        v = np.asarray(segment.state(taus)[1], dtype=float)
         crossing = np.flatnonzero((v[:-1] > 0.0) & (v[1:] <= 0.0))
         self.rest_time_s = math.inf
         if crossing.size:
@@ -229,7 +214,7 @@ class UntilRest:
                 middle = 0.5 * (low + high)
                 if middle == low or middle == high:
                     break  # adjacent floats: the interval cannot shrink further
-                low, high = (middle, high) if float(velocity(middle)) > 0.0 else (low, middle)
+                low, high = (middle, high) if float(segment.state(middle)[1]) > 0.0 else (low, middle)
             self.rest_time_s = high
             self.rest_x = float(segment.state(high)[0])
 

@@ -19,7 +19,6 @@ used; its defaults leave the decision exactly as the paper has it.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 
 import numpy as np
@@ -142,14 +141,6 @@ def plan_stop(
     )
 
 
-@functools.lru_cache(maxsize=32)
-def _time_grid(start_s: float, stop_s: float, count: int) -> np.ndarray:
-    """``np.linspace(start_s, stop_s, count)``, read-only, kept: the searches use few distinct grids."""
-    grid = np.linspace(start_s, stop_s, count)
-    grid.flags.writeable = False
-    return grid
-
-
 @dataclasses.dataclass(frozen=True)
 class PushThroughStep:
     """When the current step ends and where the next foot lands, walking on against a push."""
@@ -188,12 +179,9 @@ def push_through_step(
     energy = 0.5 * v**2 - 0.5 * w2 * y**2
     if y < 0.0 and (v <= 0.0 or energy <= 0.0):
         return None
-    taus = _time_grid(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
-    # lipm_state(y, v, taus, z_b, g) without its checks (done above; the grid is ours) and without
-    # affine_flow's a-terms (a = 0: adding +0.0 changes no value, at most a zero's sign, which the
-    # comparisons below cannot see), so the same grid point is found.
-    c, sh = lipm.flow_basis_cs(w2, taus)
-    ys, vs = y * c + v * sh, w2 * y * sh + v * c
+    taus = np.linspace(min_duration_s, max_duration_s, max(2, math.ceil((max_duration_s - min_duration_s) / 0.005) + 1))
+    # The LIPM from (y, v), lipm_state without its checks: its arguments were checked above.
+    ys, vs = lipm.affine_flow(y, v, taus, w2, 0.0)
     reached = np.flatnonzero((vs >= v_nom) & (ys > 0.0))
     if reached.size and reached[0] > 0:
         low, high = float(taus[reached[0] - 1]), float(taus[reached[0]])
@@ -201,8 +189,7 @@ def push_through_step(
             middle = 0.5 * (low + high)
             if middle == low or middle == high:
                 break  # adjacent floats: the interval cannot shrink further
-            # affine_flow's velocity is lipm_state's without its argument checks, done above
-            low, high = (middle, high) if lipm.affine_velocity(y, v, middle, w2, 0.0) < v_nom else (low, middle)
+            low, high = (middle, high) if lipm.affine_flow(y, v, middle, w2, 0.0)[1] < v_nom else (low, middle)
         tau, rejoins = high, True
     else:
         tau, rejoins = (min_duration_s, False) if reached.size else (max_duration_s, False)

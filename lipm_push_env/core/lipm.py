@@ -82,67 +82,39 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
     return tuple(out)
 
 
-def _sinh_ratio(r: np.ndarray, hyperbolic: np.ndarray) -> np.ndarray:
-    """sinh(r)/r where hyperbolic, else sin(r)/r; 1 at r = 0. Accurate to rounding as r -> 0."""
+def _sinh_ratio(r, hyperbolic):
+    """sinh(r)/r where hyperbolic, else sin(r)/r; 1 at r = 0. Accurate to rounding as r -> 0.
+
+    A float r with the math module, an array with numpy (see :func:`_flow_basis`)."""
+    if type(r) is float:
+        return (math.sinh(r) if hyperbolic else math.sin(r)) / r if r > 0 else 1.0
     safe = np.where(r > 0, r, 1.0)
-    if np.ndim(hyperbolic) == 0:  # one regime: only its function (np.where would pick its values)
-        return np.where(r > 0, (np.sinh(safe) if hyperbolic else np.sin(safe)) / safe, 1.0)
     return np.where(r > 0, np.where(hyperbolic, np.sinh(safe), np.sin(safe)) / safe, 1.0)
 
 
-def _flow_basis(s: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _flow_basis(s, t):
     """(C, S, D) with C'' = s C, C(0)=1, C'(0)=0; S = integral of C; D = integral of S.
 
     For s > 0 these are cosh(w t), sinh(w t)/w and (cosh(w t) - 1)/w^2 with w = sqrt(s); for
     s < 0 the cos/sin counterparts; for s = 0 they are 1, t and t^2/2. S and D are written with
     sinh(r)/r-type ratios, which stay accurate as r -> 0, so there is no cancellation near s = 0
     and the three regimes join continuously.
+
+    One s and one t (the control loop's case) are computed with the math module and give floats,
+    arrays with numpy. The two are not interchangeable bit for bit: numpy's cosh and sinh differ
+    from libm's in the last bit for about a quarter of the arguments on the AMD EPYC (numpy X86_V3),
+    and the environment's trajectories are those of this split.
     """
-    if type(t) in _SCALARS and type(s) in _SCALARS:
-        return _flow_basis_scalar(float(s), float(t))
-    c, sh, root, hyperbolic = _flow_basis_cs(s, t)
-    # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
-    return c, sh, 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
-
-
-def flow_basis_cs(s: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(C, S) of the flow basis (see :func:`affine_flow`) for one s over an array of times, bit
-    for bit those :func:`affine_flow` uses, without D: for searches over a grid of times whose
-    affine term is zero. No argument checks."""
-    c, sh, _, _ = _flow_basis_cs(s, t)
-    return c, sh
-
-
-def _flow_basis_cs(s, t):
-    """(C, S, root, hyperbolic) of :func:`_flow_basis`'s array path: C and S without D."""
     hyperbolic = s >= 0
-    root = np.sqrt(np.abs(s)) * t
-    if type(s) in _SCALARS:
-        # One regime for every t (the events' case: times of one segment): only its functions,
-        # the values np.where would have picked.
-        c = np.cosh(root) if hyperbolic else np.cos(root)
+    if type(s) in _SCALARS and type(t) in _SCALARS:
+        t = float(t)
+        root = math.sqrt(abs(float(s))) * t
+        c = math.cosh(root) if hyperbolic else math.cos(root)
     else:
+        root = np.sqrt(np.abs(s)) * t
         c = np.where(hyperbolic, np.cosh(root), np.cos(root))
-    return c, t * _sinh_ratio(root, hyperbolic), root, hyperbolic
-
-
-def _flow_basis_scalar(s: float, t: float) -> tuple[float, float, float]:
-    """:func:`_flow_basis` for one s and one t, with the math module (the control loop's case).
-
-    The ratios sinh(r)/r (sin(r)/r), 1 where r is not > 0, of :func:`_sinh_ratio` at r = root and
-    root/2 are written out: the loop evaluates the plan's COG at every update.
-    """
-    root = math.sqrt(abs(s)) * t
-    half = 0.5 * root
-    if s >= 0:
-        c = math.cosh(root)
-        ratio = math.sinh(root) / root if root > 0 else 1.0
-        half_ratio = math.sinh(half) / half if half > 0 else 1.0
-    else:
-        c = math.cos(root)
-        ratio = math.sin(root) / root if root > 0 else 1.0
-        half_ratio = math.sin(half) / half if half > 0 else 1.0
-    return c, t * ratio, 0.5 * t**2 * half_ratio**2
+    # cosh(r) - 1 = 2 sinh^2(r/2) (and 1 - cos(r) = 2 sin^2(r/2)) keeps D free of cancellation.
+    return c, t * _sinh_ratio(root, hyperbolic), 0.5 * t**2 * _sinh_ratio(0.5 * root, hyperbolic) ** 2
 
 
 def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
@@ -153,20 +125,8 @@ def affine_flow(x0, v0, t, s, a) -> tuple[np.ndarray, np.ndarray]:
     across s = 0. No argument checks: it serves trajectory code that checked its parameters once
     (the public functions of this module check theirs at every call). Floats in, floats out.
     """
-    # Two floats (the control loop's case) go straight to the scalar basis, as _flow_basis sends them.
-    c, sh, d = _flow_basis_scalar(s, t) if type(t) is float and type(s) is float else _flow_basis(s, t)
+    c, sh, d = _flow_basis(s, t)
     return x0 * c + v0 * sh + a * d, s * x0 * sh + v0 * c + a * sh
-
-
-def affine_velocity(x0, v0, t, s, a):
-    """The velocity alone of :func:`affine_flow`, bit for bit (the same basis arithmetic, without
-    the position's terms): for searches of a time by the velocity. Floats in, a float out (with
-    the math module, as for bisections), or arrays, like :func:`affine_flow`."""
-    if type(t) in _SCALARS and type(s) in _SCALARS:
-        c, sh, _ = _flow_basis_scalar(float(s), float(t))
-    else:
-        c, sh, _, _ = _flow_basis_cs(s, t)
-    return s * x0 * sh + v0 * c + a * sh
 
 
 def affine_energy(x, v, s, a) -> np.ndarray:
