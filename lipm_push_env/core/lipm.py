@@ -19,16 +19,14 @@ import numpy as np
 G = 9.81
 """Default gravitational acceleration, m/s^2."""
 
-# Argument name -> (predicate on a float array, what the predicate demands). An argument not
-# listed only has to be finite; a function can tighten a rule for one call (see validated).
+# Rule -> (predicate on a float or a float array, what it demands). Every argument must be finite
+# besides; one not in _RULE_OF_ARGUMENT has to be finite only, and a function can tighten an
+# argument's rule for one call (see validated).
 _RULES = {
-    "finite": (np.isfinite, "finite"),
     "positive": (lambda a: a > 0, "> 0"),
     "nonnegative": (lambda a: a >= 0, ">= 0"),
     "nonzero": (lambda a: a != 0, "nonzero"),
 }
-_SCALAR_RULES = {"finite": math.isfinite, "positive": (0.0).__lt__, "nonnegative": (0.0).__le__, "nonzero": (0.0).__ne__}
-"""The predicates of :data:`_RULES` on one finite float (``(0.0).__lt__(x)`` is ``0 < x``)."""
 _SCALARS = (float, int, np.float64)
 """Argument types taken as one number, checked and computed without numpy arrays."""
 _RULE_OF_ARGUMENT = {
@@ -61,24 +59,18 @@ def validated(rules: dict[str, str] | None = None, **values) -> tuple[np.ndarray
     """
     out = []
     for name, value in values.items():
-        if type(value) in _SCALARS:
-            # Scalars, the control loop's case: the same checks without numpy's array overhead.
-            scalar = float(value)
-            rule = _RULE_OF_ARGUMENT.get(name) if rules is None or name not in rules else rules[name]
-            if not (math.isfinite(scalar) and (rule is None or _SCALAR_RULES[rule](scalar))):
-                if not math.isfinite(scalar):
-                    raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
-                raise ValueError(f"{name} must be {_RULES[rule][1]}, got {value!r}")
-            out.append(np.float64(scalar))
-            continue
-        array = np.asarray(value, dtype=float)
-        if not np.all(np.isfinite(array)):
+        # One number (the control loop's case) is checked as a float, without numpy's array calls.
+        one = type(value) in _SCALARS
+        checked = float(value) if one else np.asarray(value, dtype=float)
+        if not (math.isfinite(checked) if one else np.all(np.isfinite(checked))):
             raise ValueError(f"{name} must be finite (no NaN or infinity), got {value!r}")
-        rule = (rules or {}).get(name, _RULE_OF_ARGUMENT.get(name, "finite"))
-        predicate, demand = _RULES[rule]
-        if not np.all(predicate(array)):
-            raise ValueError(f"{name} must be {demand}, got {value!r}")
-        out.append(array)
+        rule = (rules or {}).get(name, _RULE_OF_ARGUMENT.get(name))
+        if rule is not None:
+            predicate, demand = _RULES[rule]
+            holds = predicate(checked)
+            if not (holds if one else np.all(holds)):
+                raise ValueError(f"{name} must be {demand}, got {value!r}")
+        out.append(np.float64(checked) if one else checked)
     return tuple(out)
 
 

@@ -35,11 +35,10 @@ _BOUND_CHECKS = (("gt", operator.gt, ">"), ("ge", operator.ge, ">="), ("lt", ope
 def _check_value(owner: str, name: str, value: Any, checks: tuple[tuple[Any, float, str], ...]) -> None:
     values = value if isinstance(value, tuple) else (value,)
     for v in values:
-        if not (type(v) is float and v - v == 0.0):  # a finite float passes (an env step builds a Residual)
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
-            if not math.isfinite(v):
-                raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{owner}.{name} must be a number, got {value!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"{owner}.{name} must be finite, got {value!r}")
         for ok, bound, word in checks:
             if not ok(v, bound):
                 raise ValueError(f"{owner}.{name} must be {word} {bound}, got {value!r}")
@@ -136,8 +135,6 @@ class Residual(Params):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.k_arm_n_m is None and self.l_stop_m is None:
-            return  # the residual case (an env step builds one): nothing direct to check
         for name, positive in (("k_arm_n_m", True), ("l_stop_m", False)):
             value = getattr(self, name)
             if value is None:
