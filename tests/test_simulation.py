@@ -147,14 +147,3 @@ def test_loop_arrays_refuse_indices_without_a_view():
     scattered = dataclasses.replace(sim.biped, arm_actuators=sim.biped.arm_actuators[::-1].copy())
     with pytest.raises(ValueError, match="arm_actuators are not consecutive"):
         LoopArrays.of(scattered, sim.data)
-
-
-def test_with_sensed_estimates_is_replace_of_the_four_estimates():
-    from lipm_push_env.control.controller import RobotState
-    from lipm_push_env.sim.simulation import Measurement, with_sensed_estimates
-
-    measurement = Measurement(*(float(i) for i in range(len(Measurement._fields))))
-    sensed = RobotState(0.0, np.zeros(2), np.zeros(2), np.zeros(2), -1.0, -2.0, -3.0, -4.0)
-    replaced = measurement._replace(com_x_m=-1.0, com_z_m=-2.0, com_vx_m_s=-3.0, push_force_est_n=-4.0)
-    fast = with_sensed_estimates(measurement, sensed)
-    assert type(fast) is Measurement and fast == replaced

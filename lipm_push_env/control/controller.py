@@ -156,11 +156,11 @@ class RobotState(NamedTuple):
         taking the views again."""
         a = LoopArrays.of(biped, data) if arrays is None else arrays
         com, root = a.subtree_com, biped.root_body
-        # tuple.__new__ with every field: a NamedTuple's own __new__ is a Python call, one more per update.
-        return tuple.__new__(cls, (
-            data.time, a.qpos.copy(), a.qvel.copy(), a.qfrc_bias.copy(), com.item(root, 0), com.item(root, 2),
-            a.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
-        ))
+        return cls(
+            time_s=data.time, qpos=a.qpos.copy(), qvel=a.qvel.copy(), qfrc_bias=a.qfrc_bias.copy(),
+            com_x_m=com.item(root, 0), com_z_m=com.item(root, 2), com_vx_m_s=a.sensordata.item(biped.com_velocity_adr),
+            push_force_est_n=float(push_force_est_n),
+        )
 
 
 class ControllerStatus(NamedTuple):
@@ -395,30 +395,28 @@ class BipedController:
         analytic = self.analytic_plan
         step_index = int(sample.step_index)
         since = step_index - self.contact_step_index
-        # Every field in ControllerStatus's order through tuple.__new__ (the env reads the status at
-        # every step; a NamedTuple's keyword __new__ is a Python call binding 20 names).
-        return tuple.__new__(ControllerStatus, (
-            self.mode,  # mode
-            self._t,  # time_s
-            step_index,  # step_index
-            float(sample.phase),  # phase
-            sample.support,  # support
-            float(sample.stance_x),  # stance_x_m
-            contact,  # contact
-            self.contact_time_s,  # contact_time_s
-            (since if since > 0 else 0) if contact else 0,  # steps_since_contact: max(0, since)
-            analytic.k_arm_n_m if analytic else 0.0,  # k_arm_n_m
-            analytic.l_stop_m if analytic else 0.0,  # l_stop_m
-            self._arm_gain(),  # k_arm_used_n_m
-            stop_plan.l_stop_m if contact else 0.0,  # l_stop_used_m
-            self._force_cmd,  # push_force_cmd_n
-            stop_plan,  # stop_plan
-            self._anchor_x,  # spring_anchor_x_m
-            self._plan_l_stop[0],  # plan_l_stop_m
-            self._plan_l_stop[1],  # plan_l_stop_used_m
-            self._hand_front_x(self._state) if self._state is not None else math.nan,  # hand_front_x_m
-            self._obstacle_x,  # contact_hand_x_m
-        ))
+        return ControllerStatus(
+            mode=self.mode,
+            time_s=self._t,
+            step_index=step_index,
+            phase=float(sample.phase),
+            support=sample.support,
+            stance_x_m=float(sample.stance_x),
+            contact=contact,
+            contact_time_s=self.contact_time_s,
+            steps_since_contact=max(0, since) if contact else 0,
+            k_arm_n_m=analytic.k_arm_n_m if analytic else 0.0,
+            l_stop_m=analytic.l_stop_m if analytic else 0.0,
+            k_arm_used_n_m=self._arm_gain(),
+            l_stop_used_m=stop_plan.l_stop_m if contact else 0.0,
+            push_force_cmd_n=self._force_cmd,
+            stop_plan=stop_plan,
+            spring_anchor_x_m=self._anchor_x,
+            plan_l_stop_m=self._plan_l_stop[0],
+            plan_l_stop_used_m=self._plan_l_stop[1],
+            hand_front_x_m=self._hand_front_x(self._state) if self._state is not None else math.nan,
+            contact_hand_x_m=self._obstacle_x,
+        )
 
     def _arm_gain(self) -> float:
         """The arm spring's gain now: k_arm fixed at contact, or (every decision) the analytic
@@ -501,7 +499,7 @@ class BipedController:
         self._state, self._state_qpos = state, state.qpos.tolist()
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
-        return tuple.__new__(ActuatorCommand, (setpoint, rate, self._arm_torques(state)))  # as in RobotState.read
+        return ActuatorCommand(setpoint, rate, self._arm_torques(state))
 
     # -- contact, stop and push-through --------------------------------------------------------
 

@@ -681,11 +681,10 @@ class WalkPlan:
             )
             left, right = feet
             feet = (swing, right) if left is None else (left, swing)
-        # tuple.__new__ with every field: the NamedTuple's own __new__ is one more Python call per update.
-        return tuple.__new__(GaitPose, (
-            t, span.origin_x + x, v, (t - span.step_t0) / span.step_duration, span.step_index, span.support,
-            span.origin_x, feet,
-        ))
+        return GaitPose(
+            t=t, cog_x=span.origin_x + x, cog_v=v, phase=(t - span.step_t0) / span.step_duration,
+            step_index=span.step_index, support=span.support, stance_x=span.origin_x, feet=feet,
+        )
 
     def _sample_scalar(self, t: float) -> GaitSample:
         if not 0.0 <= t < math.inf:

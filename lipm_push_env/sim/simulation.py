@@ -85,12 +85,11 @@ class Measurement(NamedTuple):
 
 def with_sensed_estimates(measurement: Measurement, sensed) -> Measurement:
     """``measurement`` with its COM state and push estimate replaced by those the robot sensed
-    (a :class:`~lipm_push_env.control.controller.RobotState`): ``_replace`` of the four, in one
-    ``tuple.__new__`` (the env observes through it at every step)."""
-    m = measurement
-    return tuple.__new__(Measurement, (
-        m[0], sensed.com_x_m, sensed.com_z_m, sensed.com_vx_m_s, *m[4:9], sensed.push_force_est_n, *m[10:],
-    ))
+    (a :class:`~lipm_push_env.control.controller.RobotState`)."""
+    return measurement._replace(
+        com_x_m=sensed.com_x_m, com_z_m=sensed.com_z_m, com_vx_m_s=sensed.com_vx_m_s,
+        push_force_est_n=sensed.push_force_est_n,
+    )
 
 
 class PeriodLog:
