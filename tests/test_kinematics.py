@@ -174,33 +174,8 @@ def test_posture_solver_converges_from_its_last_solution(robot):
         PostureSolver(model, biped, theta * 2, iterations=0)
 
 
-def test_the_posture_solvers_legs_are_leg_angles_bit_for_bit(robot):
-    """PostureSolver.leg_angles inlines leg_angles for a level pelvis and level feet: the same bits."""
-    model, biped = robot
-    solver = PostureSolver(model, biped, (0.0,) * 4, iterations=1)
-    for rng, pelvis in _random_pelvis_poses(8, (0.45, 0.62), 0.0):
-        hip_x, hip_z = pelvis[0] + biped.hip_offset_m[0], pelvis[1] + biped.hip_offset_m[1]
-        feet = [(pelvis[0] + rng.uniform(-0.3, 0.3), rng.uniform(0.0, 0.1)) for _ in SIDES]
-        for clamp in (False, True):
-            try:
-                expected = sum((leg_angles(hip_x, hip_z, fx, fz, biped.thigh_m, biped.shin_m, clamp=clamp) for fx, fz in feet), ())
-            except ValueError:
-                with pytest.raises(ValueError, match="outside the reach"):
-                    solver.leg_angles(pelvis[0], pelvis[1], feet, clamp)
-                continue
-            assert solver.leg_angles(pelvis[0], pelvis[1], feet, clamp) == expected
-    # The clamp's cases: a foot out of reach (stretched leg), one at the hip (legs of equal length
-    # fold to it within reach), a NaN (clamped to -1 as two_link_ik clamps it).
-    hip_x, hip_z = 0.1 + biped.hip_offset_m[0], 0.5 + biped.hip_offset_m[1]
-    for feet in ([(hip_x + 2.0, 0.0), (hip_x, hip_z - 1e-3)], [(math.nan, 0.0), (hip_x, 0.0)]):
-        expected = sum((leg_angles(hip_x, hip_z, fx, fz, biped.thigh_m, biped.shin_m, clamp=True) for fx, fz in feet), ())
-        assert repr(solver.leg_angles(0.1, 0.5, feet, True)) == repr(expected)  # repr: NaN equals NaN
-        with pytest.raises(ValueError, match="outside the reach"):
-            solver.leg_angles(0.1, 0.5, feet, False)
-
-
 def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
-    """BipedController.ankles_x (inline, x only) is leg_ankle_position's x, bit for bit, and MuJoCo's."""
+    """BipedController.ankles_x is MuJoCo's ankle axes' x."""
     from lipm_push_env.sim.simulation import Simulation
 
     sim = Simulation(1)
@@ -208,26 +183,6 @@ def test_the_controllers_ankles_are_the_legs_forward_kinematics(robot):
     for rng, pelvis in _random_pelvis_poses(9, (0.4, 0.7), 0.3):
         legs = rng.uniform(-1.0, 0.5, 6)
         _place(model, biped, data, pelvis, legs)
-        hip_x = pelvis[0] - biped.pelvis_offset_m[0] + biped.pelvis_offset_m[0] + biped.hip_offset_m[0]
-        hip_z = pelvis[1] - biped.pelvis_offset_m[1] + biped.pelvis_offset_m[1] + biped.hip_offset_m[1]
         ankles = sim.controller.ankles_x(data.qpos)
         for i, side in enumerate(SIDES):
-            x, _ = leg_ankle_position(hip_x, hip_z, legs[3 * i : 3 * i + 3].tolist(), biped.thigh_m, biped.shin_m, pelvis[2])
-            assert ankles[i] == x
             assert ankles[i] == pytest.approx(data.xanchor[model.joint(names.leg_joint(side, "ankle")).id][0], abs=1e-12)
-
-
-def test_the_posture_solvers_one_write_com_is_the_two_write_one(robot):
-    """With root, arms and legs consecutive in qpos (the biped's layout), com() writes them in one
-    go: the same COM, bit for bit, as writing root and legs apart."""
-    model, biped = robot
-    theta = contact_arm_angles(biped, ArmParams())
-    fast = PostureSolver(model, biped, theta * 2, iterations=1)
-    slow = PostureSolver(model, biped, theta * 2, iterations=1)
-    assert fast._arms_between is not None
-    slow._arms_between = None
-    for rng, pelvis in _random_pelvis_poses(6, (0.45, 0.62), 0.0):
-        feet = [(pelvis[0] + rng.uniform(-0.2, 0.2), rng.uniform(0.0, 0.05)) for _ in SIDES]
-        legs = fast.leg_angles(pelvis[0], pelvis[1], feet, clamp=True)
-        assert fast.com(pelvis[0], pelvis[1], legs) == slow.com(pelvis[0], pelvis[1], legs)
-        assert np.array_equal(fast._data.qpos, slow._data.qpos)

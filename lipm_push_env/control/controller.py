@@ -60,7 +60,7 @@ from lipm_push_env.robot.model import Biped
 from lipm_push_env.robot.names import SIDES
 
 from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
-from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles
+from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
 from .stopping import STOP_ON_STANCE, StopPlan, plan_stop, push_through_step
 
 HAND_HEIGHT_KP_N_PER_M = 300.0
@@ -463,17 +463,13 @@ class BipedController:
     def _ankles_x(self, q: list[float]) -> tuple[float, float]:
         """:meth:`ankles_x` of qpos as a list (list slices: cheaper than numpy slices)."""
         b = self.biped
-        px, _, pitch = q[b.slices.root_qpos]
+        px, pz, pitch = q[b.slices.root_qpos]
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
-        left_hip, left_knee, _, right_hip, right_knee, _ = q[b.slices.leg_qpos]
-        thigh, shin = b.thigh_m, b.shin_m
-        # leg_ankle_position(hip_x, hip_z, leg, thigh, shin, pitch)[0] of each leg, bit for bit: the
-        # x alone, inline (the loop needs it at every update).
-        left, right = pitch + left_hip, pitch + right_hip
-        return (
-            hip_x + thigh * math.sin(left) + shin * math.sin(left + left_knee),
-            hip_x + thigh * math.sin(right) + shin * math.sin(right + right_knee),
-        )
+        hip_z = pz + b.pelvis_offset_m[1] + b.hip_offset_m[1]
+        legs = q[b.slices.leg_qpos]
+        left = leg_ankle_position(hip_x, hip_z, legs[:3], b.thigh_m, b.shin_m, pitch)
+        right = leg_ankle_position(hip_x, hip_z, legs[3:], b.thigh_m, b.shin_m, pitch)
+        return left[0], right[0]
 
     def reset(self, t_s: float = 0.0) -> None:
         """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""

@@ -35,9 +35,7 @@ def two_link_ik(x: float, z: float, l1: float, l2: float, bend: int, clamp: bool
     reach2 = x * x + z * z
     cos_a2 = (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
     if clamp:
-        # min(1.0, max(-1.0, cos_a2)) in comparisons (the builtins cost more than the IK's arithmetic).
-        cos_a2 = cos_a2 if cos_a2 > -1.0 else -1.0
-        cos_a2 = cos_a2 if cos_a2 < 1.0 else 1.0
+        cos_a2 = min(1.0, max(-1.0, cos_a2))  # NaN (a NaN target) to -1
     elif not -1.0 <= cos_a2 <= 1.0:
         raise ValueError(
             f"target ({x:.4f}, {z:.4f}) m is {math.sqrt(reach2):.4f} m away, outside the reach "
@@ -128,17 +126,6 @@ class PostureSolver:
         self._root, self._legs = biped.slices.root_qpos, biped.slices.leg_qpos
         self._hip_offset = (float(biped.hip_offset_m[0]), float(biped.hip_offset_m[1]))
         self._pelvis_offset = (float(biped.pelvis_offset_m[0]), float(biped.pelvis_offset_m[1]))
-        root, arms, legs = self._root, biped.slices.arm_qpos, self._legs
-        consecutive = all(isinstance(ix, slice) and ix.step in (None, 1) for ix in (root, arms, legs)) and (
-            root.stop == arms.start and arms.stop == legs.start
-        )
-        self._arms_between = tuple(self._qpos[arms].tolist()) if consecutive else None
-        """The arms' held angles where qpos holds root, arms and legs in a row (:meth:`com` writes
-        the three in one go); None otherwise."""
-        self._root_to_legs = self._qpos[root.start:legs.stop] if consecutive else None
-        thigh, shin = biped.thigh_m, biped.shin_m
-        # two_link_ik's (reach2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), its products computed once.
-        self._leg_lengths = (thigh, shin, thigh * thigh, shin * shin, 2.0 * thigh * shin)
         self._com = self._data.subtree_com[biped.root_body]
         mujoco.mj_kinematics(model, self._data)
         mujoco.mj_comPos(model, self._data)
@@ -163,33 +150,17 @@ class PostureSolver:
         ``clamp``: see :func:`leg_angles`."""
         hip_dx, hip_dz = self._hip_offset
         hip_x, hip_z = pelvis_x + hip_dx, pelvis_z + hip_dz
-        thigh, shin, thigh2, shin2, twice = self._leg_lengths
-        angles = ()
-        for ankle_x, ankle_z in feet:
-            # leg_angles(hip_x, hip_z, ankle_x, ankle_z, thigh, shin, clamp=clamp), both pitches 0,
-            # with two_link_ik(x, z, thigh, shin, bend=-1, clamp) written out, bit for bit (the
-            # posture solver runs it twice per control update; the calls cost more than the math).
-            x, z = ankle_x - hip_x, ankle_z - hip_z
-            cos_knee = (x * x + z * z - thigh2 - shin2) / twice
-            if not -1.0 <= cos_knee <= 1.0:
-                if not clamp:
-                    two_link_ik(x, z, thigh, shin, -1)  # raises its ValueError, naming the target
-                cos_knee = 1.0 if cos_knee > 1.0 else -1.0  # NaN to -1.0, as two_link_ik's clamp does
-            knee = -math.acos(cos_knee)
-            thigh_angle = math.atan2(z, x) - math.atan2(shin * math.sin(knee), thigh + shin * math.cos(knee)) + 0.5 * math.pi
-            angles += (thigh_angle, knee, 0.0 - thigh_angle - knee)
-        return angles
+        thigh, shin = self._biped.thigh_m, self._biped.shin_m
+        (left_x, left_z), (right_x, right_z) = feet
+        left = leg_angles(hip_x, hip_z, left_x, left_z, thigh, shin, clamp=clamp)
+        return left + leg_angles(hip_x, hip_z, right_x, right_z, thigh, shin, clamp=clamp)
 
     def com(self, pelvis_x: float, pelvis_z: float, legs) -> tuple[float, float]:
         """Kinematic COM (x, z) of the upright posture with the pelvis at (pelvis_x, pelvis_z)."""
         offset_x, offset_z = self._pelvis_offset
-        root = (pelvis_x - offset_x, pelvis_z - offset_z, 0.0)
-        if self._arms_between is None:
-            q = self._qpos
-            q[self._root] = root
-            q[self._legs] = legs
-        else:  # root, arms, legs consecutive in qpos: one write (the arms' held angles between)
-            self._root_to_legs[:] = root + self._arms_between + tuple(legs)
+        q = self._qpos
+        q[self._root] = (pelvis_x - offset_x, pelvis_z - offset_z, 0.0)
+        q[self._legs] = legs
         mujoco.mj_kinematics(self._model, self._data)
         mujoco.mj_comPos(self._model, self._data)
         return self._com.item(0), self._com.item(2)
