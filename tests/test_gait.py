@@ -490,31 +490,6 @@ def test_replan_rejects_an_end_before_now():
         plan.replan(t_s, LipmSegment(0.0, 0.2, PAPER.cog_height_m), step.landing_x, end_time_s=t_s)
 
 
-def test_each_cog_paths_scalar_state_is_its_eval_in_floats():
-    """_CogPath.scalar_state (the pose's shortcut to the segment's own state) equals eval bit for
-    bit, as floats, for each of the package's segments, an UntilRest of one, and a foreign one."""
-    from lipm_push_env.control.gait import UntilRest, _CogPath, _Rest
-
-    class Foreign:  # a user's segment giving numpy scalars
-        def state(self, tau):
-            return np.float64(0.1) * tau, np.float64(0.2), np.float64(0.0)
-
-    segments = [
-        LipmSegment(-0.05, 0.3, 0.45),
-        PushSegment(0.02, 0.25, 0.45, 40.0, 30.0, x_spring=-0.1),
-        ConstantForceSegment(-0.04, 0.35, 0.45, 5.0, 30.0),
-        MovingZmpSegment(-0.03, 0.2, 0.45, [0.01, -0.02, 0.05]),
-        UntilRest(PushSegment(0.0, 0.3, 0.45, 400.0, 30.0), 2.0),
-        Foreign(),
-    ]
-    for segment in segments:
-        path = _CogPath(segment, 0.6)
-        for tau in (0.0, 0.013, 0.31, 0.6, 1.7):
-            fast, slow = path.scalar_state(tau), path.eval(tau)
-            assert fast == slow and all(type(q) is float for q in fast), (type(segment).__name__, tau, fast, slow)
-    assert _Rest().scalar_state(0.4) == (0.0, 0.0, 0.0)
-
-
 def test_the_moving_zmp_series_is_numpys_bit_for_bit():
     """MovingZmpSegment sums its particular solution in floats: the numbers numpy's arrays give."""
     rng = np.random.default_rng(3)
@@ -529,12 +504,3 @@ def test_the_moving_zmp_series_is_numpys_bit_for_bit():
         segment = MovingZmpSegment(0.01, 0.2, z_b, coefficients, g)
         assert np.array_equal(segment._particular, series)
         assert np.array_equal(segment._particular_rate, np.polynomial.polynomial.polyder(series) if series.size > 1 else series * 0)
-
-
-def test_the_stop_segments_2x2_solve_is_numpys():
-    from lipm_push_env.control.gait import _solve_2x2
-
-    rng = np.random.default_rng(5)
-    for _ in range(50):
-        a, b = rng.normal(size=(2, 2)), rng.normal(size=2)
-        assert np.array_equal(_solve_2x2(a, b), np.linalg.solve(a, b))

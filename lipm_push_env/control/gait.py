@@ -83,15 +83,6 @@ def _horner(coefficients, u):
     return p, d1, 2.0 * d2
 
 
-def _horner_value(coefficients, u: float) -> float:
-    """The polynomial ``sum c_k u^k`` at u alone: the first value of :func:`_horner`, bit for bit
-    (the same recurrence), without the derivatives' arithmetic."""
-    p = coefficients[-1]
-    for c in coefficients[-2::-1]:
-        p = p * u + c
-    return p
-
-
 def quintic_coefficients(start, end, duration):
     """Coefficients (ascending powers of u = tau/duration) of the quintic with given end states.
 
@@ -289,18 +280,6 @@ def _bump_coefficients(duration: float, depth: float):
     return np.array([0.0, 0.0, 16.0, -32.0, 16.0]) * depth / duration ** np.arange(5)
 
 
-def _solve_2x2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.linalg.solve(a, b)`` for a nonsingular float matrix and a vector: its LAPACK gufunc
-    called directly (the same numbers, without the wrapper's checks and error state, which cost
-    ~5x the solve; a singular ``a`` gives NaN instead of LinAlgError)."""
-    return _SOLVE1(a, b, signature="dd->d")
-
-
-_SOLVE1 = getattr(getattr(np.linalg, "_umath_linalg", None), "solve1", None)
-if _SOLVE1 is None:  # a numpy without it: the public function
-    _solve_2x2 = np.linalg.solve  # noqa: F811
-
-
 def _stop_basis(duration: float):
     """ZMP corrections ``u^2 (1 - u)^3``, ``u^3 (1 - u)^2`` in powers of tau: zero value and slope at both ends."""
     powers = duration ** np.arange(6)
@@ -314,19 +293,6 @@ class _Rest:
         zero = 0.0 * tau
         return zero, zero, zero
 
-    scalar_state = eval
-    """:meth:`eval` at a float tau (floats)."""
-
-
-_FLOAT_SEGMENTS = (LipmSegment, PushSegment, ConstantForceSegment, MovingZmpSegment)
-"""The segments whose ``state`` gives floats for a float tau (and UntilRest of one of them)."""
-
-
-def _gives_floats(segment) -> bool:
-    if type(segment) is UntilRest:
-        return _gives_floats(segment.segment)
-    return type(segment) in _FLOAT_SEGMENTS
-
 
 class _CogPath:
     """A segment's (x, v, a) on [0, duration], in closed form (floats for a float tau)."""
@@ -337,9 +303,6 @@ class _CogPath:
         if not all(math.isfinite(float(q)) for q in segment.state(float(duration))):
             raise ValueError("the COG segment's state is not finite over the step")
         self.segment = segment
-        self.scalar_state = segment.state if _gives_floats(segment) else self.eval
-        """``eval`` at a float tau: the segment's own ``state`` where that gives floats (the
-        package's segments do), one call fewer for the control loop's pose at every update."""
 
     def eval(self, tau):
         x, v, a = self.segment.state(tau)
@@ -558,7 +521,7 @@ class WalkPlan:
             self._stop_response = np.column_stack(
                 [np.array(MovingZmpSegment(0.0, 0.0, gait.cog_height_m, b).state(duration)[:2], dtype=float) for b in basis]
             )
-        w0, w1 = _solve_2x2(self._stop_response, -free).tolist()
+        w0, w1 = np.linalg.solve(self._stop_response, -free).tolist()
         # weights[0] * basis[0] + weights[1] * basis[1], entry by entry in floats (the same roundings).
         b0, b1 = self._stop_basis_lists
         return MovingZmpSegment(x0, v0, gait.cog_height_m, [w0 * p + w1 * q for p, q in zip(b0, b1)])
@@ -647,38 +610,30 @@ class WalkPlan:
             if np.ndim(t) != 0:
                 return self._sample_array(np.asarray(t, dtype=float))
             t = float(t)
-        cached = self._samples.get(t)
-        if cached is not None:
-            return cached
-        if len(self._samples) >= _CACHED_SAMPLES:
-            self._samples = {}
-        self._samples[t] = sample = self._sample_scalar(t)
-        return sample
+        return self._kept(self._samples, t, self._sample_scalar)
 
     def pose(self, t: float) -> GaitPose:
         """The plan's :class:`GaitPose` at a float time t >= 0 (s); kept like :meth:`sample`'s."""
-        cached = self._poses.get(t)
-        if cached is not None:
-            return cached
-        if len(self._poses) >= _CACHED_SAMPLES:
-            self._poses = {}
-        self._poses[t] = pose = self._pose_scalar(float(t))
-        return pose
+        return self._kept(self._poses, float(t), self._pose_scalar)
+
+    @staticmethod
+    def _kept(kept: dict, t: float, compute):
+        """``compute(t)``, kept in ``kept`` with the last few (:data:`_CACHED_SAMPLES`) until the plan changes."""
+        value = kept.get(t)
+        if value is None:
+            if len(kept) >= _CACHED_SAMPLES:
+                kept.clear()
+            kept[t] = value = compute(t)
+        return value
 
     def _pose_scalar(self, t: float) -> GaitPose:
         if not 0.0 <= t < math.inf:
             raise ValueError(f"t must be >= 0 and finite, got {t!r}")
         span = self._spans[self._span_index(t)]
-        x, v, _ = span.cog.scalar_state(t - span.t0)
+        x, v, _ = span.cog.eval(t - span.t0)
         feet = span.feet_down
         if span.swing_x is not None:
-            # Each path's position, eval(t)[0] bit for bit, without its derivatives (every update).
-            path_x, path_z = span.swing_x, span.swing_z
-            swing = (
-                _horner_value(path_x.coefficients, (t - path_x.t_ref) / path_x.duration),
-                self.gait.ankle_height_m + _horner_value(path_z.coefficients, (t - path_z.t_ref) / path_z.duration),
-                False,
-            )
+            swing = (span.swing_x.eval(t)[0], self.gait.ankle_height_m + span.swing_z.eval(t)[0], False)
             left, right = feet
             feet = (swing, right) if left is None else (left, swing)
         return GaitPose(
