@@ -444,7 +444,7 @@ class BipedController:
             (ankles_x[0] if measured and left_down else left_x, left_z),
             (ankles_x[1] if measured and right_down else right_x, right_z),
         )
-        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, True)[2]  # clamp, positional
+        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2]
 
     def initial_qpos(self, t_s: float = 0.0) -> np.ndarray:
         """Full qpos of the planned posture at t_s (standing at the start), arms in the contact posture."""
@@ -794,6 +794,4 @@ class BipedController:
             compression = self._arm_nominal_tip[0] - tip_x
         else:
             compression = state.com_x_m - self._anchor_x
-        force = self._arm_gain() * compression
-        force = 0.0 if force < 0.0 else force  # min(max(force, 0.0), f_max), in comparisons
-        return self.push.f_max_n if force > self.push.f_max_n else force
+        return min(max(self._arm_gain() * compression, 0.0), self.push.f_max_n)

@@ -112,7 +112,7 @@ class ReactionForceObserver:
 
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
-        self._qvel_prev = (self._views[0] if data is self._data else self._arrays(data)[0]).tolist()
+        self._qvel_prev = self._arrays(data)[0].tolist()
         self._time_prev = data.time
 
     @property
@@ -155,7 +155,7 @@ class ReactionForceObserver:
         if not 0.0 < dt < math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
-        qvel, bias, actuator, passive = self._views if data is self._data else self._arrays(data)
+        qvel, bias, actuator, passive = self._arrays(data)
         if inertial_force is None:
             elapsed = data.time - self._time_prev
             if not elapsed > 0:

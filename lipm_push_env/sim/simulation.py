@@ -35,7 +35,7 @@ from lipm_push_env.control.controller import (
 )
 from lipm_push_env.control.gait import WalkPlan
 from lipm_push_env.control.observer import ReactionForceObserver
-from lipm_push_env.robot.model import build_model, configure_obstacle
+from lipm_push_env.robot.model import build_model, configure_obstacle, obstacle_face_x
 from lipm_push_env.robot.names import SIDES
 
 _SENSORS_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
@@ -205,8 +205,6 @@ class Simulation:
         # self.data stays the same object for good (restore copies into it): its views are taken once.
         self._arrays = LoopArrays.of(b, self.data)
         self._geom_xpos, self._site_xpos, self._xpos = self.data.geom_xpos, self.data.site_xpos, self.data.xpos
-        self._opt = self.model.opt
-        self._geom_size = self.model.geom_size
         self._half_sole = 0.5 * b.sole_length_m
         self._other_observers = tuple(self.observers[1:])
         """The observers after the first, which take its M(q) qdd."""
@@ -328,9 +326,8 @@ class Simulation:
         return checked
 
     def _check(self) -> tuple[float, bool, bool]:
-        arrays = self._arrays
-        fell = self._fell(arrays.subtree_com.item(self.biped.root_body, 2), arrays.qpos.item(self._pitch_qpos))
-        return self._zmp()[2], self._obstacle_contacts(False)[0], fell  # with_push=False, positional
+        fell = self._fell(self.biped.com(self.data)[1], self._arrays.qpos.item(self._pitch_qpos))
+        return self._zmp()[2], self._obstacle_contacts(with_push=False)[0], fell
 
     def _run_period(self) -> float:
         """Sense, control, step the physics and update the observers for one control period;
@@ -344,11 +341,11 @@ class Simulation:
             # Sensors are read once a period, after its last timestep: the others skip computing
             # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep).
             # Sensors feed nothing back into the dynamics, so the motion is the same bit for bit.
-            opt = self._opt
+            opt = model.opt
             flags = opt.disableflags
             opt.disableflags = flags | _SENSORS_OFF
             try:
-                mujoco.mj_step(model, data, self.nstep - 1)  # nstep positional: pybind's keyword parsing costs ~0.5 us
+                mujoco.mj_step(model, data, nstep=self.nstep - 1)
             finally:
                 opt.disableflags = flags
         # The observers differentiate over the last timestep; the others take the first one's M(q) qdd.
@@ -373,10 +370,7 @@ class Simulation:
     def measure(self) -> Measurement:
         """The measurements of the current state (see :class:`Measurement`)."""
         data, b, arrays = self.data, self.biped, self._arrays
-        # Through the views taken once (an MjData attribute builds a new view at each access):
-        # Biped.com, data.qpos, data.sensordata and obstacle_face_x, bit for bit.
-        com, root = arrays.subtree_com, b.root_body
-        com_x, com_z = com.item(root, 0), com.item(root, 2)
+        com_x, com_z = b.com(data)
         zmp_x, support, margin = self._zmp()
         pitch = arrays.qpos.item(self._pitch_qpos)
         fell = self._fell(com_z, pitch)
@@ -386,7 +380,7 @@ class Simulation:
         c, s = math.cos(pitch), math.sin(pitch)
         dx, dz = site_xpos.item(hand, 0) - xpos.item(root, 0), site_xpos.item(hand, 2) - xpos.item(root, 2)
         return Measurement(
-            time_s=data.time - self._opt.timestep,
+            time_s=data.time - self.model.opt.timestep,
             com_x_m=com_x,
             com_z_m=com_z,
             com_vx_m_s=arrays.sensordata.item(b.com_velocity_adr),
@@ -399,7 +393,7 @@ class Simulation:
             push_force_true_n=push_true,
             hand_x_base_m=c * dx + s * dz,
             hand_z_base_m=-s * dx + c * dz,
-            obstacle_x_m=self._geom_xpos.item(b.obstacle_geom, 0) - self._geom_size.item(b.obstacle_geom, 0),
+            obstacle_x_m=obstacle_face_x(b, self.model, data),
             pitch_rad=pitch,
         )
 
@@ -418,13 +412,12 @@ class Simulation:
             total += fz
             moment += fz * sensors.item(adr + 4)
             centre = geom_xpos.item(sole, 0)
-            rear, front = centre - half, centre + half  # lo, hi = min(lo, rear), max(hi, front)
-            lo, hi = rear if rear < lo else lo, front if front > hi else hi
+            lo, hi = min(lo, centre - half), max(hi, centre + half)
         if total <= 0.0:
             return math.nan, (math.nan, math.nan), -math.inf
         zmp_x = moment / total
         behind, ahead = zmp_x - lo, hi - zmp_x
-        return zmp_x, (lo, hi), ahead if ahead < behind else behind
+        return zmp_x, (lo, hi), min(behind, ahead)
 
     def _obstacle_contacts(self, with_push: bool = True) -> tuple[bool, float]:
         """(a non-hand robot geom touches the obstacle, the hands' push on it along x); without
