@@ -157,9 +157,8 @@ class RobotState(NamedTuple):
         a = LoopArrays.of(biped, data) if arrays is None else arrays
         com, root = a.subtree_com, biped.root_body
         return cls(
-            time_s=data.time, qpos=a.qpos.copy(), qvel=a.qvel.copy(), qfrc_bias=a.qfrc_bias.copy(),
-            com_x_m=com.item(root, 0), com_z_m=com.item(root, 2), com_vx_m_s=a.sensordata.item(biped.com_velocity_adr),
-            push_force_est_n=float(push_force_est_n),
+            data.time, a.qpos.copy(), a.qvel.copy(), a.qfrc_bias.copy(), com.item(root, 0), com.item(root, 2),
+            a.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
         )
 
 

@@ -636,10 +636,8 @@ class WalkPlan:
             swing = (span.swing_x.eval(t)[0], self.gait.ankle_height_m + span.swing_z.eval(t)[0], False)
             left, right = feet
             feet = (swing, right) if left is None else (left, swing)
-        return GaitPose(
-            t=t, cog_x=span.origin_x + x, cog_v=v, phase=(t - span.step_t0) / span.step_duration,
-            step_index=span.step_index, support=span.support, stance_x=span.origin_x, feet=feet,
-        )
+        phase = (t - span.step_t0) / span.step_duration
+        return GaitPose(t, span.origin_x + x, v, phase, span.step_index, span.support, span.origin_x, feet)
 
     def _sample_scalar(self, t: float) -> GaitSample:
         if not 0.0 <= t < math.inf:

@@ -171,12 +171,8 @@ class ReactionForceObserver:
             if resample:
                 self.sample_velocity(data)
         scale = self.dynamics_scale
-        if scale == 1.0:
-            r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
-            r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
-        else:
-            r0 = (inertial_force.item(i) + bias.item(i)) * scale - actuator.item(i) - passive.item(i)
-            r1 = (inertial_force.item(j) + bias.item(j)) * scale - actuator.item(j) - passive.item(j)
+        r0 = (inertial_force.item(i) + bias.item(i)) * scale - actuator.item(i) - passive.item(i)
+        r1 = (inertial_force.item(j) + bias.item(j)) * scale - actuator.item(j) - passive.item(j)
         jac = self._jacp
         mujoco.mj_jacSite(model, data, jac, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.

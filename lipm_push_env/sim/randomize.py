@@ -276,7 +276,4 @@ class Sensing:
         scale = p.robot_mass_scale
         # qfrc_bias / scale in floats (numpy's division rounds each entry the same): no ufunc call.
         bias = np.array([q / scale for q in state.qfrc_bias.tolist()]) if scale != 1 else state.qfrc_bias
-        return RobotState(
-            time_s=state.time_s, qpos=state.qpos, qvel=state.qvel, qfrc_bias=bias, com_x_m=com_x, com_z_m=old.com_z_m,
-            com_vx_m_s=com_vx, push_force_est_n=force,
-        )
+        return RobotState(state.time_s, state.qpos, state.qvel, bias, com_x, old.com_z_m, com_vx, force)
