@@ -339,7 +339,8 @@ class Simulation:
         first = self.observers[0]
         if self.nstep > 1:
             # Sensors are read once a period, after its last timestep: the others skip computing
-            # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep).
+            # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep; in
+            # lockstep, computing them at every timestep costs v1's env.step +2.2% to +2.6%).
             # Sensors feed nothing back into the dynamics, so the motion is the same bit for bit.
             opt = model.opt
             flags = opt.disableflags
