@@ -37,6 +37,31 @@ perturbation                            range            physical argument
 ``com_velocity_noise_std_m_s``          0 - 0.02 m/s     the COM velocity from differentiated encoders.
 ======================================  ===============  =====================================================
 
+``LipmPush-v2`` draws the robot as the paper's was (its registration's ``randomization``,
+:data:`lipm_push_env.envs.registration.V2_RANDOMIZATION`), wider where the paper and the hardware say so:
+
+======================================  ===============  =====================================================
+perturbation                            v2's range       physical argument
+======================================  ===============  =====================================================
+``force_bias_n``                        -3 - 3 N         the estimate's offset before any tare: the paper's
+                                                         estimate showed one (section 5, Fig. 10) against a
+                                                         push of ~5 N; estimates from joint torques or motor
+                                                         currents carry offsets of 10-20% of their range
+                                                         from friction, gear losses and model error, and
+                                                         15 N arms make that 1.5-3 N.
+``force_noise_std_n``                   0 - 0.8 N        the estimate's white noise at the 50 Hz control
+                                                         rate, up to ~5% of f_max: differentiated encoders
+                                                         and current ripple, low-pass filtered once.
+``robot_mass_scale``                    0.85 - 1.15      the model's mass error: a built humanoid's links
+                                                         are 10-20% off their CAD masses (batteries,
+                                                         cables, covers); the controller keeps the nominal.
+======================================  ===============  =====================================================
+
+v2's controller tares the offset while it walks free and sets its contact threshold from the noise
+it measures (:class:`~lipm_push_env.core.params.PushParams`' ``tare`` and ``noise_sigmas``), as a
+robot with such an estimate must; v1's fixed 0.5 N threshold fires on such an estimate while the
+robot still walks free.
+
 What each one acts on: the masses, friction and servo strength change the physics
 (:func:`apply_physics`); the delay, noise and bias change only what the controller (and the
 agent's observation) receives (:class:`Sensing`). Joint angles and velocities reach the
