@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 
-.PHONY: run test setup clean
+.PHONY: run test docs setup clean
 
 $(VENV)/.installed-dev: pyproject.toml scripts/setup-venv.sh
 	PYTHON=$(PYTHON) bash scripts/setup-venv.sh $(VENV) dev
@@ -17,6 +17,9 @@ run: setup
 test: setup
 	$(PY) -m ruff check --select F,E9 lipm_push_env tests eval train scripts
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q
+
+docs: setup
+	$(PY) -m sphinx -W --keep-going -n -q docs docs/_build/html
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -6,11 +6,11 @@ Importing the package registers ``LipmPush-v0`` and ``LipmPush-v1`` with Gymnasi
 ``gymnasium.make("lipm_push_env:LipmPush-v1")`` imports the package first, so it needs no import
 of its own. The names users reach for are importable from here and load their layer on first use:
 
-- :class:`LipmPushEnv` (the environment), :class:`Scenario` (the obstacle of an episode, the
-  reset options ``obstacle_kind``, ``obstacle_mass_kg``, ...) and :class:`ScenarioRanges`;
-- :class:`Perturbation` and :class:`RandomizationRanges` (the robot's physics and sensing);
-- :class:`BipedController` (the analytic controller) and :class:`Residual` (its corrections);
-- :class:`Simulation` (the control loop that owns the MuJoCo data).
+- :class:`~.LipmPushEnv` (the environment), :class:`~.Scenario` (the obstacle of an episode, the
+  reset options ``obstacle_kind``, ``obstacle_mass_kg``, ...) and :class:`~.ScenarioRanges`;
+- :class:`~.Perturbation` and :class:`~.RandomizationRanges` (the robot's physics and sensing);
+- :class:`~.BipedController` (the analytic controller) and :class:`~.Residual` (its corrections);
+- :class:`~.Simulation` (the control loop that owns the MuJoCo data).
 
 The layers, from the bottom (each imports only those below it; ``tests/test_imports.py`` checks):
 :mod:`~lipm_push_env.core` (the paper's mathematics and the parameter sets),

@@ -30,7 +30,7 @@ step. Once the plan's stop is over the robot stands (:data:`Mode.STAND`), still 
 If the hand travels ``PushParams.obstacle_motion_threshold_m`` beyond the point it touched, the
 obstacle gives way (:data:`Mode.PUSH_THROUGH`): the COG follows the LIPM with the constant push
 force of eqs. 31-32 and each foothold keeps the nominal orbit against it
-(:func:`~lipm_push_env.control.stopping.constant_force_foothold`); the arms become a spring about their
+(:func:`~lipm_push_env.control.stopping.push_through_step`); the arms become a spring about their
 pre-contact posture, so the push settles at what the obstacle resists with.
 
 A :class:`~lipm_push_env.core.params.Residual` in :attr:`BipedController.residual` scales k_arm and

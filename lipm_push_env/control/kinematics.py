@@ -27,7 +27,7 @@ def two_link_ik(x: float, z: float, l1: float, l2: float, bend: int, clamp: bool
 
     a1 is measured counter-clockwise from +x in the x-z plane and a2 relative to the first link;
     ``bend`` (+1 or -1) is the sign of a2, which picks one of the two mirror solutions.
-    A target out of reach (farther than l1 + l2 or nearer than |l1 - l2|) raises ValueError, or
+    A target out of reach (farther than l1 + l2 or nearer than ``|l1 - l2|``) raises ValueError, or
     with ``clamp`` gets the stretched (or folded) arm pointing at it.
     """
     if bend not in (1, -1):

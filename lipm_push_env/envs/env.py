@@ -628,7 +628,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         self.start_time_s = 0.0
         """Simulated time at the last reset [s]; ``info["time_s"]`` counts from it."""
         self.rest_time_s = 0.0
-        """How long the robot has been :func:`at_rest`, counted in env steps [s]."""
+        """How long the robot has been :func:`~lipm_push_env.envs.outcomes.at_rest`, counted in env steps [s]."""
         self.perturbation = NOMINAL
         """The robot's physics and sensing perturbation of the current episode."""
         self.demand: str | None = None

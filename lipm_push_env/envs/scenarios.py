@@ -51,7 +51,7 @@ class ScenarioRanges(RangeParams):
     in nearly every episode, leaving a residual policy nothing to learn. Its failures are the
     stiff viscous boxes, which give way but resist more the faster they are pushed, so that
     walking on against a constant force (eqs. 31-32) runs the robot into them. Every value is
-    drawn uniformly; :meth:`replace` narrows or widens a range.
+    drawn uniformly; :meth:`~lipm_push_env.core.params.Params.replace` narrows or widens a range.
 
     The board (``board_weight``: 0 by default and in ``LipmPush-v0``, 1 in ``LipmPush-v1``) is the
     paper's bending aluminium board: a plate on a spring. Its stiffness is drawn from

@@ -6,6 +6,7 @@
 
 with the policies of :data:`POLICIES`:
 
+============  =========================================================================================
 ``analytic``  the paper's controller: the zero action (the residual is exactly ``Residual()``)
 ``no_arm``    the same with ``PushParams(use_arm_force=False)``: the arm stays compliant after
               contact and only the walking trajectory changes to stop
@@ -15,6 +16,7 @@ with the policies of :data:`POLICIES`:
 ``residual``  a PPO policy trained by :mod:`lipm_push_env.experiments.training`, from a model directory
               (``model.zip`` and ``vecnormalize.pkl``; observation statistics frozen)
 ``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
+============  =========================================================================================
 
 and any name of the ``constants`` mapping (name -> action), which plays that action, or of the
 ``kind_constants`` mapping (name -> {obstacle kind -> action}), which plays the action of the

@@ -44,7 +44,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def ranges_from_args(args: argparse.Namespace, env_ranges: ScenarioRanges = ScenarioRanges()) -> ScenarioRanges:
-    """The :class:`ScenarioRanges` that :func:`add_arguments`' options describe; the kinds (unless
+    """The :class:`~lipm_push_env.envs.scenarios.ScenarioRanges` that :func:`add_arguments`' options describe; the kinds (unless
     ``--kinds`` names them) and the board's stiffness range are the environment's ``env_ranges``."""
     kinds = args.kinds if args.kinds is not None else [k for k, w in env_ranges.kind_weights.items() if w > 0]
     return ScenarioRanges(

@@ -1,12 +1,13 @@
 """The paper's section-5 experiment in the MuJoCo simulation, four cases, figures and a table.
 
-The robot stands until 2 s, then walks with stride 0.1 m and T = 1.0 s (:class:`GaitParams`'
+The robot stands until 2 s, then walks with stride 0.1 m and T = 1.0 s (:class:`~lipm_push_env.core.params.GaitParams`'
 defaults). A wall is placed where the front of the hand is :attr:`Experiment.touch_time_s` into a
 free walk, so the reaction-force observer feels the contact at about 4.55 s, 0.55 s into a step.
 The hand reaches 0.1 m ahead of the front surface (``ArmParams.hand_ahead_of_front_m``), so eq. 20
-gives ``k_arm = f_max / 0.1 m = 150 N/m`` with f_max = 15 N and l_r = 0.20 m (:class:`PushParams`'
+gives ``k_arm = f_max / 0.1 m = 150 N/m`` with f_max = 15 N and l_r = 0.20 m (:class:`~lipm_push_env.core.params.PushParams`'
 defaults), as in the paper's Fig. 7. Four cases run in one call of :func:`reproduce`:
 
+===============  ==============================================================================
 ``wall``         the paper's experiment: the arm spring of eq. 20 and the eq. 29 stopping step.
 ``board``        the same against the paper's actual obstacle, an aluminium board that bent: a
                  plate of ``scenarios.BOARD_MASS_KG`` (2 kg) on a spring of
@@ -18,6 +19,7 @@ defaults), as in the paper's Fig. 7. Four cases run in one call of :func:`reprod
 ``wall_no_arm``  the wall with ``PushParams(use_arm_force=False)``: only the walking trajectory
                  changes to stop (eq. 29 with k = 0, the capture point), as the paper's
                  introduction describes the usual approach; it shows what the arm force buys.
+===============  ==============================================================================
 
 Which board stiffness. The paper's board "was bent mechanically" under a push of 5-10 N, visibly,
 so by millimetres to centimetres: 500-10000 N/m. The controller takes a hand that travels more
@@ -45,7 +47,7 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
 - ``final_orbital_energy``: eq. 24 with the final measured COG state relative to the final stance
   ankle (measured; the mean of both ankles in double support), the spring anchored at the COG of
   the contact (``status.spring_anchor_x_m``) and ``k = stop_plan.k_n_m`` (eq. 13 where k = 0, the
-  no-arm case, and where no contact happened: :func:`lipm.walking_orbital_energy`). After a
+  no-arm case, and where no contact happened: :func:`~lipm_push_env.core.lipm.walking_orbital_energy`). After a
   push-through the spring is no longer what the controller models; the value is still computed so.
 - ``final_push_force_n`` / ``max_push_force_n``: the hands' true push on the obstacle (contact
   forces) at the end / over the run; ``final_push_force_est_n``: the observer's estimate.
@@ -57,7 +59,7 @@ Definitions of the reported figures (:func:`case_results`; times in s, lengths i
 - ``min_zmp_margin_m``: the smallest distance of the measured ZMP inside the support interval of
   the soles in contact over the run (negative outside, null if a moment had no foot loaded).
 - ``collided``: a robot geom other than the hands touched the obstacle at some control update.
-- ``fell`` / ``stopped``: the fall criterion of :class:`TrackingParams` / at rest at the end
+- ``fell`` / ``stopped``: the fall criterion of :class:`~lipm_push_env.core.params.TrackingParams` / at rest at the end
   (a stop time exists) without fall or collision.
 - ``steps_after_contact``: completed single-support steps after the contact step (plan steps with
   index > ``contact_step_index`` that end by the final time); ``forward_steps_after_contact``
@@ -211,7 +213,7 @@ def reproduce(experiment: Experiment = Experiment()) -> tuple[float, dict[str, C
 
 
 def stop_time(t_s: np.ndarray, speed_m_s: np.ndarray, threshold_m_s: float) -> float:
-    """First time after which |speed| stays below the threshold to the end; nan if it is not below
+    """First time after which ``|speed|`` stays below the threshold to the end; nan if it is not below
     it at the end. A run that is never at or above it rests from its first sample."""
     t_s, speed_m_s = np.asarray(t_s, dtype=float), np.asarray(speed_m_s, dtype=float)
     if t_s.shape != speed_m_s.shape or t_s.size == 0:

@@ -328,7 +328,7 @@ def train(
     statistics, timestep count and TensorBoard curve) up to ``config.n_timesteps``; the config may
     differ only in :data:`RESUME_MAY_CHANGE`, and the envs and torch are reseeded from
     (seed, timesteps) so the continued run meets new episodes. Without ``resume``, ``out_dir``
-    must not hold a run already. ``quick``: use :meth:`TrainConfig.quick`. ``progress``: SB3's
+    must not hold a run already. ``quick``: use :meth:`~lipm_push_env.experiments.train_config.TrainConfig.quick`. ``progress``: SB3's
     progress bar. ``command``: what ``run.json`` records as the command (default: this process's
     own, which for a spawned worker is not the one typed). Sets torch to :data:`TORCH_THREADS`
     thread(s) for the process.

@@ -103,8 +103,8 @@ class IndexSlices(NamedTuple):
 class Biped:
     """Addresses and geometry of the biped, read once from a compiled model.
 
-    Index arrays follow :data:`SIDES` x :data:`LEG_JOINTS` (left hip, knee, ankle, right hip,
-    knee, ankle) and :data:`SIDES` x :data:`ARM_JOINTS`. Lengths in metres, in the sagittal plane;
+    Index arrays follow :data:`~lipm_push_env.robot.names.SIDES` x :data:`~lipm_push_env.robot.names.LEG_JOINTS` (left hip, knee, ankle, right hip,
+    knee, ankle) and :data:`~lipm_push_env.robot.names.SIDES` x :data:`~lipm_push_env.robot.names.ARM_JOINTS`. Lengths in metres, in the sagittal plane;
     "pelvis frame" is the root body's frame (origin on the hip axis, upright at zero pitch).
     """
 
