@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import inspect
 import pkgutil
 import re
 import shutil
@@ -77,8 +78,12 @@ autoclass_content = "class"
 # class docstring is the reference for them.
 autodoc_inherit_docstrings = False
 
-NAPOLEON = napoleon.Config(napoleon_google_docstring=True, napoleon_numpy_docstring=False, napoleon_use_rtype=False)
-"""sphinx.ext.napoleon's settings: Google style (``Args:``, ``Returns:``), see :func:`google_sections`."""
+NAPOLEON = napoleon.Config(
+    napoleon_google_docstring=True, napoleon_numpy_docstring=False, napoleon_use_rtype=False, napoleon_use_ivar=True,
+)
+"""sphinx.ext.napoleon's settings: Google style (``Args:``, ``Returns:``), see :func:`google_sections`;
+an ``Attributes:`` section is a field list of the class (autodoc documents the attributes
+themselves)."""
 
 # -- references: nitpicky, with the packages outside the project ignored -------------------
 
@@ -263,6 +268,15 @@ def _exists(dotted: str) -> bool:
     return False
 
 
+def foreign_function(app, what, name, obj, skip, options) -> bool | None:
+    """autodoc-skip-member: a module-level function held by a class (a dataclass field's default,
+    as ``TaskSpec.demand = outcomes.requirement``) is not one of the class's methods: it is
+    documented where it is defined, and its docstring's references are that module's."""
+    if what == "class" and inspect.isfunction(obj) and "." not in obj.__qualname__:
+        return True
+    return None
+
+
 def google_sections(app, what, name, obj, options, lines: list[str]) -> None:
     """autodoc-process-docstring: napoleon's Google style for every reStructuredText docstring but
     those of data, attributes and properties, whose prose often starts "Name: ..." or "Name (unit):
@@ -278,5 +292,6 @@ def setup(app):
     app.connect("autodoc-process-docstring", no_type_docstring)
     app.connect("autodoc-process-docstring", google_sections)
     app.connect("missing-reference", private_reference)
+    app.connect("autodoc-skip-member", foreign_function)
     app.connect("autodoc-process-docstring", markdown_docstring)
     return {"parallel_read_safe": True}
