@@ -14,6 +14,7 @@ errors and every cross-reference into the package is checked.
 
 from __future__ import annotations
 
+import argparse
 import ast
 import importlib
 import inspect
@@ -25,8 +26,10 @@ from pathlib import Path
 
 from docutils import nodes
 from docutils.utils import new_document
+from sphinx import addnodes
 from sphinx.ext import napoleon
 from sphinx.pycode import ModuleAnalyzer
+from sphinx.transforms.post_transforms import SphinxPostTransform
 from sphinx.util.docutils import SphinxDirective
 
 DOCS = Path(__file__).resolve().parent
@@ -161,6 +164,52 @@ def write_api_pages(app) -> None:
         (API_DIR / f"{module}.rst").write_text(text, encoding="utf-8")
 
 
+# -- the committed results -----------------------------------------------------------------
+
+COMMITTED = {"results": ROOT / "results", "policies": ROOT / PACKAGE / "policies"}
+"""The folders whose Markdown files the site carries as pages (``docs/results/``, ``docs/policies/``
+copied from them at each build): the committed results' READMEs and reports, with the files they
+link to, and the shipped policies' READMEs."""
+
+
+def copy_committed(app) -> None:
+    """builder-inited: copy each of :data:`COMMITTED` into the docs, Markdown and what it links to
+    (figures, CSV and JSON files, scripts; the policies' weights stay out). A copied page without
+    a title of its own gets its path as title."""
+    for name, source in COMMITTED.items():
+        target = DOCS / name
+        shutil.rmtree(target, ignore_errors=True)
+        for path in sorted(source.rglob("*")):
+            if path.is_dir() or path.suffix in (".zip", ".pkl") or "__pycache__" in path.parts:
+                continue
+            copy = target / path.relative_to(source)
+            copy.parent.mkdir(parents=True, exist_ok=True)
+            if path.suffix == ".md":
+                text = path.read_text(encoding="utf-8")
+                if not re.match(r"#\s", text):
+                    text = f"# {path.relative_to(ROOT).as_posix()}\n\n{text}"
+                copy.write_text(text, encoding="utf-8")
+            else:
+                shutil.copyfile(path, copy)
+
+
+class FolderLinks(SphinxPostTransform):
+    """A Markdown link to a folder of the committed results (``[episodes/](episodes/)``) has no page:
+    it stays as text where the folder exists, and MyST reports it where it does not. Runs before
+    MyST's own resolver (priority 9)."""
+
+    default_priority = 8
+
+    def run(self, **kwargs) -> None:
+        for node in list(self.document.findall(addnodes.pending_xref)):
+            target = node.get("reftarget", "")
+            if node.get("reftype") != "myst" or not target.endswith("/"):
+                continue
+            folder = (Path(self.env.doc2path(node.get("refdoc", self.env.docname))).parent / target).resolve()
+            if folder.is_dir() and DOCS in folder.parents:
+                node.replace_self(node[0].deepcopy())
+
+
 # -- docstrings ----------------------------------------------------------------------------
 
 _MARKDOWN_SECTION = re.compile(r"^## \S")
@@ -286,8 +335,85 @@ def google_sections(app, what, name, obj, options, lines: list[str]) -> None:
     lines[:] = napoleon.GoogleDocstring(lines, NAPOLEON, app, what, name, obj, options).lines()
 
 
+# -- the command line ------------------------------------------------------------------------
+
+
+class CommandOptions(SphinxDirective):
+    """``.. lipm-push-commands::``: a section per ``lipm-push`` subcommand, its one-line help and a
+    table of its options, read from the parsers themselves (:mod:`lipm_push_env.cli` and each
+    subcommand's ``add_arguments``), so the page cannot drift from the code."""
+
+    def run(self) -> list[nodes.Node]:
+        from lipm_push_env import cli
+
+        sections = []
+        for name in cli.SUBCOMMANDS:
+            parser = _subparser(cli.build_parser(name), name)
+            section = nodes.section(ids=[f"lipm-push-{name}"], names=[f"lipm-push {name}"])
+            section += nodes.title("", "", nodes.literal(text=f"lipm-push {name}"))
+            section += nodes.paragraph(text=parser.description or "")
+            actions = [a for a in parser._actions if a.help != argparse.SUPPRESS and a.dest != "help"]
+            rows = [(_invocation(a), _default(a), _help(parser, a)) for a in actions]
+            section += _table(("option", "default", "meaning"), rows) if rows else nodes.paragraph(text="No options.")
+            self.state.document.note_implicit_target(section)
+            sections.append(section)
+        return sections
+
+
+def _subparser(parser: argparse.ArgumentParser, name: str) -> argparse.ArgumentParser:
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return sub.choices[name]
+
+
+def _invocation(action: argparse.Action) -> str:
+    """How an option is written: its flags and, unless it is a switch, its argument."""
+    if action.nargs == 0:
+        return ", ".join(action.option_strings)
+    meta = action.metavar or ("{" + ",".join(map(str, action.choices)) + "}" if action.choices else action.dest.upper())
+    meta = " ".join(meta) if isinstance(meta, tuple) else meta
+    meta = {"?": f"[{meta}]", "*": f"[{meta} ...]", "+": f"{meta} [{meta} ...]"}.get(action.nargs, meta)
+    return ", ".join(action.option_strings or [action.dest]) + f" {meta}"
+
+
+def _default(action: argparse.Action) -> str:
+    """The option's default, blank for a switch's False and an unset None."""
+    if action.default in (None, False, argparse.SUPPRESS) or action.nargs == 0:
+        return ""
+    return " ".join(map(str, action.default)) if isinstance(action.default, (list, tuple)) else str(action.default)
+
+
+def _help(parser: argparse.ArgumentParser, action: argparse.Action) -> str:
+    """The option's help as ``--help`` prints it (``%(default)s`` and the like filled in)."""
+    text = action.help or ""
+    values = {**vars(action), "prog": parser.prog}
+    values = {k: (v.__name__ if hasattr(v, "__name__") else v) for k, v in values.items()}
+    return text % values if "%" in text else text
+
+
+def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> nodes.table:
+    """A table node: the header, then the rows, their first two cells (option, default) as code."""
+    table = nodes.table(classes=["lipm-push-options"])
+    group = nodes.tgroup(cols=len(header))
+    table += group
+    group += [nodes.colspec(colwidth=width) for width in (3, 1, 6)[: len(header)]]
+
+    def row(cells, literal: bool) -> nodes.row:
+        r = nodes.row()
+        for i, text in enumerate(cells):
+            inline = nodes.literal(text=text) if literal and i < 2 and text else nodes.Text(text)
+            r += nodes.entry("", nodes.paragraph("", "", inline))
+        return r
+
+    group += nodes.thead("", row(header, False))
+    group += nodes.tbody("", *(row(cells, True) for cells in rows))
+    return table
+
+
 def setup(app):
+    app.add_directive("lipm-push-commands", CommandOptions)
     app.connect("builder-inited", write_api_pages)
+    app.connect("builder-inited", copy_committed)
+    app.add_post_transform(FolderLinks)
     app.add_directive("markdown", MarkdownBlock)
     app.connect("autodoc-process-docstring", no_type_docstring)
     app.connect("autodoc-process-docstring", google_sections)
