@@ -193,20 +193,27 @@ def copy_committed(app) -> None:
                 shutil.copyfile(path, copy)
 
 
-class FolderLinks(SphinxPostTransform):
-    """A Markdown link to a folder of the committed results (``[episodes/](episodes/)``) has no page:
-    it stays as text where the folder exists, and MyST reports it where it does not. Runs before
-    MyST's own resolver (priority 9)."""
+class CommittedLinks(SphinxPostTransform):
+    """A link of a copied page (:func:`copy_committed`) to what the site has no page or download
+    for, a folder (``[episodes/](episodes/)``) or a file of the repository outside the copied
+    folders (``../../scripts/give_way.py``), stays as its text where the target exists in the
+    repository; where it does not, MyST reports it. Runs before MyST's resolver (priority 9)."""
 
     default_priority = 8
 
     def run(self, **kwargs) -> None:
+        page = Path(self.env.doc2path(self.env.docname)).resolve()
+        sources = [source / page.relative_to(DOCS / name) for name, source in COMMITTED.items() if DOCS / name in page.parents]
+        if not sources:
+            return
+        source_page = sources[0]
         for node in list(self.document.findall(addnodes.pending_xref)):
             target = node.get("reftarget", "")
-            if node.get("reftype") != "myst" or not target.endswith("/"):
+            if node.get("reftype") != "myst" or "://" in target:
                 continue
-            folder = (Path(self.env.doc2path(node.get("refdoc", self.env.docname))).parent / target).resolve()
-            if folder.is_dir() and DOCS in folder.parents:
+            in_copy = (page.parent / target).resolve()
+            in_repository = (source_page.parent / target).resolve()
+            if (in_copy.is_dir() or not in_copy.exists()) and in_repository.exists() and ROOT in in_repository.parents:
                 node.replace_self(node[0].deepcopy())
 
 
@@ -413,7 +420,7 @@ def setup(app):
     app.add_directive("lipm-push-commands", CommandOptions)
     app.connect("builder-inited", write_api_pages)
     app.connect("builder-inited", copy_committed)
-    app.add_post_transform(FolderLinks)
+    app.add_post_transform(CommittedLinks)
     app.add_directive("markdown", MarkdownBlock)
     app.connect("autodoc-process-docstring", no_type_docstring)
     app.connect("autodoc-process-docstring", google_sections)
