@@ -1,10 +1,12 @@
-"""The documentation site builds as ``make docs`` builds it: warnings are errors and every
-reference into the package resolves (Sphinx's nitpicky mode), so a broken cross-reference in a
-docstring or a page fails the suite. One build, ~20-30 s on 2 cores (autodoc imports every module).
-"""
+"""The documentation: the site builds as ``make docs`` builds it, warnings as errors and every
+reference into the package resolved (Sphinx's nitpicky mode), so a broken cross-reference in a
+docstring or a page fails the suite (one build, ~25-35 s on 2 cores: autodoc imports every
+module); the README's example runs and prints what it says; its headline table is the committed
+evaluation's."""
 
 from __future__ import annotations
 
+import csv
 import importlib.util
 import pkgutil
 import re
@@ -15,11 +17,14 @@ from pathlib import Path
 import pytest
 
 import lipm_push_env
+from lipm_push_env.envs.outcomes import is_safe
+from lipm_push_env.envs.scenarios import SCENARIO_KINDS
+from lipm_push_env.experiments.stats import wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
+README = (ROOT / "README.md").read_text(encoding="utf-8")
 MISSING = [name for name in ("sphinx", "furo", "myst_parser") if importlib.util.find_spec(name) is None]
-
-pytestmark = pytest.mark.skipif(
+needs_sphinx = pytest.mark.skipif(
     bool(MISSING), reason=f"the docs need {', '.join(MISSING)}: pip install -e '.[docs]' (Python 3.11+)"
 )
 
@@ -36,25 +41,73 @@ def site(tmp_path_factory) -> Path:
     return out / "html"
 
 
+@needs_sphinx
 def test_the_strict_build_passes_and_every_module_has_its_api_page(site):
     modules = ["lipm_push_env"] + [m.name for m in pkgutil.walk_packages(lipm_push_env.__path__, "lipm_push_env.")]
     missing = [m for m in modules if not (site / "api" / f"{m}.html").is_file()]
     assert not missing, f"modules without an API page: {missing}"
-    for page in ("index", "quickstart", "architecture", "environment", "api"):
+    for page in ("index", "quickstart", "environment", "architecture", "layout", "v1", "studies", "speed", "api"):
         assert (site / f"{page}.html").is_file(), page
+    assert (site / "results" / "v1-gsde" / "README.html").is_file()  # the committed results' own pages
 
 
+@needs_sphinx
 def test_the_env_docstring_renders_as_markdown(site):
     """LipmPushEnv's docstring stays Markdown (help()); on the site its sections are headings and
-    its pipe tables tables, with the tables the module fills in from the code."""
+    its pipe tables tables, the ones the module fills in from the code among them."""
     from lipm_push_env.envs.env import LipmPushEnv
 
     assert "## Observation Space" in LipmPushEnv.__doc__
     page = (site / "api" / "lipm_push_env.envs.env.html").read_text(encoding="utf-8")
-    start = page.index('id="lipm_push_env.envs.env.LipmPushEnv"')
-    body = page[start:]
+    body = page[page.index('id="lipm_push_env.envs.env.LipmPushEnv"'):]
     for section in ("Description", "Action Space", "Observation Space", "Rewards", "Episode End", "Arguments"):
         assert re.search(rf'class="rubric"[^>]*>{section}<', body), section
     assert "## " not in re.sub(r"<[^>]+>", "", body)
     assert body.count("<table") >= 3  # the action table, and the observation and argument tables built from code
     assert "cog_x_stance_m" in body and "time_limit_steps" in body
+
+
+@needs_sphinx
+def test_every_command_and_option_is_on_the_quick_start(site):
+    from lipm_push_env import cli
+
+    page = (site / "quickstart.html").read_text(encoding="utf-8")
+    for name in cli.SUBCOMMANDS:
+        assert f'id="lipm-push-{name}"' in page, name
+    assert "--board-stiffness" in page and "--checkpoint-freq" in page
+
+
+def _readme_example() -> tuple[str, str]:
+    """The README's environment example and the output its last line's comment promises."""
+    section = README[README.index("## The environment"):]
+    code = section[section.index("```python\n") + len("```python\n"):section.index("\n```", section.index("```python"))]
+    promised = code.strip().splitlines()[-1].partition("# ")[2]
+    return code, promised
+
+
+def test_the_readme_example_runs_and_prints_what_it_says():
+    code, promised = _readme_example()
+    assert promised, "the example's print line says what it prints"
+    result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == promised
+
+
+def test_the_readme_headline_table_is_the_committed_evaluation():
+    """Each row of the README's headline table, recomputed from the committed episodes of v1's
+    evaluation set (every policy on the same 400 scenarios)."""
+    with open(ROOT / "results" / "v1-gsde" / "episodes-baselines.csv", newline="", encoding="utf-8") as handle:
+        episodes = list(csv.DictReader(handle))
+    labels = {"analytic": "analytic (the paper's controller)", "residual": "residual (shipped PPO policy)",
+              "constant": "constant (the best constant action)", "no_arm": "no arm force"}
+    table = README[README.index("## Headline result"):README.index("## Commands")]
+    for policy, label in labels.items():
+        rows = [e for e in episodes if e["policy"] == policy]
+        n, wins = len(rows), sum(e["is_success"] == "True" for e in rows)
+        safe = sum(is_safe(e["outcome"]) for e in rows)
+        (low, high), (safe_low, safe_high) = wilson_interval(wins, n), wilson_interval(safe, n)
+        kinds = [e["obstacle_kind"] for e in rows]
+        by_kind = [f"{sum(e['is_success'] == 'True' for e in rows if e['obstacle_kind'] == k)}/{kinds.count(k)}" for k in SCENARIO_KINDS]
+        cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
+                 f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
+        assert "| " + " | ".join(cells) + " |" in table, (policy, cells)
