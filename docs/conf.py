@@ -1,15 +1,20 @@
 """Sphinx configuration of the lipm-push-env documentation.
 
 Build: ``make docs`` (``sphinx-build -W --keep-going -n docs docs/_build/html``): warnings are
-errors and every cross-reference into the package is checked.
+errors and every cross-reference into the package is checked (``tests/test_docs.py`` runs it).
 
 - The API pages are generated at each build (:func:`write_api_pages`): one page per module of the
-  package, found by walking it, so a new module gets its page without any edit here.
-- Docstrings are reStructuredText; napoleon's Google style reads their ``Args:`` sections
-  (:func:`google_sections`).
+  package, found by walking it, so a new module gets its page without any edit here. (Not
+  autosummary's recursive tables: their summary cells resolve a module's short references, as
+  ``:class:`EpisodeResult```, on the parent's page, where they do not resolve.)
+- Docstrings are reStructuredText; sphinx.ext.napoleon's Google style reads their ``Args:`` and
+  ``Attributes:`` sections (:func:`google_sections`: not for the one-line docstrings of data and
+  attributes, which napoleon as an extension would also parse).
 - A docstring written in Markdown, Gymnasium's style (``## `` sections, pipe tables, as
   ``LipmPushEnv``'s), is parsed with MyST instead (:func:`markdown_docstring`), so ``help()`` and
   the site read the same text.
+- The committed results' READMEs and reports become pages (:func:`copy_committed`), and the
+  quick start's option tables are read from the ``lipm-push`` parsers (:class:`CommandOptions`).
 """
 
 from __future__ import annotations
@@ -417,14 +422,14 @@ def _table(header: tuple[str, ...], rows: list[tuple[str, ...]]) -> nodes.table:
 
 
 def setup(app):
-    app.add_directive("lipm-push-commands", CommandOptions)
     app.connect("builder-inited", write_api_pages)
     app.connect("builder-inited", copy_committed)
-    app.add_post_transform(CommittedLinks)
-    app.add_directive("markdown", MarkdownBlock)
+    app.connect("autodoc-skip-member", foreign_function)
     app.connect("autodoc-process-docstring", no_type_docstring)
     app.connect("autodoc-process-docstring", google_sections)
-    app.connect("missing-reference", private_reference)
-    app.connect("autodoc-skip-member", foreign_function)
     app.connect("autodoc-process-docstring", markdown_docstring)
+    app.add_directive("markdown", MarkdownBlock)
+    app.add_directive("lipm-push-commands", CommandOptions)
+    app.connect("missing-reference", private_reference)
+    app.add_post_transform(CommittedLinks)
     return {"parallel_read_safe": True}

@@ -106,8 +106,8 @@ def test_the_readme_headline_table_is_the_committed_evaluation():
         n, wins = len(rows), sum(e["is_success"] == "True" for e in rows)
         safe = sum(is_safe(e["outcome"]) for e in rows)
         (low, high), (safe_low, safe_high) = wilson_interval(wins, n), wilson_interval(safe, n)
-        kinds = [e["obstacle_kind"] for e in rows]
-        by_kind = [f"{sum(e['is_success'] == 'True' for e in rows if e['obstacle_kind'] == k)}/{kinds.count(k)}" for k in SCENARIO_KINDS]
+        of_kind = {k: [e for e in rows if e["obstacle_kind"] == k] for k in SCENARIO_KINDS}
+        by_kind = [f"{sum(e['is_success'] == 'True' for e in of_kind[k])}/{len(of_kind[k])}" for k in SCENARIO_KINDS]
         cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
                  f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
         assert "| " + " | ".join(cells) + " |" in table, (policy, cells)
