@@ -101,7 +101,7 @@ def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
 
 class IdentifyPolicy:
     """The model-based engineer's rule: after contact, identify what the hand pushes against from
-    the push's response (:class:`~lipm_push_env.control.identification.ObstacleIdentifier`: least
+    the push's response (``lipm_push_env.control.identification.ObstacleIdentifier``: least
     squares of the tared force on the hand's travel and speed, spring, damper or Coulomb), and take
     the give-way decision from the fit: give way at once (``give_way_scale`` at its smallest) where
     the fit says the obstacle yields under a push the arms can keep up at the walking speed, else
