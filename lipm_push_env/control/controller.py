@@ -60,7 +60,7 @@ from lipm_push_env.robot.model import Biped
 from lipm_push_env.robot.names import SIDES
 
 from .gait import DOUBLE, ConstantForceSegment, PushSegment, UntilRest, WalkPlan
-from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles
+from .kinematics import PostureSolver, arm_tip_and_jacobian, contact_arm_angles, leg_ankle_position
 from .observer import ForceTare
 from .stopping import STOP_ON_STANCE, StopPlan, plan_stop, push_through_step
 
@@ -157,11 +157,10 @@ class RobotState(NamedTuple):
         taking the views again."""
         a = LoopArrays.of(biped, data) if arrays is None else arrays
         com, root = a.subtree_com, biped.root_body
-        # tuple.__new__ with every field: a NamedTuple's own __new__ is a Python call, one more per update.
-        return tuple.__new__(cls, (
+        return cls(
             data.time, a.qpos.copy(), a.qvel.copy(), a.qfrc_bias.copy(), com.item(root, 0), com.item(root, 2),
             a.sensordata.item(biped.com_velocity_adr), float(push_force_est_n),
-        ))
+        )
 
 
 class ControllerStatus(NamedTuple):
@@ -408,30 +407,28 @@ class BipedController:
         analytic = self.analytic_plan
         step_index = int(sample.step_index)
         since = step_index - self.contact_step_index
-        # Every field in ControllerStatus's order through tuple.__new__ (the env reads the status at
-        # every step; a NamedTuple's keyword __new__ is a Python call binding 20 names).
-        return tuple.__new__(ControllerStatus, (
-            self.mode,  # mode
-            self._t,  # time_s
-            step_index,  # step_index
-            float(sample.phase),  # phase
-            sample.support,  # support
-            float(sample.stance_x),  # stance_x_m
-            contact,  # contact
-            self.contact_time_s,  # contact_time_s
-            (since if since > 0 else 0) if contact else 0,  # steps_since_contact: max(0, since)
-            analytic.k_arm_n_m if analytic else 0.0,  # k_arm_n_m
-            analytic.l_stop_m if analytic else 0.0,  # l_stop_m
-            self._arm_gain(),  # k_arm_used_n_m
-            stop_plan.l_stop_m if contact else 0.0,  # l_stop_used_m
-            self._force_cmd,  # push_force_cmd_n
-            stop_plan,  # stop_plan
-            self._anchor_x,  # spring_anchor_x_m
-            self._plan_l_stop[0],  # plan_l_stop_m
-            self._plan_l_stop[1],  # plan_l_stop_used_m
-            self._hand_front_x(self._state) if self._state is not None else math.nan,  # hand_front_x_m
-            self._obstacle_x,  # contact_hand_x_m
-        ))
+        return ControllerStatus(
+            mode=self.mode,
+            time_s=self._t,
+            step_index=step_index,
+            phase=float(sample.phase),
+            support=sample.support,
+            stance_x_m=float(sample.stance_x),
+            contact=contact,
+            contact_time_s=self.contact_time_s,
+            steps_since_contact=max(0, since) if contact else 0,
+            k_arm_n_m=analytic.k_arm_n_m if analytic else 0.0,
+            l_stop_m=analytic.l_stop_m if analytic else 0.0,
+            k_arm_used_n_m=self._arm_gain(),
+            l_stop_used_m=stop_plan.l_stop_m if contact else 0.0,
+            push_force_cmd_n=self._force_cmd,
+            stop_plan=stop_plan,
+            spring_anchor_x_m=self._anchor_x,
+            plan_l_stop_m=self._plan_l_stop[0],
+            plan_l_stop_used_m=self._plan_l_stop[1],
+            hand_front_x_m=self._hand_front_x(self._state) if self._state is not None else math.nan,
+            contact_hand_x_m=self._obstacle_x,
+        )
 
     def _arm_gain(self) -> float:
         """The arm spring's gain now: k_arm fixed at contact, or (every decision) the analytic
@@ -459,7 +456,7 @@ class BipedController:
             (ankles_x[0] if measured and left_down else left_x, left_z),
             (ankles_x[1] if measured and right_down else right_x, right_z),
         )
-        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, True)[2]  # clamp, positional
+        return self.solver.solve(pose.cog_x, self.cog_z_m, feet, clamp=True)[2]
 
     def initial_qpos(self, t_s: float = 0.0) -> np.ndarray:
         """Full qpos of the planned posture at t_s (standing at the start), arms in the contact posture."""
@@ -478,17 +475,13 @@ class BipedController:
     def _ankles_x(self, q: list[float]) -> tuple[float, float]:
         """:meth:`ankles_x` of qpos as a list (list slices: cheaper than numpy slices)."""
         b = self.biped
-        px, _, pitch = q[b.slices.root_qpos]
+        px, pz, pitch = q[b.slices.root_qpos]
         hip_x = px + b.pelvis_offset_m[0] + b.hip_offset_m[0]
-        left_hip, left_knee, _, right_hip, right_knee, _ = q[b.slices.leg_qpos]
-        thigh, shin = b.thigh_m, b.shin_m
-        # leg_ankle_position(hip_x, hip_z, leg, thigh, shin, pitch)[0] of each leg, bit for bit: the
-        # x alone, inline (the loop needs it at every update).
-        left, right = pitch + left_hip, pitch + right_hip
-        return (
-            hip_x + thigh * math.sin(left) + shin * math.sin(left + left_knee),
-            hip_x + thigh * math.sin(right) + shin * math.sin(right + right_knee),
-        )
+        hip_z = pz + b.pelvis_offset_m[1] + b.hip_offset_m[1]
+        legs = q[b.slices.leg_qpos]
+        left = leg_ankle_position(hip_x, hip_z, legs[:3], b.thigh_m, b.shin_m, pitch)
+        right = leg_ankle_position(hip_x, hip_z, legs[3:], b.thigh_m, b.shin_m, pitch)
+        return left[0], right[0]
 
     def reset(self, t_s: float = 0.0) -> None:
         """Start tracking from time t_s (the robot placed at :meth:`initial_qpos`), before any contact."""
@@ -514,7 +507,7 @@ class BipedController:
         self._state, self._state_qpos = state, state.qpos.tolist()
         self._update_mode(state)
         setpoint, rate = self._leg_commands(state)
-        return tuple.__new__(ActuatorCommand, (setpoint, rate, self._arm_torques(state)))  # as in RobotState.read
+        return ActuatorCommand(setpoint, rate, self._arm_torques(state))
 
     # -- contact, stop and push-through --------------------------------------------------------
 
@@ -578,7 +571,7 @@ class BipedController:
         threshold = self.push.contact_threshold_n
         if self.push.noise_sigmas > 0:
             noise = self.push.noise_sigmas * self._tare.std_n
-            threshold = noise if noise > threshold else threshold
+            threshold = max(threshold, noise)
         return threshold * self.residual.contact_threshold_scale
 
     @property
@@ -902,6 +895,4 @@ class BipedController:
             compression = self._arm_nominal_tip[0] - tip_x
         else:
             compression = state.com_x_m - self._anchor_x
-        force = self._arm_gain() * compression
-        force = 0.0 if force < 0.0 else force  # min(max(force, 0.0), f_max), in comparisons
-        return self.push.f_max_n if force > self.push.f_max_n else force
+        return min(max(self._arm_gain() * compression, 0.0), self.push.f_max_n)

@@ -112,7 +112,7 @@ class ReactionForceObserver:
 
     def sample_velocity(self, data: mujoco.MjData) -> None:
         """Keep the joint velocities of now: the next :meth:`update` differentiates from them."""
-        self._qvel_prev = (self._views[0] if data is self._data else self._arrays(data)[0]).tolist()
+        self._qvel_prev = self._arrays(data)[0].tolist()
         self._time_prev = data.time
 
     @property
@@ -155,7 +155,7 @@ class ReactionForceObserver:
         if not 0.0 < dt < math.inf:
             raise ValueError(f"dt must be > 0 and finite, got {dt!r}")
         model, i, j = self._model, self._dof0, self._dof1
-        qvel, bias, actuator, passive = self._views if data is self._data else self._arrays(data)
+        qvel, bias, actuator, passive = self._arrays(data)
         if inertial_force is None:
             elapsed = data.time - self._time_prev
             if not elapsed > 0:
@@ -171,12 +171,8 @@ class ReactionForceObserver:
             if resample:
                 self.sample_velocity(data)
         scale = self.dynamics_scale
-        if scale == 1.0:
-            r0 = inertial_force.item(i) + bias.item(i) - actuator.item(i) - passive.item(i)
-            r1 = inertial_force.item(j) + bias.item(j) - actuator.item(j) - passive.item(j)
-        else:
-            r0 = (inertial_force.item(i) + bias.item(i)) * scale - actuator.item(i) - passive.item(i)
-            r1 = (inertial_force.item(j) + bias.item(j)) * scale - actuator.item(j) - passive.item(j)
+        r0 = (inertial_force.item(i) + bias.item(i)) * scale - actuator.item(i) - passive.item(i)
+        r1 = (inertial_force.item(j) + bias.item(j)) * scale - actuator.item(j) - passive.item(j)
         jac = self._jacp
         mujoco.mj_jacSite(model, data, jac, None, self._site)
         # J = [[a, b], [c, d]]: rows world x and z, columns the two arm joints. Solve J^T f = r.
