@@ -94,3 +94,38 @@ def test_the_search_starts_from_the_registered_controller_and_resumes(tmp_path, 
         tuning.search(ENV_ID_V2, "magic", 2, 4, tmp_path / "x")
     with pytest.raises(SystemExit, match="trials must be an integer >= 1"):
         cli.main(["tune", "--baseline", "constant", "--trials", "0", "--out-dir", str(tmp_path / "y")])
+
+
+def _identify_episode(scenario, seed=3):
+    """One v2 episode of the identify policy, the policy kept for its decisions."""
+    import gymnasium as gym
+
+    env = gym.make(ENV_ID_V2)
+    obs, _ = env.reset(seed=seed, options=scenario.as_options())
+    policy = baselines.IdentifyPolicy(env)
+    done, info = False, {}
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        done = terminated or truncated
+    env.close()
+    return policy, info
+
+
+def test_identify_gives_way_to_a_light_box_and_holds_before_a_wall():
+    light, info = _identify_episode(Scenario("sliding", obstacle_mass_kg=1.0, friction=0.3, contact_phase=0.5))
+    assert light.decisions and light.decisions[-1].action == "give_way", [d.reason for d in light.decisions[-3:]]
+    assert light.decisions[-1].kind == "sliding" and info["is_success"]
+    wall, info = _identify_episode(Scenario("wall", contact_phase=0.5))
+    assert wall.decisions and all(d.action != "give_way" for d in wall.decisions)
+    assert info["is_success"]
+
+
+def test_identify_plays_the_v2_episode_function_and_refuses_v1():
+    scenario = Scenario("sliding", obstacle_mass_kg=1.0, friction=0.3, contact_phase=0.5)
+    played = run_episode("identify", scenario, 3, False, env_id=ENV_ID_V2)
+    _, info = _identify_episode(scenario)
+    assert played.is_success == info["is_success"]
+    import gymnasium as gym
+
+    with pytest.raises(ValueError, match="the identify policy needs v2's observation and action"):
+        baselines.IdentifyPolicy(gym.make(ENV_ID_V1))

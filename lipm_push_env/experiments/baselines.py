@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from lipm_push_env.control.identification import GIVE_WAY, ObstacleIdentifier
 from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2
 
 SHIPPED = {
@@ -101,7 +102,7 @@ def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
 
 class IdentifyPolicy:
     """The model-based engineer's rule: after contact, identify what the hand pushes against from
-    the push's response (``lipm_push_env.control.identification.ObstacleIdentifier``: least
+    the push's response (:class:`~lipm_push_env.control.identification.ObstacleIdentifier`: least
     squares of the tared force on the hand's travel and speed, spring, damper or Coulomb), and take
     the give-way decision from the fit: give way at once (``give_way_scale`` at its smallest) where
     the fit says the obstacle yields under a push the arms can keep up at the walking speed, else
@@ -112,8 +113,6 @@ class IdentifyPolicy:
     """
 
     def __init__(self, env) -> None:
-        from lipm_push_env.control.identification import ObstacleIdentifier
-
         unwrapped = env.unwrapped
         names = [entry.name for entry in unwrapped.task.observation.entries]
         needed = ("contact", "push_force_tared_n", "force_noise_n", "hand_travel_m", "hand_speed_m_s")
@@ -129,8 +128,6 @@ class IdentifyPolicy:
         """Each step's decision after contact (for reports)."""
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        from lipm_push_env.control.identification import GIVE_WAY
-
         i = self._index
         if obs[i["contact"]] < 0.5:
             return np.zeros(4, dtype=np.float32)

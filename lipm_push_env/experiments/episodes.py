@@ -349,7 +349,9 @@ def run(args) -> int:
     env_id = args.env_id
     args.policies = args.policies or default_policies(env_id)
     args.episodes = args.episodes or DEFAULT_EPISODES[env_id]
-    model_dir = args.model_dir or shipped_policy_dir(env_id)
+    model_dir = args.model_dir or (shipped_policy_dir(env_id) if env_id in SHIPPED_POLICIES else None)
+    if model_dir is None and "residual" in args.policies:
+        raise SystemExit(f"lipm-push eval: no residual policy is shipped for {env_id}: pass --model-dir <a trained run>")
     episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id)
     try:
         # The workers' own checks, once, before any episode runs: a bad model or a missing constant fails here.
