@@ -13,6 +13,7 @@ setup: $(VENV)/.installed-dev
 
 run: setup
 	$(PY) -m lipm_push_env.cli eval --env-id LipmPush-v1 --out-dir runs/eval-v1
+	$(PY) -m lipm_push_env.cli eval --env-id LipmPush-v2 --out-dir runs/eval-v2
 
 test: setup
 	$(PY) -m ruff check --select F,E9 lipm_push_env tests eval train scripts
