@@ -129,3 +129,26 @@ def test_identify_plays_the_v2_episode_function_and_refuses_v1():
 
     with pytest.raises(ValueError, match="the identify policy needs v2's observation and action"):
         baselines.IdentifyPolicy(gym.make(ENV_ID_V1))
+
+
+def test_a_tuned_search_starts_from_a_constant_played_as_the_controller_s_settings():
+    action = [0.2, -0.1, 1.0, 0.5]  # give-way threshold x8, contact threshold x2
+    settings = tuning.start_settings(ENV_ID_V2, "tuned", action)
+    push = {name: settings[name] for name in tuning.TUNED_PUSH}
+    registered = tuning.registered_settings(ENV_ID_V2, "tuned", 4)
+    assert push["obstacle_motion_threshold_m"] == 8 * registered["obstacle_motion_threshold_m"]
+    assert push["contact_threshold_n"] == 2 * registered["contact_threshold_n"]
+    scenario = Scenario("sliding", obstacle_mass_kg=4.0, friction=0.3, contact_phase=0.3)
+    constant = run_episode("c", scenario, 5, False, env_id=ENV_ID_V2, constants={"c": action})
+    kwargs = {"push": {**_registered_push(), **push}}
+    played = run_episode("c", scenario, 5, False, env_id=ENV_ID_V2, env_kwargs=kwargs, constants={"c": [0.2, -0.1, 0.0, 0.0]})
+    # The same episode; only the reward's action cost differs (the constant's threshold entries are not 0).
+    assert played.replace(episode_return=0.0) == constant.replace(episode_return=0.0)
+    with pytest.raises(ValueError, match="the start action must have 4 entries"):
+        tuning.start_settings(ENV_ID_V2, "tuned", [0.0, 0.0])
+
+
+def _registered_push():
+    import gymnasium as gym
+
+    return dict(gym.spec(ENV_ID_V2).kwargs["push"])

@@ -322,7 +322,8 @@ def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[
                       constants: Mapping[str, Sequence[float]] | None = None) -> dict[str, str]:
     """What each policy is, for an evaluation folder's resume (:func:`~lipm_push_env.experiments.evaluation.run_evaluation`'s
     ``policy_ids``): a trained policy's model files (SHA-256 of model.zip and vecnormalize.pkl), a
-    constant's action, a baseline's name; all with the env id."""
+    constant's action, a tuned or oracle baseline's shipped file (SHA-256), a baseline's name;
+    all with the env id."""
     import hashlib
 
     from .training import MODEL_FILE, VECNORMALIZE_FILE
@@ -338,6 +339,8 @@ def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[
             for name in (MODEL_FILE, VECNORMALIZE_FILE):
                 digest.update((Path(model_dirs[policy]) / name).read_bytes())
             what = f"{policy} {digest.hexdigest()}"
+        elif policy in ("tuned", "oracle") and baselines.is_shipped(policy, env_id):
+            what = f"{policy} {hashlib.sha256(baselines.shipped_path(policy, env_id).read_bytes()).hexdigest()}"
         else:
             what = policy
         ids[policy] = f"{env_id} {what}"

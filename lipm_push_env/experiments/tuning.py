@@ -81,6 +81,30 @@ def registered_settings(env_id: str, baseline: str, size: int) -> dict[str, floa
     return params
 
 
+def start_settings(env_id: str, baseline: str, action: list[float]) -> dict[str, float]:
+    """The trial that plays a constant ``action`` (e.g. the best of a grid), so that the search is
+    at least as good as it. For ``tuned``, whose action keeps only k_arm's and l_stop's entries,
+    the threshold entries become the controller's own settings: ``give_way_scale_max ** a2``
+    times the give-way threshold, ``contact_threshold_scale_max ** a3`` times the contact
+    threshold's floor and its noise multiple (the threshold both make), the episodes as under the
+    constant."""
+    size = action_size(env_id)
+    if len(action) != size:
+        raise ValueError(f"the start action must have {size} entries for {env_id}, got {len(action)}")
+    settings = registered_settings(env_id, baseline, size)
+    if baseline == "constant":
+        return {**settings, **{f"a{i}": float(a) for i, a in enumerate(action)}}
+    from lipm_push_env.envs.actions import ActionParams
+
+    settings.update(a0=float(action[0]), a1=float(action[1]))
+    if size > 2:
+        give_way, contact = ActionParams.give_way_scale_max ** action[2], ActionParams.contact_threshold_scale_max ** action[3]
+        settings["obstacle_motion_threshold_m"] *= give_way
+        settings["contact_threshold_n"] *= contact
+        settings["noise_sigmas"] *= contact
+    return settings
+
+
 def _play(env_id: str, action: list[float], push: dict[str, Any], scenario, seed: int) -> tuple[bool, bool]:
     from .episodes import run_episode
 
@@ -94,8 +118,9 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
            seed: int = 0, progress: bool = True, start_from: list[float] | None = None) -> dict[str, Any]:
     """Run (or resume) the search to ``trials`` finished trials; what ``tune.json`` holds.
 
-    ``start_from``: an action (e.g. the best of a grid) played as the second trial, so the search
-    is at least as good as it."""
+    ``start_from``: an action (e.g. the best of a grid) played next (:func:`start_settings`; the
+    second trial of a new search, the first of a resumed one), so the search is at least as good
+    as it."""
     import optuna
 
     if env_id not in VERSIONS:
@@ -119,8 +144,8 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
     )
     if not study.trials:
         study.enqueue_trial(registered_settings(env_id, baseline, size))
-        if start_from is not None:
-            study.enqueue_trial({**registered_settings(env_id, baseline, size), **{f"a{i}": float(a) for i, a in enumerate(start_from)}})
+    if start_from is not None:
+        study.enqueue_trial(start_settings(env_id, baseline, start_from), skip_if_exists=True)
     started = time.perf_counter()
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn")) as pool:
 
@@ -172,7 +197,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episode processes")
     parser.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
     parser.add_argument("--no-progress", action="store_true", help="no line per trial")
-    parser.add_argument("--start-from", type=Path, default=None, help="a constant.json or tune.json whose action is the second trial")
+    parser.add_argument("--start-from", type=Path, default=None, help="a constant.json or tune.json whose action is played next (for tuned: its threshold entries as the controller's settings)")
     parser.add_argument("--ship", action="store_true", help="also write the best where lipm-push eval reads the baseline")
 
 
