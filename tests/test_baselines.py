@@ -75,8 +75,16 @@ def test_the_oracle_plays_its_class_constant(monkeypatch, tmp_path):
     oracle = run_episode("oracle", scenario, 3, False, env_id=ENV_ID_V2)
     played = run_episode("defer", scenario, 3, False, env_id=ENV_ID_V2, constants={"defer": (0.0, 0.0, 1.0, 0.0)})
     assert oracle.replace(policy="defer") == played
-    with pytest.raises(ValueError, match="the oracle has no action for obstacle class 'wall/stop'"):
+    with pytest.raises(ValueError, match="the oracle has no action for obstacle class 'wall/stop' nor kind 'wall'"):
         run_episode("oracle", Scenario("wall"), 3, False, env_id=ENV_ID_V2)
+
+
+def test_the_oracle_plays_the_kind_s_best_for_a_class_it_has_not_seen(monkeypatch, tmp_path):
+    _ship(monkeypatch, tmp_path, "oracle", {"by_class": {}, "by_kind": {"board": {"action": [0.0, 0.0, 1.0, 0.0]}}})
+    scenario = Scenario("board", stiffness_n_m=500.0, contact_phase=0.5)
+    oracle = run_episode("oracle", scenario, 3, False, env_id=ENV_ID_V2)
+    played = run_episode("defer", scenario, 3, False, env_id=ENV_ID_V2, constants={"defer": (0.0, 0.0, 1.0, 0.0)})
+    assert oracle.replace(policy="defer") == played
 
 
 def test_the_search_starts_from_the_registered_controller_and_resumes(tmp_path, capsys):

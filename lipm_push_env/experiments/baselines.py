@@ -87,15 +87,20 @@ def tuned_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, An
 
 def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
     """The oracle: the best training constant of the episode's (kind, demand) class, read from the
-    env's scenario and demand once it is reset (privileged)."""
-    table = shipped("oracle", env_id)["by_class"]
+    env's scenario and demand once it is reset (privileged). A class the training scenarios did
+    not hold (an "either" class is rare: the obstacle sits between the demands' bounds) gets its
+    kind's best constant."""
+    oracle = shipped("oracle", env_id)
+    table, by_kind = oracle["by_class"], oracle.get("by_kind", {})
     unwrapped = env.unwrapped
 
     def act(obs: np.ndarray) -> np.ndarray:
-        name = f"{unwrapped.scenario.obstacle_kind}/{unwrapped.demand}"
-        if name not in table:
-            raise ValueError(f"the oracle has no action for obstacle class {name!r} (has {sorted(table)})")
-        return np.asarray(table[name]["action"], dtype=np.float32)
+        kind = unwrapped.scenario.obstacle_kind
+        name = f"{kind}/{unwrapped.demand}"
+        best = table.get(name) or by_kind.get(kind)
+        if best is None:
+            raise ValueError(f"the oracle has no action for obstacle class {name!r} nor kind {kind!r} (has {sorted(table)})")
+        return np.asarray(best["action"], dtype=np.float32)
 
     return act
 
