@@ -46,7 +46,7 @@ def test_the_strict_build_passes_and_every_module_has_its_api_page(site):
     modules = ["lipm_push_env"] + [m.name for m in pkgutil.walk_packages(lipm_push_env.__path__, "lipm_push_env.")]
     missing = [m for m in modules if not (site / "api" / f"{m}.html").is_file()]
     assert not missing, f"modules without an API page: {missing}"
-    for page in ("index", "quickstart", "environment", "architecture", "layout", "v1", "studies", "speed", "api"):
+    for page in ("index", "quickstart", "environment", "architecture", "layout", "v1", "v2", "studies", "speed", "api"):
         assert (site / f"{page}.html").is_file(), page
     assert (site / "results" / "v1-gsde" / "README.html").is_file()  # the committed results' own pages
 

@@ -59,3 +59,13 @@ def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
     wrapper = subprocess.run([sys.executable, str(ROOT / "eval" / "paired_table.py"), base, f"mine={other}"],
                              capture_output=True, text=True, check=True)
     assert wrapper.stdout.splitlines()[3] == lines[3]
+
+
+def test_an_eval_folder_stands_for_its_episodes_and_a_missing_file_is_named(tmp_path, capsys):
+    folder = tmp_path / "eval"
+    folder.mkdir()
+    base = _write(folder / "episodes.csv", "analytic", [(1, "wall", True, "stopped"), (2, "board", False, "collided")])
+    assert cli.main(["paired", base, f"same={folder}:analytic"]) == 0
+    assert capsys.readouterr().out.splitlines()[3].endswith("| 0 / 0 | 1.00 |")
+    with pytest.raises(SystemExit, match="no episodes file at"):
+        cli.main(["paired", f"{tmp_path / 'none'}:analytic", f"same={folder}:analytic"])

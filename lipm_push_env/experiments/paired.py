@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 
 from lipm_push_env.envs.outcomes import is_safe
 from lipm_push_env.envs.scenarios import SCENARIO_KINDS as KINDS
@@ -22,10 +23,15 @@ from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
 
 def load(spec: str) -> dict[int, dict[str, str]]:
-    """``PATH:POLICY`` -> {reset seed: the policy's row}."""
+    """``PATH:POLICY`` -> {reset seed: the policy's row}; PATH an episodes file (.csv or .jsonl)
+    or a ``lipm-push eval`` folder (its episodes.csv)."""
     path, _, policy = spec.rpartition(":")
     if not path:
         raise SystemExit(f"lipm-push paired: expected PATH:POLICY, got {spec!r}")
+    if os.path.isdir(path):
+        path = os.path.join(path, "episodes.csv")
+    if not os.path.isfile(path):
+        raise SystemExit(f"lipm-push paired: no episodes file at {path}")
     with open(path, newline="", encoding="utf-8") as handle:
         if path.endswith(".jsonl"):
             # The store's records, their values as the CSV spells them (True, not true).
