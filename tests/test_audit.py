@@ -58,3 +58,15 @@ def test_a_tiny_audit_counts_an_evaluation_folders_policies_too(tmp_path):
     found = json.loads((tmp_path / "audit" / "audit.json").read_text())
     assert found["n"] == 4 and found["policies"] == ["analytic"] and found["grid"]["actions"] == 2
     assert found["solvable"] >= found["grid"]["solvable"]
+
+
+def test_an_audit_under_env_kwargs_plays_them_and_names_its_best_action(tmp_path):
+    assert cli.main(["audit", "--episodes", "4", "--points", "2", "--entries", "2", "--out-dir", str(tmp_path / "audit"),
+                     "--workers", "1", "--no-progress", "--env-kwarg", "time_limit_steps=10"]) == 0
+    found = json.loads((tmp_path / "audit" / "audit.json").read_text())
+    assert found["env_kwargs"] == {"time_limit_steps": 10}
+    assert found["grid"]["best"]["name"] in ("audit-0", "audit-1") and found["grid"]["best"]["successes"] <= 4
+    episodes = [json.loads(line) for line in (tmp_path / "audit" / "episodes.jsonl").read_text().splitlines() if line]
+    assert episodes and max(e["episode_steps"] for e in episodes) <= 10
+    with pytest.raises(SystemExit, match="unexpected keyword argument 'bogus'"):
+        cli.main(["audit", "--episodes", "4", "--out-dir", str(tmp_path / "bad"), "--env-kwarg", "bogus=1"])

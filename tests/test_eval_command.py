@@ -110,3 +110,18 @@ def test_a_policy_trained_under_other_reward_weights_plays_the_same_task_but_not
             with pytest.raises(ValueError, match=r"was trained on LipmPush-v1 with env_kwargs \{'action_mode': 'direct'\}"):
                 episodes.trained_policy(where, env, "LipmPush-v1", {})
     env.close()
+
+
+def test_env_kwargs_reach_every_episode_and_bad_ones_are_named(tmp_path):
+    out = tmp_path / "short"
+    assert cli.main(["eval", "--env-id", "LipmPush-v2", "--episodes", "4", "--policies", "analytic", "--workers", "1",
+                     "--examples", "0", "--no-progress", "--out-dir", str(out), "--env-kwarg", "time_limit_steps=12"]) == 0
+    import csv
+
+    with open(out / "episodes.csv", newline="", encoding="utf-8") as handle:
+        steps = [int(row["episode_steps"]) for row in csv.DictReader(handle)]
+    assert steps and max(steps) <= 12
+    for option, message in (("bogus=1", "unexpected keyword argument 'bogus'"), ("time_limit_steps=0", "time_limit_steps must be >= 1"),
+                            ("time_limit_steps", "--env-kwarg takes NAME=VALUE")):
+        with pytest.raises(SystemExit, match=message):
+            cli.main(["eval", "--env-id", "LipmPush-v2", "--episodes", "4", "--out-dir", str(tmp_path / "bad"), "--env-kwarg", option])

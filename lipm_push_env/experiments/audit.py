@@ -31,7 +31,7 @@ import numpy as np
 from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
 
 from .constant import action_size
-from .episodes import DEFAULT_EPISODES, env_scenario_ranges, run_episode
+from .episodes import DEFAULT_EPISODES, add_env_kwarg_argument, checked_env_kwargs, env_scenario_ranges, run_episode
 from .evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
 from .results import EpisodeResult
 
@@ -90,8 +90,10 @@ def feasibility(results: Sequence[EpisodeResult], n_scenarios: int) -> dict[str,
 
 
 def audit(env_id: str, entries: Sequence[int], points: int, out_dir: str | os.PathLike, eval_dirs: Sequence[str | os.PathLike] = (),
-          episodes: int | None = None, workers: int = 1, resume: bool = True, progress: bool = True) -> dict[str, Any]:
-    """Run the grid on the evaluation set and audit it with the policies of ``eval_dirs``."""
+          episodes: int | None = None, workers: int = 1, resume: bool = True, progress: bool = True,
+          env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Run the grid on the evaluation set and audit it with the policies of ``eval_dirs``;
+    ``env_kwargs`` for every grid episode (the eval folders' policies must have played with them)."""
     if env_id not in VERSIONS:
         raise ValueError(f"env_id must be one of {tuple(VERSIONS)}, got {env_id!r}")
     n = episodes or DEFAULT_EPISODES[env_id]
@@ -99,11 +101,14 @@ def audit(env_id: str, entries: Sequence[int], points: int, out_dir: str | os.Pa
     scenarios = make_scenario_set(env_scenario_ranges(env_id), n, 0)
     started = time.perf_counter()
     results = run_evaluation(
-        functools.partial(run_episode, env_id=env_id, constants=actions), list(actions), scenarios, out_dir,
-        policy_ids={name: f"{env_id} constant {list(a)}" for name, a in actions.items()}, workers=workers, resume=resume,
+        functools.partial(run_episode, env_id=env_id, constants=actions, env_kwargs=dict(env_kwargs or {})), list(actions),
+        scenarios, out_dir, workers=workers, resume=resume,
+        policy_ids={name: f"{env_id} constant {list(a)}" + (f" {sorted(env_kwargs.items())}" if env_kwargs else "") for name, a in actions.items()},
         progress=progress, n_examples=0, seed_base=EVAL_SEED_BASE,
     )
     grid_only = feasibility(results, n)
+    wins = collections.Counter(r.policy for r in results if r.is_success)
+    best = max(actions, key=lambda name: wins[name])  # the first of the grid's order among ties
     for folder in eval_dirs:
         evaluated = [r for r in load_results(folder) if r.scenario_id < n]
         for r in evaluated:
@@ -115,7 +120,11 @@ def audit(env_id: str, entries: Sequence[int], points: int, out_dir: str | os.Pa
     return {
         "env_id": env_id,
         **found,
-        "grid": {"entries": list(entries), "points": points, "actions": len(actions), "solvable": grid_only["solvable"]},
+        "grid": {
+            "entries": list(entries), "points": points, "actions": len(actions), "solvable": grid_only["solvable"],
+            "best": {"name": best, "action": list(actions[best]), "successes": wins[best]},
+        },
+        "env_kwargs": dict(env_kwargs or {}),
         "policies": sorted({r.policy for r in results} - set(actions)),
         "episodes": n,
         "wall_time_s": round(time.perf_counter() - started, 1),
@@ -133,18 +142,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episode processes")
     parser.add_argument("--no-resume", action="store_true", help="delete stored episodes in --out-dir and start again")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_env_kwarg_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     try:
+        env_kwargs = checked_env_kwargs(args.env_id, args.env_kwarg)
         found = audit(args.env_id, args.entries, args.points, args.out_dir, args.eval_dir, args.episodes, args.workers,
-                      not args.no_resume, not args.no_progress)
+                      not args.no_resume, not args.no_progress, env_kwargs)
     except ValueError as error:
         raise SystemExit(f"lipm-push audit: {error}") from error
     out = Path(args.out_dir)
     (out / RESULT_FILE).write_text(json.dumps(found, indent=1) + "\n", encoding="utf-8")
     print(f"{args.env_id}: {found['solvable']}/{found['n']} scenarios solvable "
           f"(the grid of {found['grid']['actions']} actions alone: {found['grid']['solvable']}; policies {found['policies']})")
+    best = found["grid"]["best"]
+    print(f"  the best grid action on the set, in hindsight: {best['action']}, {best['successes']}/{found['n']}")
     for key, row in found["by_class"].items():
         print(f"  {key}: {row['solvable']}/{row['n']}")
     print(f"results: {out / RESULT_FILE}")

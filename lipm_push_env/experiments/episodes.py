@@ -316,6 +316,49 @@ def add_arguments(parser) -> None:
         "--model-dir", default=None,
         help="the residual policy's model directory (default: the policy shipped with the package for the env id)",
     )
+    add_env_kwarg_argument(parser)
+
+
+def add_env_kwarg_argument(parser) -> None:
+    """``--env-kwarg NAME=VALUE`` (repeatable): :func:`checked_env_kwargs` reads it."""
+    parser.add_argument(
+        "--env-kwarg", action="append", default=[], metavar="NAME=VALUE",
+        help="an env kwarg for every policy's env (repeatable), e.g. --env-kwarg time_limit_steps=50; "
+        "the episodes are then not the env id's own evaluation",
+    )
+
+
+def parse_number(text: str) -> Any:
+    """An option's value: an int, else a float, else the text."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def env_kwargs_of(options: Sequence[str]) -> tuple[tuple[str, Any], ...]:
+    """``NAME=VALUE`` options as (name, value) pairs, numbers parsed as such (``--env-kwarg`` of
+    ``lipm-push eval``, ``audit`` and ``study``)."""
+    pairs = []
+    for option in options:
+        name, sep, value = option.partition("=")
+        if not sep or not name or not value:
+            raise ValueError(f"--env-kwarg takes NAME=VALUE, got {option!r}")
+        pairs.append((name, parse_number(value)))
+    return tuple(pairs)
+
+
+def checked_env_kwargs(env_id: str, options: Sequence[str]) -> dict[str, Any]:
+    """``NAME=VALUE`` options as env kwargs (numbers parsed as such), checked by making the env
+    with them: an unknown name or a bad value is a ValueError that names it."""
+    env_kwargs = dict(env_kwargs_of(options))
+    try:
+        _env(env_id, False, "residual", env_kwargs)
+    except TypeError as error:
+        raise ValueError(str(error)) from error
+    return env_kwargs
 
 
 def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
@@ -355,14 +398,17 @@ def run(args) -> int:
     model_dir = args.model_dir or (shipped_policy_dir(env_id) if env_id in SHIPPED_POLICIES else None)
     if model_dir is None and "residual" in args.policies:
         raise SystemExit(f"lipm-push eval: no residual policy is shipped for {env_id}: pass --model-dir <a trained run>")
-    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id)
     try:
-        # The workers' own checks, once, before any episode runs: a bad model or a missing constant fails here.
+        # The workers' own checks, once, before any episode runs: a bad kwarg or model, or a missing constant, fails here.
+        env_kwargs = checked_env_kwargs(env_id, args.env_kwarg)
         if "residual" in args.policies:
-            trained_policy(Path(model_dir), _env(env_id, False, "residual", {}), env_id, {})
+            trained_policy(Path(model_dir), _env(env_id, False, "residual", env_kwargs), env_id, env_kwargs)
         if "constant" in args.policies:
             shipped_constant(env_id)
         identities = policy_identities(args.policies, env_id, {"residual": model_dir})
     except ValueError as error:
         raise SystemExit(f"lipm-push eval: {error}") from error
+    if env_kwargs:
+        identities = {policy: f"{what} {sorted(env_kwargs.items())}" for policy, what in identities.items()}
+    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id, env_kwargs=env_kwargs)
     return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id), identities)

@@ -409,36 +409,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def hyperparameter_grid(options: Sequence[str]) -> tuple[tuple[tuple[str, Any], ...], ...]:
     """The product of ``NAME=V1,V2`` options as StudyConfig.hyperparameters (numbers parsed as such)."""
+    from .episodes import parse_number
+
     axes = []
     for option in options:
         name, sep, values = option.partition("=")
         if not sep or not name or not values:
             raise ValueError(f"--hp takes NAME=V1,V2,..., got {option!r}")
-        axes.append([(name, _number(v)) for v in values.split(",")])
+        axes.append([(name, parse_number(v)) for v in values.split(",")])
     return tuple(tuple(point) for point in itertools.product(*axes)) if axes else ((),)
 
 
-def env_kwargs_of(options: Sequence[str]) -> tuple[tuple[str, Any], ...]:
-    """``NAME=VALUE`` options as StudyConfig.env_kwargs (numbers parsed as such)."""
-    pairs = []
-    for option in options:
-        name, sep, value = option.partition("=")
-        if not sep or not name or not value:
-            raise ValueError(f"--env-kwarg takes NAME=VALUE, got {option!r}")
-        pairs.append((name, _number(value)))
-    return tuple(pairs)
-
-
-def _number(text: str) -> Any:
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
-
-
 def run(args: argparse.Namespace) -> int:
+    from .episodes import env_kwargs_of
     from .study_report import write_study_report
 
     try:
@@ -446,7 +429,7 @@ def run(args: argparse.Namespace) -> int:
             methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
-            env_kwargs=env_kwargs_of(args.env_kwarg), config_file=args.config,
+            env_kwargs=tuple(env_kwargs_of(args.env_kwarg)), config_file=args.config,
         )
         validation_set(config), evaluation_set(config)  # too few scenarios for the kinds is an error before any training
         out = Path(args.out_dir)
