@@ -125,3 +125,12 @@ def test_env_kwargs_reach_every_episode_and_bad_ones_are_named(tmp_path):
                             ("time_limit_steps", "--env-kwarg takes NAME=VALUE")):
         with pytest.raises(SystemExit, match=message):
             cli.main(["eval", "--env-id", "LipmPush-v2", "--episodes", "4", "--out-dir", str(tmp_path / "bad"), "--env-kwarg", option])
+
+
+def test_env_kwarg_values_are_numbers_json_groups_or_text():
+    from lipm_push_env.experiments.episodes import env_kwargs_of
+
+    assert env_kwargs_of(["a=3", "b=0.5", "c=text", 'push={"tare": true, "noise_sigmas": 4}']) == (
+        ("a", 3), ("b", 0.5), ("c", "text"), ("push", {"tare": True, "noise_sigmas": 4}))
+    with pytest.raises(ValueError, match="is not valid JSON"):
+        env_kwargs_of(["push={tare: 1}"])

@@ -328,30 +328,36 @@ def add_env_kwarg_argument(parser) -> None:
     )
 
 
-def parse_number(text: str) -> Any:
-    """An option's value: an int, else a float, else the text."""
+def parse_value(text: str) -> Any:
+    """An option's value: an int, else a float, a JSON object or list where it starts with ``{``
+    or ``[`` (e.g. a parameter group, ``push={"tare": true}``), else the text."""
     for kind in (int, float):
         try:
             return kind(text)
         except ValueError:
             pass
+    if text[:1] in "{[":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{text!r} is not valid JSON: {error}") from error
     return text
 
 
 def env_kwargs_of(options: Sequence[str]) -> tuple[tuple[str, Any], ...]:
-    """``NAME=VALUE`` options as (name, value) pairs, numbers parsed as such (``--env-kwarg`` of
+    """``NAME=VALUE`` options as (name, value) pairs, values as :func:`parse_value` reads them (``--env-kwarg`` of
     ``lipm-push eval``, ``audit`` and ``study``)."""
     pairs = []
     for option in options:
         name, sep, value = option.partition("=")
         if not sep or not name or not value:
             raise ValueError(f"--env-kwarg takes NAME=VALUE, got {option!r}")
-        pairs.append((name, parse_number(value)))
+        pairs.append((name, parse_value(value)))
     return tuple(pairs)
 
 
 def checked_env_kwargs(env_id: str, options: Sequence[str]) -> dict[str, Any]:
-    """``NAME=VALUE`` options as env kwargs (numbers parsed as such), checked by making the env
+    """``NAME=VALUE`` options as env kwargs (:func:`env_kwargs_of`), checked by making the env
     with them: an unknown name or a bad value is a ValueError that names it."""
     env_kwargs = dict(env_kwargs_of(options))
     try:

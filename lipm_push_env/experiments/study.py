@@ -409,14 +409,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def hyperparameter_grid(options: Sequence[str]) -> tuple[tuple[tuple[str, Any], ...], ...]:
     """The product of ``NAME=V1,V2`` options as StudyConfig.hyperparameters (numbers parsed as such)."""
-    from .episodes import parse_number
+    from .episodes import parse_value
 
     axes = []
     for option in options:
         name, sep, values = option.partition("=")
         if not sep or not name or not values:
             raise ValueError(f"--hp takes NAME=V1,V2,..., got {option!r}")
-        axes.append([(name, parse_number(v)) for v in values.split(",")])
+        axes.append([(name, parse_value(v)) for v in values.split(",")])
     return tuple(tuple(point) for point in itertools.product(*axes)) if axes else ((),)
 
 
