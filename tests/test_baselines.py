@@ -160,3 +160,13 @@ def _registered_push():
     import gymnasium as gym
 
     return dict(gym.spec(ENV_ID_V2).kwargs["push"])
+
+
+def test_a_search_under_env_kwargs_plays_them_and_is_not_shipped(tmp_path):
+    found = tuning.search(ENV_ID_V2, "constant", 1, 4, tmp_path / "t", workers=1, progress=False, env_kwargs={"time_limit_steps": 12})
+    registered = tuning.search(ENV_ID_V2, "constant", 1, 4, tmp_path / "r", workers=1, progress=False)
+    assert found["env_kwargs"] == {"time_limit_steps": 12} and registered["env_kwargs"] == {}
+    assert found["registered"]["successes"] == 0 < registered["registered"]["successes"]  # 1.2 s: nobody gets past or stops in time
+    with pytest.raises(SystemExit, match="a search under --env-kwarg cannot be shipped"):
+        cli.main(["tune", "--baseline", "constant", "--trials", "1", "--episodes", "4", "--out-dir", str(tmp_path / "s"),
+                  "--env-kwarg", "time_limit_steps=12", "--ship"])

@@ -38,6 +38,7 @@ from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
 
 from . import baselines
 from .constant import SET_SEED, TRAIN_SEED_BASE, action_size
+from .episodes import add_env_kwarg_argument, checked_env_kwargs, env_scenario_ranges
 from .evaluation import make_scenario_set
 
 BASELINES = ("constant", "tuned")
@@ -105,22 +106,25 @@ def start_settings(env_id: str, baseline: str, action: list[float]) -> dict[str,
     return settings
 
 
-def _play(env_id: str, action: list[float], push: dict[str, Any], scenario, seed: int) -> tuple[bool, bool]:
+def _play(env_id: str, env_kwargs: dict[str, Any], action: list[float], push: dict[str, Any], scenario, seed: int) -> tuple[bool, bool]:
     from .episodes import run_episode
 
-    registered = dict(gym.spec(env_id).kwargs.get("push") or {})
-    env_kwargs = {"push": {**registered, **push}} if push else {}
+    if push:
+        registered = dict(env_kwargs.get("push", gym.spec(env_id).kwargs.get("push")) or {})
+        env_kwargs = {**env_kwargs, "push": {**registered, **push}}
     result = run_episode(TRIAL_POLICY, scenario, seed, False, env_id=env_id, env_kwargs=env_kwargs, constants={TRIAL_POLICY: action})
     return result.is_success, result.is_safe
 
 
 def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str | os.PathLike, workers: int = 1,
-           seed: int = 0, progress: bool = True, start_from: list[float] | None = None) -> dict[str, Any]:
+           seed: int = 0, progress: bool = True, start_from: list[float] | None = None,
+           env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
     """Run (or resume) the search to ``trials`` finished trials; what ``tune.json`` holds.
 
     ``start_from``: an action (e.g. the best of a grid) played next (:func:`start_settings`; the
     second trial of a new search, the first of a resumed one), so the search is at least as good
-    as it."""
+    as it. ``env_kwargs``: for every episode (a search under them is its own study; it cannot be
+    shipped as the env id's baseline)."""
     import optuna
 
     if env_id not in VERSIONS:
@@ -130,7 +134,6 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
     for name, value in (("trials", trials), ("episodes", episodes), ("workers", workers)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    from .episodes import env_scenario_ranges
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -139,7 +142,7 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
     seeds = [TRAIN_SEED_BASE + i for i in range(len(scenarios))]
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = optuna.create_study(
-        study_name=f"{env_id}-{baseline}-{episodes}", storage=f"sqlite:///{out / STUDY_FILE}", load_if_exists=True,
+        study_name=f"{env_id}-{baseline}-{episodes}" + (f"-{json.dumps(env_kwargs, sort_keys=True)}" if env_kwargs else ""), storage=f"sqlite:///{out / STUDY_FILE}", load_if_exists=True,
         direction="maximize", sampler=optuna.samplers.TPESampler(seed=seed),
     )
     if not study.trials:
@@ -151,7 +154,7 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
 
         def objective(trial) -> float:
             action, push = trial_settings(trial, baseline, size)
-            play = functools.partial(_play, env_id, action, push)
+            play = functools.partial(_play, env_id, dict(env_kwargs or {}), action, push)
             outcomes = list(pool.map(play, scenarios, seeds, chunksize=max(1, len(scenarios) // (4 * workers))))
             successes, safe = sum(ok for ok, _ in outcomes), sum(s for _, s in outcomes)
             trial.set_user_attr("successes", successes)
@@ -179,6 +182,7 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
             {"trial": t.number, "params": t.params, "successes": t.user_attrs["successes"], "safe": t.user_attrs["safe"]}
             for t in complete
         ],
+        "env_kwargs": dict(env_kwargs or {}),
         "episodes": len(scenarios),
         "set_seed": SET_SEED,
         "seeds": [seeds[0], seeds[-1]],
@@ -199,13 +203,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no line per trial")
     parser.add_argument("--start-from", type=Path, default=None, help="a constant.json or tune.json whose action is played next (for tuned: its threshold entries as the controller's settings)")
     parser.add_argument("--ship", action="store_true", help="also write the best where lipm-push eval reads the baseline")
+    add_env_kwarg_argument(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out_dir or f"runs/tune-{args.baseline}")
     try:
+        env_kwargs = checked_env_kwargs(args.env_id, args.env_kwarg)
+        if env_kwargs and args.ship:
+            raise ValueError("--ship writes the env id's own baseline: a search under --env-kwarg cannot be shipped")
         start = json.loads(args.start_from.read_text(encoding="utf-8"))["action"] if args.start_from else None
-        found = search(args.env_id, args.baseline, args.trials, args.episodes, out, args.workers, args.seed, not args.no_progress, start)
+        found = search(args.env_id, args.baseline, args.trials, args.episodes, out, args.workers, args.seed, not args.no_progress,
+                       start, env_kwargs)
     except ValueError as error:
         raise SystemExit(f"lipm-push tune: {error}") from error
     text = json.dumps(found, indent=1) + "\n"
