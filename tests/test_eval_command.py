@@ -134,3 +134,22 @@ def test_env_kwarg_values_are_numbers_json_groups_or_text():
         ("a", 3), ("b", 0.5), ("c", "text"), ("push", {"tare": True, "noise_sigmas": 4}))
     with pytest.raises(ValueError, match="is not valid JSON"):
         env_kwargs_of(["push={tare: 1}"])
+
+
+def test_the_constant_policy_plays_the_action_of_a_given_file(tmp_path):
+    import csv
+    import json
+
+    found = tmp_path / "tune.json"
+    found.write_text(json.dumps({"action": [0.0, 0.0, 1.0, 0.0]}), encoding="utf-8")
+    common = ["--env-id", "LipmPush-v2", "--episodes", "4", "--workers", "1", "--examples", "0", "--no-progress"]
+    assert cli.main(["eval", *common, "--policies", "constant", "--constant", str(found), "--out-dir", str(tmp_path / "a")]) == 0
+    (tmp_path / "zero.json").write_text(json.dumps({"action": [0.0, 0.0, 0.0, 0.0]}), encoding="utf-8")
+    assert cli.main(["eval", *common, "--policies", "constant", "analytic", "--constant", str(tmp_path / "zero.json"),
+                     "--out-dir", str(tmp_path / "b")]) == 0
+    with open(tmp_path / "b" / "episodes.csv", newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    by = {(r["policy"], r["seed"]): r for r in rows}
+    assert all(by[("constant", s)]["outcome"] == by[("analytic", s)]["outcome"] for p, s in by if p == "analytic")
+    with pytest.raises(SystemExit, match="--constant .*missing.json"):
+        cli.main(["eval", *common, "--policies", "constant", "--constant", str(tmp_path / "missing.json"), "--out-dir", str(tmp_path / "c")])

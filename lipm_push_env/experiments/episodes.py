@@ -316,6 +316,10 @@ def add_arguments(parser) -> None:
         "--model-dir", default=None,
         help="the residual policy's model directory (default: the policy shipped with the package for the env id)",
     )
+    parser.add_argument(
+        "--constant", type=Path, default=None, metavar="FILE",
+        help="a constant.json or tune.json whose action the constant policy plays (default: the one shipped for the env id)",
+    )
     add_env_kwarg_argument(parser)
 
 
@@ -409,12 +413,18 @@ def run(args) -> int:
         env_kwargs = checked_env_kwargs(env_id, args.env_kwarg)
         if "residual" in args.policies:
             trained_policy(Path(model_dir), _env(env_id, False, "residual", env_kwargs), env_id, env_kwargs)
+        constants = {}
         if "constant" in args.policies:
-            shipped_constant(env_id)
-        identities = policy_identities(args.policies, env_id, {"residual": model_dir})
+            found = json.loads(args.constant.read_text(encoding="utf-8")) if args.constant else shipped_constant(env_id)
+            if "action" not in found:
+                raise ValueError(f"{args.constant} holds no action (a constant.json or tune.json has one)")
+            constants = {"constant": tuple(float(a) for a in found["action"])}
+        identities = policy_identities(args.policies, env_id, {"residual": model_dir}, constants)
+    except (OSError, json.JSONDecodeError) as error:
+        raise SystemExit(f"lipm-push eval: --constant {args.constant}: {error}") from error
     except ValueError as error:
         raise SystemExit(f"lipm-push eval: {error}") from error
     if env_kwargs:
         identities = {policy: f"{what} {sorted(env_kwargs.items())}" for policy, what in identities.items()}
-    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id, env_kwargs=env_kwargs)
+    episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id, env_kwargs=env_kwargs, constants=constants)
     return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id), identities)
