@@ -111,3 +111,33 @@ def test_the_readme_headline_table_is_the_committed_evaluation():
         cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
                  f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
         assert "| " + " | ".join(cells) + " |" in table, (policy, cells)
+
+
+def _rows(path: Path, policy: str) -> list[dict[str, str]]:
+    with open(path, newline="", encoding="utf-8") as handle:
+        return [row for row in csv.DictReader(handle) if row["policy"] == policy]
+
+
+def test_the_v2_page_s_evaluation_table_is_the_committed_episodes():
+    """Each row of docs/v2.md's evaluation table, recomputed from results/v2-evaluation and the
+    residual check's episodes (every policy on the same 400 scenarios)."""
+    page = (ROOT / "docs" / "v2.md").read_text(encoding="utf-8")
+    table = page[page.index("## The evaluation set"):page.index("## Feasibility")]
+    results = ROOT / "results"
+    sources = {
+        **{label: (results / "v2-evaluation" / "episodes.csv", policy) for label, policy in
+           (("analytic", "analytic"), ("constant", "constant"), ("tuned", "tuned"), ("identify", "identify"),
+            ("oracle", "oracle"), ("no arm", "no_arm"))},
+        **{f"residual, seed {s} (check)": (results / "v2-residual-check" / f"episodes-s{s}.csv", "residual") for s in (0, 1)},
+    }
+    seeds = None
+    for label, (path, policy) in sources.items():
+        rows = _rows(path, policy)
+        assert seeds is None or {r["seed"] for r in rows} == seeds, label
+        seeds = {r["seed"] for r in rows}
+        n, wins = len(rows), sum(r["is_success"] == "True" for r in rows)
+        safe = sum(is_safe(r["outcome"]) for r in rows)
+        low, high = wilson_interval(wins, n)
+        by_kind = [str(sum(r["is_success"] == "True" for r in rows if r["obstacle_kind"] == k)) for k in SCENARIO_KINDS]
+        cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]", f"{100 * safe / n:.1f}%", *by_kind]
+        assert "| " + " | ".join(cells) + " |" in table, (label, cells)
