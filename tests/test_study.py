@@ -146,3 +146,23 @@ def test_a_tiny_sweep_on_ray_lands_in_the_local_runners_layout(tmp_path):
     for seed in (0, 1):
         done = json.loads((out / "runs" / f"residual-s{seed}" / "done.json").read_text())
         assert done["seed"] == seed and done["final"]["n"] == 4 and done["curve"]
+
+
+def test_a_tiny_v2_study_sets_the_residual_against_v2_s_baselines(tmp_path):
+    pytest.importorskip("rliable", reason="the study's statistics need rliable (pip install '.[study]')")
+    from lipm_push_env.experiments.study import study_baselines
+
+    assert study_baselines("LipmPush-v1") == ("analytic", "no_arm", "constant")
+    assert study_baselines("LipmPush-v2") == ("analytic", "constant", "tuned", "identify", "oracle", "no_arm")
+    out = tmp_path / "study"
+    argv = [
+        "study", "--env-id", "LipmPush-v2", "--methods", "residual", "--out-dir", str(out), "--seeds", "0", "--timesteps", "128",
+        "--checkpoint-freq", "64", "--validation-episodes", "4", "--eval-episodes", "4", "--workers", "1",
+        "--hp", "n_steps=32", "--hp", "batch_size=64", "--bootstrap-reps", "50",
+    ]
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["baselines"]) == set(study_baselines("LipmPush-v2"))
+    assert json.loads((out / "study.json").read_text())["env_id"] == "LipmPush-v2"
+    run = json.loads((out / "runs" / "residual-s0" / "run.json").read_text())
+    assert run["config"]["env_id"] == "LipmPush-v2"

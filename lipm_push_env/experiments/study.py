@@ -8,7 +8,8 @@ seed ranges never meet: training draws its own episodes from the seeds of its ru
 integers), the validation set is reset from :data:`VALIDATION_SEED_BASE` and the evaluation set
 from :data:`~lipm_push_env.experiments.evaluation.EVAL_SEED_BASE`, the same set ``lipm-push eval`` uses.
 
-Methods (:data:`METHODS`): ``residual``, PPO on v1's residual action with the zero-initialised
+Methods (:data:`METHODS`): ``residual``, PPO on the env id's residual action (v1 unless
+``--env-id`` says otherwise; the baselines are :func:`study_baselines`) with the zero-initialised
 action head (the untrained policy is the analytic controller); ``direct``, the same PPO on the
 same controller with ``action_mode="direct"`` (the action sets k_arm and l_stop over fixed
 ranges; the analytic values are not used): the ablation of the residual structure.
@@ -61,7 +62,13 @@ from .study_stats import interval_over_seeds, rliable_statistics, score_matrices
 
 METHODS = {"residual": {}, "direct": {"action_mode": "direct"}}
 """Each learned method -> the env kwargs it trains and is evaluated with."""
-BASELINES = ("analytic", "no_arm", "constant")
+def study_baselines(env_id: str) -> tuple[str, ...]:
+    """The baselines every study of ``env_id`` sets its methods against: ``lipm-push eval``'s
+    default policies less the learned ones (v1: analytic, no_arm, constant; v2 adds the tuned
+    controller, identify and the oracle)."""
+    from .episodes import LEARNED, default_policies
+
+    return tuple(policy for policy in default_policies(env_id) if policy not in LEARNED)
 VALIDATION_SEED_BASE = 900_000
 """First reset seed of the validation set: below the evaluation seeds, far above the training runs' own."""
 VALIDATION_SET_SEED = 2
@@ -265,16 +272,17 @@ def run_baselines(config: StudyConfig, out_dir: Path, workers: int, constant: Se
     episode_fn = functools.partial(
         run_episode, env_id=config.env_id, env_kwargs=dict(config.env_kwargs), constants={"constant": tuple(constant)}
     )
+    policies = study_baselines(config.env_id)
     measured = {}
     for name, scenarios, seed_base in (
         ("validation", validation_set(config), VALIDATION_SEED_BASE),
         ("evaluation", evaluation_set(config), EVAL_SEED_BASE),
     ):
         results = run_evaluation(
-            episode_fn, list(BASELINES), scenarios, out_dir / "baselines" / name, workers=workers, progress=False,
+            episode_fn, list(policies), scenarios, out_dir / "baselines" / name, workers=workers, progress=False,
             n_examples=0, seed_base=seed_base,
         )
-        measured[name] = {p: _rates([r for r in results if r.policy == p]) for p in BASELINES}
+        measured[name] = {p: _rates([r for r in results if r.policy == p]) for p in policies}
     return measured
 
 
@@ -377,6 +385,7 @@ def summarise(config: StudyConfig, runs: Sequence[Mapping[str, Any]], baselines:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     defaults = StudyConfig()
+    parser.add_argument("--env-id", default=defaults.env_id, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
     parser.add_argument("--out-dir", default="results/v1-study", help="the study's folder (resumed where it holds one)")
     parser.add_argument("--methods", nargs="+", choices=tuple(METHODS), default=list(defaults.methods))
     parser.add_argument("--seeds", nargs="+", type=int, default=list(defaults.seeds))
@@ -394,7 +403,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--config", default="", metavar="FILE",
-        help="hyperparameter YAML whose v1 entry every run trains with (default: the package's hyperparams/ppo.yaml)",
+        help="hyperparameter YAML whose env id's entry every run trains with (default: the package's hyperparams/ppo.yaml)",
     )
     parser.add_argument("--backend", choices=BACKENDS, default="local")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="local backend: runs in parallel (default: the CPUs)")
@@ -426,7 +435,7 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         config = StudyConfig(
-            methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
+            env_id=args.env_id, methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
             env_kwargs=tuple(env_kwargs_of(args.env_kwarg)), config_file=args.config,

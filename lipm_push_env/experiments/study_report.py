@@ -120,7 +120,7 @@ def write_study_report(out: Path, config, runs: Sequence[Mapping[str, Any]], sum
         f"{config.timesteps} env steps each, a checkpoint every {config.checkpoint_freq}. Learning curves on a validation set of "
         f"{config.validation_episodes} scenarios (reset seeds from 900000), final scores on the evaluation set of {n} scenarios "
         "(reset seeds from 1000000, the set of `lipm-push eval`), both disjoint from training's. Success is the task success of "
-        "v1's rules; safe is no collision and no fall. Intervals of single policies: 95% Wilson over episodes; over seeds: 95% Student t.",
+        f"{config.env_id}'s rules; safe is no collision and no fall. Intervals of single policies: 95% Wilson over episodes; over seeds: 95% Student t.",
         "",
         "## Final evaluation",
         "",
