@@ -231,3 +231,17 @@ def test_orbital_energies_refuse_a_bad_state_or_model(kwargs, words):
     args = {"com_x_m": 0.01, "com_vx_m_s": 0.1, "z_b": 0.6, "m": 35.0} | kwargs
     with pytest.raises(ValueError, match=words):
         orbital_energies(sim.controller.status, **args)
+
+
+@pytest.mark.parametrize("cls, name", [("PushParams", "persistence_updates"), ("TrackingParams", "com_iterations"), ("SimParams", None)])
+def test_every_int_parameter_must_be_a_whole_number(cls, name):
+    """Params checks each field declared ``int`` once, for every parameter set (80.0 passes, 2.5 does not)."""
+    from lipm_push_env.core import params
+
+    kind = getattr(params, cls)
+    if name is None:  # no int field: nothing to check
+        assert not params._whole_fields(kind)
+        return
+    assert getattr(kind(**{name: 3.0}), name) == 3.0
+    with pytest.raises(ValueError, match=f"{cls}.{name} must be a whole number, got 2.5"):
+        kind(**{name: 2.5})

@@ -93,11 +93,6 @@ class IdentificationParams(Params):
     confidence_z: float = bounded(4.0, gt=0, doc="half-width of the confidence bounds on a push, in standard errors (dimensionless)")
     evidence_margin: float = bounded(10.0, ge=0, doc="models whose score (RSS / s^2 + coefficients * ln n) is within this of the best one's stay plausible and must agree (dimensionless)")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.min_samples != int(self.min_samples):
-            raise ValueError(f"IdentificationParams.min_samples must be a whole number, got {self.min_samples!r}")
-
     @property
     def average_gain(self) -> float:
         """The weight of a new sample in the running averages (dimensionless)."""

@@ -55,14 +55,26 @@ def _bounded_fields(cls: type) -> tuple[tuple[str, tuple[tuple[Any, float, str],
     )
 
 
+@functools.cache
+def _whole_fields(cls: type) -> tuple[str, ...]:
+    """The fields of a Params class declared ``int`` with :func:`bounded`: their values must be
+    whole numbers (80.0 passes, 2.5 does not)."""
+    return tuple(f.name for f in dataclasses.fields(cls) if "doc" in f.metadata and f.type in ("int", int))
+
+
 @dataclasses.dataclass(frozen=True)
 class Params:
-    """Base of all parameter sets: validates every :func:`bounded` field at construction."""
+    """Base of all parameter sets: validates every :func:`bounded` field at construction (and that
+    each one declared ``int`` holds a whole number)."""
 
     def __post_init__(self) -> None:
         owner = type(self).__name__
         for name, checks in _bounded_fields(type(self)):
             _check_value(owner, name, getattr(self, name), checks)
+        for name in _whole_fields(type(self)):
+            value = getattr(self, name)
+            if value != int(value):
+                raise ValueError(f"{owner}.{name} must be a whole number, got {value!r}")
 
     def replace(self, **changes: Any):
         """A copy with some fields changed (validated again); unknown names raise TypeError."""
@@ -130,11 +142,6 @@ class PushParams(Params):
     obstacle gives way (the hand has travelled past the give-way threshold and still moves forward,
     or the give-way was decided where the robot could not walk on at once). False (v0, v1): it stays."""
     walk_on_speed_m_s: float = bounded(0.005, gt=0, doc="forward speed of the hand (its running mean) above which a standing robot's obstacle still gives way [m/s]")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.persistence_updates != int(self.persistence_updates):
-            raise ValueError(f"PushParams.persistence_updates must be a whole number, got {self.persistence_updates!r}")
 
     @property
     def robust_detection(self) -> bool:
@@ -269,11 +276,6 @@ class TrackingParams(Params):
     com_iterations: int = bounded(1, ge=1, doc="fixed-point iterations that put the commanded posture's COM on the plan")
     fall_pitch_rad: float = bounded(0.6, gt=0, doc="upper-body pitch beyond which the robot has fallen [rad]")
     fall_height_drop_m: float = bounded(0.15, gt=0, doc="drop of the COG below its planned height beyond which the robot has fallen [m]")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.com_iterations != int(self.com_iterations):
-            raise ValueError(f"TrackingParams.com_iterations must be a whole number, got {self.com_iterations!r}")
 
 
 OBSTACLE_KINDS = ("none", "wall", "sliding", "viscous", "board")

@@ -97,10 +97,6 @@ class EpisodeParams(Params):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("control_periods_per_step", "contact_step", "walk_steps", "time_limit_steps"):
-            value = getattr(self, name)
-            if value != int(value):
-                raise ValueError(f"EpisodeParams.{name} must be a whole number, got {value!r}")
         if self.contact_step >= self.walk_steps - 1:
             raise ValueError(
                 f"EpisodeParams.contact_step ({self.contact_step}) must be < walk_steps - 1 ({self.walk_steps - 1}): "

@@ -71,13 +71,6 @@ class OutcomeParams(Params):
     stop_gap_max_m: float = bounded(0.10, gt=0, doc="v1: largest front-surface-to-obstacle gap of a stop: the hand's reach beyond the front surface in the contact posture, so the hand still touches [m]")
     give_way_fraction: float = bounded(0.8, gt=0, le=1, doc="v1: a sliding box with mu m g <= this fraction of f_max must be walked on [dimensionless]")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for name in ("push_through_steps", "walk_on_steps"):
-            value = getattr(self, name)
-            if value != int(value):
-                raise ValueError(f"OutcomeParams.{name} must be a whole number, got {value!r}")
-
 
 def requirement(kind: str, mass_kg: float, friction: float, f_max_n: float, give_way_fraction: float = 0.8, g: float = lipm.G) -> str:
     """What an obstacle demands of the robot (:data:`REQUIREMENTS`), from its physics.

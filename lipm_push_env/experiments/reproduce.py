@@ -134,8 +134,6 @@ class Experiment(Params):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.n_steps != int(self.n_steps):
-            raise ValueError(f"Experiment.n_steps must be a whole number, got {self.n_steps!r}")
         if not self.touch_time_s < self.duration_s:
             raise ValueError(
                 f"Experiment.touch_time_s ({self.touch_time_s!r}) must be < duration_s ({self.duration_s!r}): "
