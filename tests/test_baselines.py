@@ -170,3 +170,17 @@ def test_a_search_under_env_kwargs_plays_them_and_is_not_shipped(tmp_path):
     with pytest.raises(SystemExit, match="a search under --env-kwarg cannot be shipped"):
         cli.main(["tune", "--baseline", "constant", "--trials", "1", "--episodes", "4", "--out-dir", str(tmp_path / "s"),
                   "--env-kwarg", "time_limit_steps=12", "--ship"])
+
+
+def test_an_action_file_is_read_or_refused_by_name(tmp_path):
+    good = tmp_path / "tune.json"
+    good.write_text(json.dumps({"action": [0, 0.5, 1, 0]}), encoding="utf-8")
+    assert baselines.action_file(good, "--constant") == [0.0, 0.5, 1.0, 0.0]
+    (tmp_path / "none.json").write_text(json.dumps({"best": {}}), encoding="utf-8")
+    with pytest.raises(ValueError, match="--start-from .*none.json holds no action"):
+        baselines.action_file(tmp_path / "none.json", "--start-from")
+    with pytest.raises(ValueError, match="--constant .*missing.json"):
+        baselines.action_file(tmp_path / "missing.json", "--constant")
+    with pytest.raises(SystemExit, match="--start-from .*missing.json"):
+        cli.main(["tune", "--baseline", "constant", "--trials", "1", "--episodes", "4", "--out-dir", str(tmp_path / "t"),
+                  "--start-from", str(tmp_path / "missing.json")])

@@ -31,7 +31,7 @@ import numpy as np
 from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
 
 from .constant import action_size
-from .episodes import DEFAULT_EPISODES, add_env_kwarg_argument, checked_env_kwargs, env_scenario_ranges, run_episode
+from .episodes import DEFAULT_EPISODES, add_env_kwarg_argument, checked_env_kwargs, env_scenario_ranges, policy_identities, run_episode
 from .evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
 from .results import EpisodeResult
 
@@ -103,7 +103,7 @@ def audit(env_id: str, entries: Sequence[int], points: int, out_dir: str | os.Pa
     results = run_evaluation(
         functools.partial(run_episode, env_id=env_id, constants=actions, env_kwargs=dict(env_kwargs or {})), list(actions),
         scenarios, out_dir, workers=workers, resume=resume,
-        policy_ids={name: f"{env_id} constant {list(a)}" + (f" {sorted(env_kwargs.items())}" if env_kwargs else "") for name, a in actions.items()},
+        policy_ids=policy_identities(list(actions), env_id, constants=actions, env_kwargs=env_kwargs),
         progress=progress, n_examples=0, seed_base=EVAL_SEED_BASE,
     )
     grid_only = feasibility(results, n)

@@ -75,14 +75,30 @@ def constant_policy(action: Sequence[float], size: int) -> Callable[[np.ndarray]
     return lambda obs: played
 
 
-def tuned_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
-    """``env_kwargs`` with the tuned baseline's controller settings: the registered ``push`` group
-    (or the one in ``env_kwargs``) updated with the tuned fields."""
+def action_file(path: str | Path, option: str) -> list[float]:
+    """The action of a constant.json or tune.json given as ``option`` (a command's flag, for the
+    error): ValueError naming the file where it cannot be read or holds no action."""
+    try:
+        found = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as error:
+        raise ValueError(f"{option} {path}: {error}") from error
+    if not isinstance(found, dict) or "action" not in found:
+        raise ValueError(f"{option} {path} holds no action (a constant.json or tune.json has one)")
+    return [float(a) for a in found["action"]]
+
+
+def with_push(env_id: str, env_kwargs: Mapping[str, Any], push: Mapping[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the ``push`` fields set: the registered ``push`` group (or the one in
+    ``env_kwargs``) updated with them."""
     import gymnasium as gym
 
-    tuned = shipped("tuned", env_id)
     base = dict(env_kwargs.get("push", gym.spec(env_id).kwargs.get("push")) or {})
-    return {**env_kwargs, "push": {**base, **tuned["push"]}}
+    return {**env_kwargs, "push": {**base, **push}}
+
+
+def tuned_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """``env_kwargs`` with the tuned baseline's controller settings (:func:`with_push`)."""
+    return with_push(env_id, env_kwargs, shipped("tuned", env_id)["push"])
 
 
 def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:

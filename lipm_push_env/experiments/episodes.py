@@ -372,11 +372,12 @@ def checked_env_kwargs(env_id: str, options: Sequence[str]) -> dict[str, Any]:
 
 
 def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[str, str | os.PathLike[str]] | None = None,
-                      constants: Mapping[str, Sequence[float]] | None = None) -> dict[str, str]:
+                      constants: Mapping[str, Sequence[float]] | None = None,
+                      env_kwargs: Mapping[str, Any] | None = None) -> dict[str, str]:
     """What each policy is, for an evaluation folder's resume (:func:`~lipm_push_env.experiments.evaluation.run_evaluation`'s
     ``policy_ids``): a trained policy's model files (SHA-256 of model.zip and vecnormalize.pkl), a
     constant's action, a tuned or oracle baseline's shipped file (SHA-256), a baseline's name;
-    all with the env id."""
+    all with the env id, and the ``env_kwargs`` where there are any."""
     import hashlib
 
     from .training import MODEL_FILE, VECNORMALIZE_FILE
@@ -396,7 +397,7 @@ def policy_identities(policies: Sequence[str], env_id: str, model_dirs: Mapping[
             what = f"{policy} {hashlib.sha256(baselines.shipped_path(policy, env_id).read_bytes()).hexdigest()}"
         else:
             what = policy
-        ids[policy] = f"{env_id} {what}"
+        ids[policy] = f"{env_id} {what}" + (f" {sorted(env_kwargs.items())}" if env_kwargs else "")
     return ids
 
 
@@ -415,16 +416,10 @@ def run(args) -> int:
             trained_policy(Path(model_dir), _env(env_id, False, "residual", env_kwargs), env_id, env_kwargs)
         constants = {}
         if "constant" in args.policies:
-            found = json.loads(args.constant.read_text(encoding="utf-8")) if args.constant else shipped_constant(env_id)
-            if "action" not in found:
-                raise ValueError(f"{args.constant} holds no action (a constant.json or tune.json has one)")
-            constants = {"constant": tuple(float(a) for a in found["action"])}
-        identities = policy_identities(args.policies, env_id, {"residual": model_dir}, constants)
-    except (OSError, json.JSONDecodeError) as error:
-        raise SystemExit(f"lipm-push eval: --constant {args.constant}: {error}") from error
+            action = baselines.action_file(args.constant, "--constant") if args.constant else shipped_constant(env_id)["action"]
+            constants = {"constant": tuple(float(a) for a in action)}
+        identities = policy_identities(args.policies, env_id, {"residual": model_dir}, constants, env_kwargs)
     except ValueError as error:
         raise SystemExit(f"lipm-push eval: {error}") from error
-    if env_kwargs:
-        identities = {policy: f"{what} {sorted(env_kwargs.items())}" for policy, what in identities.items()}
     episode_fn = functools.partial(run_episode, model_dir=model_dir, env_id=env_id, env_kwargs=env_kwargs, constants=constants)
     return evaluation_cli.run(args, episode_fn, env_scenario_ranges(env_id), identities)

@@ -448,7 +448,9 @@ def run(args: argparse.Namespace) -> int:
 
             constant = shipped_constant(config.env_id)["action"]
         else:
-            constant = json.loads(Path(args.constant).read_text(encoding="utf-8"))["action"]
+            from .baselines import action_file
+
+            constant = action_file(args.constant, "--constant")
     except ValueError as error:
         raise SystemExit(f"lipm-push study: {error}") from error
     started = time.perf_counter()

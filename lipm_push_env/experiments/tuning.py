@@ -34,6 +34,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from lipm_push_env.envs.actions import ActionParams
 from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
 
 from . import baselines
@@ -95,8 +96,6 @@ def start_settings(env_id: str, baseline: str, action: list[float]) -> dict[str,
     settings = registered_settings(env_id, baseline, size)
     if baseline == "constant":
         return {**settings, **{f"a{i}": float(a) for i, a in enumerate(action)}}
-    from lipm_push_env.envs.actions import ActionParams
-
     settings.update(a0=float(action[0]), a1=float(action[1]))
     if size > 2:
         give_way, contact = ActionParams.give_way_scale_max ** action[2], ActionParams.contact_threshold_scale_max ** action[3]
@@ -110,8 +109,7 @@ def _play(env_id: str, env_kwargs: dict[str, Any], action: list[float], push: di
     from .episodes import run_episode
 
     if push:
-        registered = dict(env_kwargs.get("push", gym.spec(env_id).kwargs.get("push")) or {})
-        env_kwargs = {**env_kwargs, "push": {**registered, **push}}
+        env_kwargs = baselines.with_push(env_id, env_kwargs, push)
     result = run_episode(TRIAL_POLICY, scenario, seed, False, env_id=env_id, env_kwargs=env_kwargs, constants={TRIAL_POLICY: action})
     return result.is_success, result.is_safe
 
@@ -212,7 +210,7 @@ def run(args: argparse.Namespace) -> int:
         env_kwargs = checked_env_kwargs(args.env_id, args.env_kwarg)
         if env_kwargs and args.ship:
             raise ValueError("--ship writes the env id's own baseline: a search under --env-kwarg cannot be shipped")
-        start = json.loads(args.start_from.read_text(encoding="utf-8"))["action"] if args.start_from else None
+        start = baselines.action_file(args.start_from, "--start-from") if args.start_from else None
         found = search(args.env_id, args.baseline, args.trials, args.episodes, out, args.workers, args.seed, not args.no_progress,
                        start, env_kwargs)
     except ValueError as error:
