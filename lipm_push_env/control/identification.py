@@ -137,11 +137,6 @@ class ModelFit(NamedTuple):
         return sum(x * sum(a * y for a, y in zip(row, w)) for x, row in zip(w, self.inverse))
 
     @property
-    def rms_n(self) -> float:
-        """Root-mean-square residual [N]."""
-        return math.sqrt(self.rss_n2 / self.samples)
-
-    @property
     def dof(self) -> int:
         """Degrees of freedom of the residual: samples less coefficients."""
         return self.samples - len(self.columns)
