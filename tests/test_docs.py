@@ -19,6 +19,7 @@ import pytest
 import lipm_push_env
 from lipm_push_env.envs.outcomes import is_safe
 from lipm_push_env.envs.scenarios import SCENARIO_KINDS
+from lipm_push_env.experiments import paired
 from lipm_push_env.experiments.stats import wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -114,13 +115,13 @@ def test_the_readme_headline_table_is_the_committed_evaluation():
 
 
 def _rows(path: Path, policy: str) -> list[dict[str, str]]:
-    with open(path, newline="", encoding="utf-8") as handle:
-        return [row for row in csv.DictReader(handle) if row["policy"] == policy]
+    """The policy's episodes in an episodes file (.csv or .jsonl), read as ``lipm-push paired`` reads them."""
+    return list(paired.load(f"{path}:{policy}").values())
 
 
 def test_the_v2_page_s_evaluation_table_is_the_committed_episodes():
     """Each row of docs/v2.md's evaluation table, recomputed from results/v2-evaluation and the
-    residual check's episodes (every policy on the same 400 scenarios)."""
+    residual and direct checks' episodes (every policy on the same 400 scenarios)."""
     page = (ROOT / "docs" / "v2.md").read_text(encoding="utf-8")
     table = page[page.index("## The evaluation set"):page.index("## Feasibility")]
     results = ROOT / "results"
@@ -129,6 +130,7 @@ def test_the_v2_page_s_evaluation_table_is_the_committed_episodes():
            (("analytic", "analytic"), ("constant", "constant"), ("tuned", "tuned"), ("identify", "identify"),
             ("oracle", "oracle"), ("no arm", "no_arm"))},
         **{f"residual, seed {s} (check)": (results / "v2-residual-check" / f"episodes-s{s}.csv", "residual") for s in (0, 1)},
+        **{f"direct PPO, seed {s} (check)": (results / "v2-direct-check" / f"episodes-s{s}.jsonl", "direct") for s in (0, 1)},
     }
     seeds = None
     for label, (path, policy) in sources.items():
