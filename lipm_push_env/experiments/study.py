@@ -62,13 +62,6 @@ from .study_stats import interval_over_seeds, rliable_statistics, score_matrices
 
 METHODS = {"residual": {}, "direct": {"action_mode": "direct"}}
 """Each learned method -> the env kwargs it trains and is evaluated with."""
-def study_baselines(env_id: str) -> tuple[str, ...]:
-    """The baselines every study of ``env_id`` sets its methods against: ``lipm-push eval``'s
-    default policies less the learned ones (v1: analytic, no_arm, constant; v2 adds the tuned
-    controller, identify and the oracle)."""
-    from .episodes import LEARNED, default_policies
-
-    return tuple(policy for policy in default_policies(env_id) if policy not in LEARNED)
 VALIDATION_SEED_BASE = 900_000
 """First reset seed of the validation set: below the evaluation seeds, far above the training runs' own."""
 VALIDATION_SET_SEED = 2
@@ -77,6 +70,15 @@ EVAL_SET_SEED = 0
 DONE_FILE = "done.json"
 STUDY_FILE = "study.json"
 BACKENDS = ("local", "ray")
+
+
+def study_baselines(env_id: str) -> tuple[str, ...]:
+    """The baselines every study of ``env_id`` sets its methods against: ``lipm-push eval``'s
+    default policies less the learned ones (v1: analytic, no_arm, constant; v2 adds the tuned
+    controller, identify and the oracle)."""
+    from .episodes import LEARNED, default_policies
+
+    return tuple(policy for policy in default_policies(env_id) if policy not in LEARNED)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -438,7 +440,7 @@ def run(args: argparse.Namespace) -> int:
             env_id=args.env_id, methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
-            env_kwargs=tuple(env_kwargs_of(args.env_kwarg)), config_file=args.config,
+            env_kwargs=env_kwargs_of(args.env_kwarg), config_file=args.config,
         )
         validation_set(config), evaluation_set(config)  # too few scenarios for the kinds is an error before any training
         out = Path(args.out_dir)

@@ -139,8 +139,9 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
     scenarios = make_scenario_set(env_scenario_ranges(env_id), episodes, SET_SEED)
     seeds = [TRAIN_SEED_BASE + i for i in range(len(scenarios))]
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    name = f"{env_id}-{baseline}-{episodes}" + (f"-{json.dumps(env_kwargs, sort_keys=True)}" if env_kwargs else "")
     study = optuna.create_study(
-        study_name=f"{env_id}-{baseline}-{episodes}" + (f"-{json.dumps(env_kwargs, sort_keys=True)}" if env_kwargs else ""), storage=f"sqlite:///{out / STUDY_FILE}", load_if_exists=True,
+        study_name=name, storage=f"sqlite:///{out / STUDY_FILE}", load_if_exists=True,
         direction="maximize", sampler=optuna.samplers.TPESampler(seed=seed),
     )
     if not study.trials:
