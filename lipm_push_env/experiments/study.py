@@ -432,7 +432,7 @@ def hyperparameter_grid(options: Sequence[str]) -> tuple[tuple[tuple[str, Any], 
 
 
 def run(args: argparse.Namespace) -> int:
-    from .episodes import env_kwargs_of
+    from .episodes import checked_env_kwargs
     from .study_report import write_study_report
 
     try:
@@ -440,7 +440,7 @@ def run(args: argparse.Namespace) -> int:
             env_id=args.env_id, methods=tuple(args.methods), seeds=tuple(args.seeds), timesteps=args.timesteps,
             checkpoint_freq=args.checkpoint_freq, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes, hyperparameters=hyperparameter_grid(args.hp),
-            env_kwargs=env_kwargs_of(args.env_kwarg), config_file=args.config,
+            env_kwargs=tuple(checked_env_kwargs(args.env_id, args.env_kwarg).items()), config_file=args.config,
         )
         validation_set(config), evaluation_set(config)  # too few scenarios for the kinds is an error before any training
         out = Path(args.out_dir)
