@@ -33,7 +33,7 @@ import numpy as np
 from PIL import Image
 
 from lipm_push_env.envs.registration import make
-from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, Scenario
+from lipm_push_env.envs.scenarios import V2_KINDS, Scenario
 from lipm_push_env.experiments import baselines, plotting, report, reproduce
 from lipm_push_env.experiments.episodes import run_episode
 from lipm_push_env.experiments.results import EpisodeResult
@@ -114,7 +114,7 @@ def obstacle_kinds(path: Path) -> Path:
     the same episode (the zero action), the obstacle placed for a touch halfway through a step."""
     env = make(ENV_ID, render_mode="rgb_array", width=KINDS_SIZE[0], height=KINDS_SIZE[1])
     tiles = []
-    for kind in OBSTACLE_KINDS:
+    for kind in V2_KINDS:
         env.reset(seed=0, options=Scenario(obstacle_kind=kind).as_options())
         for _ in range(5):
             env.step(np.zeros(env.action_space.shape, np.float32))

@@ -106,7 +106,7 @@ def test_the_env_gives_the_rules_the_episodes_commanded_speed_and_the_time_since
 
 def test_v0_to_v2_keep_their_rules_and_rewards():
     assert [type(TASKS[v].rules) for v in ("v0", "v1", "v2")] == [outcomes.ContactRules, outcomes.TaskRules, outcomes.ResumableTaskRules]
-    assert all(TASKS[v].reward is reward_terms for v in TASKS) and "v3-budget" not in TASKS
+    assert all(TASKS[v].reward is reward_terms for v in ("v0", "v1", "v2")) and "v3-budget" not in TASKS
     assert V3_BUDGET == V2.replace(name="v3-budget", rules=BudgetRules(), reward=LateRewardTerms())
 
 

@@ -72,7 +72,7 @@ def assert_one_line_error(done: subprocess.CompletedProcess, command: str, *part
         (("eval", "--policies", "foo"), ("invalid choice: 'foo'", "'analytic'", "'residual'")),
         (("eval", "--episodes", "0"), ("--episodes", "must be an integer >= 1, got 0")),
         (("eval", "--episodes", "-2"), ("--episodes", "got -2")),
-        (("eval", "--episodes", "2"), ("at least one per obstacle kind (4: wall, sliding, viscous, board), got 2",)),
+        (("eval", "--episodes", "2"), ("at least one per obstacle kind (8: wall, sliding, viscous, board, door, person, sticking_box, padded_wall), got 2",)),
         (("eval", "--env-id", "LipmPush-v9"), ("invalid choice: 'LipmPush-v9'", "'LipmPush-v2'")),
         (("eval", "--model-dir", "no/such/run"), ("no/such/run does not exist",)),
         (("eval", "--algo", "ppo"), ("--algo and --vecnormalize describe --model-dir",)),
@@ -88,7 +88,7 @@ def test_command_line_mistakes_are_one_line_errors(tmp_path, args, parts):
 
 def test_resuming_an_evaluation_with_other_settings_names_the_flag(tmp_path):
     out = str(tmp_path / "eval")
-    common = ("eval", "--policies", "analytic", "--workers", "1", "--examples", "0", "--no-progress", "--out-dir", out)
+    common = ("eval", "--env-id", "LipmPush-v2", "--policies", "analytic", "--workers", "1", "--examples", "0", "--no-progress", "--out-dir", out)
     assert cli.main([*common, "--episodes", "4"]) == 0
     assert_one_line_error(lipm_push(*common, "--episodes", "5"), "eval", "which is not in this scenario set", "pass --no-resume")
     assert lipm_push(*common, "--episodes", "5", "--no-resume").returncode == 0

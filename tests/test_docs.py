@@ -18,7 +18,7 @@ import pytest
 
 import lipm_push_env
 from lipm_push_env.envs.outcomes import is_safe
-from lipm_push_env.envs.scenarios import SCENARIO_KINDS
+from lipm_push_env.envs.scenarios import V2_KINDS
 from lipm_push_env.experiments import paired
 from lipm_push_env.experiments.stats import wilson_interval
 
@@ -111,8 +111,8 @@ def test_the_readme_headline_table_is_the_committed_evaluation():
         n, wins = len(rows), sum(e["is_success"] == "True" for e in rows)
         safe = sum(is_safe(e["outcome"]) for e in rows)
         (low, high), (safe_low, safe_high) = wilson_interval(wins, n), wilson_interval(safe, n)
-        of_kind = {k: [e for e in rows if e["obstacle_kind"] == k] for k in SCENARIO_KINDS}
-        by_kind = [f"{sum(e['is_success'] == 'True' for e in of_kind[k])}/{len(of_kind[k])}" for k in SCENARIO_KINDS]
+        of_kind = {k: [e for e in rows if e["obstacle_kind"] == k] for k in V2_KINDS}
+        by_kind = [f"{sum(e['is_success'] == 'True' for e in of_kind[k])}/{len(of_kind[k])}" for k in V2_KINDS]
         cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
                  f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
         assert "| " + " | ".join(cells) + " |" in table, (policy, cells)
@@ -156,7 +156,7 @@ def test_the_v2_page_s_evaluation_table_is_the_committed_episodes():
         n, wins = len(rows), sum(r["is_success"] == "True" for r in rows)
         safe = sum(is_safe(r["outcome"]) for r in rows)
         low, high = wilson_interval(wins, n)
-        by_kind = [str(sum(r["is_success"] == "True" for r in rows if r["obstacle_kind"] == k)) for k in SCENARIO_KINDS]
+        by_kind = [str(sum(r["is_success"] == "True" for r in rows if r["obstacle_kind"] == k)) for k in V2_KINDS]
         cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]", f"{100 * safe / n:.1f}%", *by_kind]
         assert "| " + " | ".join(cells) + " |" in table, (label, cells)
 
@@ -220,5 +220,5 @@ def test_the_quick_start_s_stable_baselines3_example_is_the_residual_set_up_and_
     # One update after the zero start: the noise is still the entry's, per action entry.
     np.testing.assert_allclose(model.policy.log_std.detach().numpy(), config.action_log_std, atol=0.05)
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--model-dir", str(tmp_path / "runs" / "sb3"), "--policies", "residual", "--episodes", "4",
+    assert cli.main(["eval", "--model-dir", str(tmp_path / "runs" / "sb3"), "--env-id", "LipmPush-v2", "--policies", "residual", "--episodes", "4",
                      "--workers", "1", "--examples", "0", "--no-progress", "--out-dir", str(out)]) == 0

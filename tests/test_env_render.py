@@ -19,8 +19,8 @@ import pytest
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 from lipm_push_env.envs.env import CAMERA, ENV_ID
-from lipm_push_env.envs.registration import ENV_ID_V2
-from lipm_push_env.envs.scenarios import OBSTACLE_KINDS
+from lipm_push_env.envs.registration import ENV_ID_V2, ENV_ID_V3, make
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, V2_KINDS
 from lipm_push_env.envs.video import RecordVideo
 from lipm_push_env.sim.rendering import has_display
 from lipm_push_env.experiments.walking import simulate_walk
@@ -62,20 +62,21 @@ def test_depth_array_frame_is_a_finite_float_image():
         env.close()
 
 
-def test_each_obstacle_kind_looks_different_at_640x480():
+@pytest.mark.parametrize(("env_id", "kinds"), [(ENV_ID, V2_KINDS), (ENV_ID_V3, OBSTACLE_KINDS)])
+def test_each_obstacle_kind_looks_different_at_640x480(env_id, kinds):
     """The same reset (seed, contact phase) with each obstacle kind: only the obstacle differs, and it
-    differs between every two kinds over a visible part of the frame."""
-    env = gym.make(ENV_ID, render_mode="rgb_array", width=640, height=480)
+    differs between every two kinds over a visible part of the frame (v3's eight too)."""
+    env = make(env_id, render_mode="rgb_array", width=640, height=480)
     frames = {}
     try:
-        for kind in OBSTACLE_KINDS:
-            env.reset(seed=0, options={"obstacle_kind": kind, "contact_phase": 0.5})
+        for kind in kinds:
+            env.reset(seed=0, options={"obstacle_kind": kind, "contact_phase": 0.5, "stride_m": 0.1, "step_period_s": 1.0})
             frames[kind] = env.render().astype(int)
     except RuntimeError as error:
         pytest.skip(f"no offscreen OpenGL on this machine: {error}")
     finally:
         env.close()
-    for a, b in itertools.combinations(OBSTACLE_KINDS, 2):
+    for a, b in itertools.combinations(kinds, 2):
         changed = np.abs(frames[a] - frames[b]).max(axis=2) > 40
         assert changed.mean() > 0.01, (a, b, changed.mean())  # over 1% of the frame, ~3000 pixels
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 import warnings
 
-import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
@@ -20,10 +19,10 @@ from lipm_push_env.core.params import PushParams, Residual
 from lipm_push_env.envs import outcomes
 from lipm_push_env.envs.actions import ActionParams, DecisionActions, DirectDecisionActions
 from lipm_push_env.envs.env import LipmPushEnv
-from lipm_push_env.envs.registration import ENV_ID_V2, V2_KWARGS, V2_PUSH, V2_RANDOMIZATION, make
+from lipm_push_env.envs.registration import ENV_ID_V2, V2_KWARGS, V2_PUSH, V2_RANDOMIZATION, V3_SENSING, make
 from lipm_push_env.envs.scenarios import Scenario
 from lipm_push_env.envs.tasks import V1, V2
-from lipm_push_env.sim.randomize import DRAWN_ONLY_WHERE_WIDE, V3_SENSING
+from lipm_push_env.sim.randomize import DRAWN_ONLY_WHERE_WIDE
 
 ZERO = np.zeros(4, np.float32)
 EXACT = {
@@ -54,7 +53,7 @@ def play(env, options: dict, action=ZERO, seed: int = 0):
 def test_v2_passes_both_checkers_without_a_warning_and_is_seeded():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        env = gymnasium.make(ENV_ID_V2)
+        env = make(ENV_ID_V2)  # without Gymnasium's notice that v3 supersedes it
         check_env(env.unwrapped, skip_render_check=True)
         sb3_check_env(env.unwrapped, warn=True)
     assert [str(w.message) for w in caught] == []

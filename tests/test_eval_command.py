@@ -56,9 +56,9 @@ def test_eval_defaults_to_the_newest_version_and_its_baselines(tmp_path):
     from lipm_push_env.envs.registration import NEWEST_ENV_ID, VERSIONS
     from lipm_push_env.experiments.episodes import SHIPPED_POLICIES, default_policies
 
-    assert NEWEST_ENV_ID == list(VERSIONS)[-1] == "LipmPush-v2"
+    assert NEWEST_ENV_ID == list(VERSIONS)[-1] == "LipmPush-v3"
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--episodes", "4", "--workers", "1", "--examples", "0", "--out-dir", str(out), "--no-progress"]) == 0
+    assert cli.main(["eval", "--episodes", "8", "--workers", "1", "--examples", "0", "--out-dir", str(out), "--no-progress"]) == 0
     with open(out / "episodes.csv") as stream:
         assert {r["policy"] for r in csv.DictReader(stream)} == set(default_policies(NEWEST_ENV_ID))
     # The residual is among them once one is shipped for the env id (or a model is given).

@@ -56,7 +56,7 @@ def identities(out: Path) -> dict[str, str]:
 
 def test_a_plain_save_is_evaluated_beside_the_baselines_without_naming_policies(saves, tmp_path):
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--model-dir", str(saves / "plain"), *QUICK_EVAL, "--out-dir", str(out)]) == 0
+    assert cli.main(["eval", "--model-dir", str(saves / "plain"), "--env-id", "LipmPush-v2", *QUICK_EVAL, "--out-dir", str(out)]) == 0
     policies = {r["policy"] for r in rows(out)}
     assert {"analytic", "residual", "no_arm", "identify"} <= policies
     assert identities(out)["residual"].startswith("LipmPush-v2 residual ")
@@ -75,7 +75,7 @@ def test_the_path_of_a_zip_finds_the_statistics_saved_beside_it(saves, tmp_path)
     raw, _ = policy.model.predict(obs, deterministic=True)
     assert not np.array_equal(policy.predict(obs), raw)  # the statistics are applied
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--model-dir", str(source.model_path), "--policies", "residual", *QUICK_EVAL, "--out-dir", str(out)]) == 0
+    assert cli.main(["eval", "--model-dir", str(source.model_path), "--env-id", "LipmPush-v2", "--policies", "residual", *QUICK_EVAL, "--out-dir", str(out)]) == 0
     assert len(rows(out)) == 4
     # The identity is of both files: the same model with its statistics is another policy than without.
     shutil.copytree(saves / "normalized", tmp_path / "copy")
@@ -90,7 +90,7 @@ def test_a_model_of_other_spaces_is_named_in_one_line(saves, tmp_path, capsys):
     # A v1 model saved without a record, evaluated on the default (newest) version: the error says how to name its env.
     shutil.copy(Path(shipped_policy_dir("LipmPush-v1")) / "model.zip", tmp_path / "v1.zip")
     assert cli.main(["eval", "--model-dir", str(tmp_path / "v1.zip"), *QUICK_EVAL, "--out-dir", str(tmp_path / "e")]) == 2
-    assert capsys.readouterr().err == ("lipm-push eval: error: the model expects 27 observations, LipmPush-v2 gives 31 "
+    assert capsys.readouterr().err == ("lipm-push eval: error: the model expects 27 observations, LipmPush-v3 gives 33 "
                                        "(nothing beside the model records its env: name it with --env-id)\n")
 
 

@@ -12,7 +12,7 @@ from synthetic_episodes import synthetic_episode
 from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
 from lipm_push_env.envs.scenarios import ScenarioRanges
 from lipm_push_env.experiments.results import EpisodeResult
-from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, Scenario
+from lipm_push_env.envs.scenarios import V2_KINDS, Scenario
 
 POLICIES = ["analytic", "residual"]
 
@@ -55,7 +55,7 @@ def test_scenario_set_is_deterministic_for_its_seed():
 def test_scenario_set_covers_every_kind_and_every_bin_of_every_range_evenly(bins):
     ranges = ScenarioRanges(mass_range_kg=(2.0, 40.0), contact_phase_range=(0.2, 0.9), board_weight=1.0)
     scenarios = make_scenario_set(ranges, 96, seed=3)
-    for kind in OBSTACLE_KINDS:
+    for kind in V2_KINDS:
         mine = [s for s in scenarios if s.obstacle_kind == kind]
         assert len(mine) == 24
         for key, (low, high) in (

@@ -60,4 +60,4 @@ def test_a_sampled_episode_puts_most_of_env_step_in_the_physics_lines(script):
     # the control period leads.
     steps = [n for code, n in sampler.functions.items() if code.co_filename.endswith("env.py") and code.co_name == "step"]
     assert len(steps) == 1 and steps[0] >= 0.97 * sampler.samples
-    assert "lipm_push_env/sim/simulation.py" in lines[1] and "_run_period" in lines[1]
+    assert "lipm_push_env/sim/simulation.py" in lines[1] and ("_run_period" in lines[1] or "_step_without_sensors" in lines[1])

@@ -44,7 +44,7 @@ def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
     assert cli.main(["paired", base, f"mine={other}"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[2].startswith("| base: analytic | 50.0% ") and lines[2].endswith("| 0 / 0 | 1.00 |")
-    assert lines[3].startswith("| mine | 50.0% ") and "| 75.0% | 1 | 0 | 0 | 1 | 1 / 1 | 1.00 |" in lines[3]
+    assert lines[3].startswith("| mine | 50.0% ") and "| 75.0% | 1 | 0 | 1 | 1 / 1 | 1.00 |" in lines[3]  # the kinds the base met
     # The same episodes from a study's JSON-lines store read the same.
     store = tmp_path / "episodes.jsonl"
     with open(tmp_path / "other.csv", newline="", encoding="utf-8") as handle:

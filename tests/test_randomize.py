@@ -12,12 +12,12 @@ import pytest
 from lipm_push_env.control.controller import RobotState
 from lipm_push_env.robot.names import FLOOR_GEOM, LEG_ACTUATORS, sole_geom
 from lipm_push_env.core.params import ObstacleParams
+from lipm_push_env.envs.registration import V3_SENSING
 from lipm_push_env.sim.randomize import (
     DRAWN_ONLY_WHERE_WIDE,
     NOMINAL,
     PERTURBATION_KEYS,
     RANGE_FIELDS,
-    V3_SENSING,
     NominalModel,
     Perturbation,
     RandomizationRanges,

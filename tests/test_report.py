@@ -246,8 +246,11 @@ def test_the_verdict_and_the_failures_are_stated_with_their_numbers(tmp_path):
 def test_breakdown_cells_show_a_dash_where_a_policy_met_no_such_obstacle(tmp_path):
     results = _results("analytic", {0.5: 5}, n=3)
     walls = [r for r in results if r.obstacle_kind == "wall"]
-    text = write_report(walls, tmp_path).markdown.read_text()
+    text = write_report(walls + _results("constant", {0.5: 5}, n=3), tmp_path).markdown.read_text()
     assert "| sliding | - |" in text and f"| wall | {Rate(1, 1)} |" in text
+    # A kind no policy met is no row (v3's kinds in a v2 report).
+    alone = write_report(walls, tmp_path / "walls").markdown.read_text()
+    assert "| sliding |" not in alone and "| door |" not in alone and f"| wall | {Rate(1, 1)} |" in alone
 
 
 def test_a_report_needs_episodes(tmp_path):

@@ -9,14 +9,16 @@ import pytest
 from scipy import stats
 
 from lipm_push_env.envs.scenarios import ScenarioRanges
-from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, Scenario, pin_scenario, sample_scenario
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, SCENARIO_KEYS, UNIT_KINDS, Scenario, pin_scenario, sample_scenario
+from lipm_push_env.sim.obstacles import KINDS
 
 G = 9.81
 F_MAX_N = 15.0
 
 
 def test_kinds_and_keys_are_the_issues_names():
-    assert OBSTACLE_KINDS == ("wall", "sliding", "viscous", "board")
+    assert OBSTACLE_KINDS == ("wall", "sliding", "viscous", "board", "door", "person", "sticking_box", "padded_wall")
+    assert UNIT_KINDS == tuple(KINDS)  # the units' registry, named without MuJoCo in the envs' light module
     assert SCENARIO_KEYS == ("obstacle_kind", "obstacle_mass_kg", "friction", "damping_n_s_m", "contact_phase", "stiffness_n_m")
 
 
@@ -138,3 +140,23 @@ def test_pinning_rejects_unknown_keys_and_bad_values_naming_key_value_and_range(
 def test_pinning_rejects_options_that_are_not_a_mapping():
     with pytest.raises(ValueError, match="mapping"):
         pin_scenario(Scenario(), [("friction", 0.1)])
+
+
+def test_the_new_kinds_at_zero_weight_leave_every_older_draw_as_it_was():
+    """The kind is drawn by inverse CDF: zero weights after v2's four leave their intervals, so a
+    generator gives v0-v2 the kinds it gave them before the new kinds existed."""
+    for weights in ((1.0, 1.0, 1.0, 0.0), (1.0, 1.0, 1.0, 1.0), (0.0, 2.0, 1.0, 1.0)):
+        ranges = ScenarioRanges(**dict(zip(("wall_weight", "sliding_weight", "viscous_weight", "board_weight"), weights)))
+        new, old = np.random.default_rng(3), np.random.default_rng(3)
+        p = np.array(weights) / sum(weights)
+        for _ in range(300):
+            drawn = sample_scenario(new, ranges)
+            kind = ("wall", "sliding", "viscous", "board")[int(old.choice(4, p=p))]
+            numbers = [old.uniform(*r) for r in (ranges.mass_range_kg, ranges.friction_range, ranges.damping_range_n_s_m, ranges.contact_phase_range)]
+            if ranges.board_weight > 0:
+                numbers.append(old.uniform(*ranges.stiffness_range_n_m))
+            assert drawn.obstacle_kind == kind and drawn.obstacle_mass_kg == numbers[0] and drawn.contact_phase == numbers[3]
+    both = ScenarioRanges(door_weight=1.0, person_weight=3.0, wall_weight=0.0, sliding_weight=0.0, viscous_weight=0.0)
+    assert both.unit_kinds == ("door", "person")
+    kinds = [sample_scenario(np.random.default_rng(i), both).obstacle_kind for i in range(400)]
+    assert set(kinds) == {"door", "person"} and 200 < kinds.count("person") < 400

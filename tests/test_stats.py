@@ -79,7 +79,7 @@ def test_breakdowns_and_heatmap_count_what_a_loop_counts():
     successes, episodes = heatmap_counts(results, "analytic", "kind", "phase", binning)
     assert episodes.sum() == 60 and episodes[0].sum() == 20 and successes.sum() == success_rates(results)["analytic"].successes
     kinds = breakdown(results, "kind")
-    assert kinds["residual"]["board"] is None  # the synthetic set has no board: no rate, not 0/0
+    assert "board" not in kinds["residual"]  # the synthetic set has no board: no stratum, not 0/0
     assert sum(rate.n for kind, rate in kinds["residual"].items() if kind != "board") == 60
     counts = outcome_counts(results)
     assert counts["analytic"]["stopped"] == success_rates(results)["analytic"].successes

@@ -27,7 +27,7 @@ with DEFAULT_CONFIG_PATH.open() as _stream:
 def test_the_default_config_ships_inside_the_package():
     assert DEFAULT_CONFIG_PATH.is_file()
     assert DEFAULT_CONFIG_PATH.parent.parent == Path(lipm_push_env.__file__).parent
-    assert sorted(ENTRIES) == ["LipmPush-v0", "LipmPush-v1", "LipmPush-v2", ENV_ID]
+    assert sorted(ENTRIES) == ["LipmPush-v0", "LipmPush-v1", "LipmPush-v2", "LipmPush-v3", ENV_ID]
 
 
 @pytest.mark.parametrize("env_id", sorted(ENTRIES))
@@ -246,7 +246,7 @@ def test_a_string_too_deep_for_pythons_parser_is_a_value_error(tmp_path, text):
 def test_missing_file_or_env_id_and_bad_overrides_raise(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         load_config(tmp_path / "none.yaml", ENV_ID)
-    with pytest.raises(ValueError, match=r"no entry for env id 'CartPole-v1' \(entries: LipmPush-v0, LipmPush-v1, LipmPush-v2, Pendulum-v1\)"):
+    with pytest.raises(ValueError, match=r"no entry for env id 'CartPole-v1' \(entries: LipmPush-v0, LipmPush-v1, LipmPush-v2, LipmPush-v3, Pendulum-v1\)"):
         load_config(DEFAULT_CONFIG_PATH, "CartPole-v1")
     with pytest.raises(ValueError, match="vec_env must be one of"):
         load_config(DEFAULT_CONFIG_PATH, ENV_ID, vec_env="process")

@@ -59,17 +59,20 @@ from lipm_push_env.sim.randomize import (
     draw,
     pin,
 )
+from lipm_push_env.sim.obstacles import KINDS as OBSTACLE_UNITS
 from lipm_push_env.sim.rendering import OffscreenRenderer, WindowRenderer
 from lipm_push_env.sim.simulation import Simulation
 
 from . import outcomes
 from .actions import ACTION_MODES, ActionParams
 from .outcomes import TIMEOUT, OutcomeParams, StepFacts
-from .registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, HISTORY, MAX_EPISODE_STEPS, VERSIONS  # noqa: F401  (re-exported: the ids and the time limit)
+from .registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, ENV_ID_V3, HISTORY, MAX_EPISODE_STEPS, VERSIONS  # noqa: F401  (re-exported: the ids and the time limit)
 from .rewards import REWARD_TERMS, RewardParams
+from .obstacle_demands import demand as unit_demand
 from .scenarios import (
     GAIT_COMMAND_KEYS,
     SCENARIO_KEYS,
+    UNIT_KINDS,
     GaitCommand,
     GaitCommandRanges,
     Scenario,
@@ -84,7 +87,11 @@ from .tasks import TASKS, TaskSpec, task_spec
 
 START_OPTION = "start_from_standing"
 """``reset(options=...)`` key: True starts the episode standing at t = 0 instead of from the snapshot."""
-RESET_OPTIONS = (*SCENARIO_KEYS, *PERTURBATION_KEYS, *GAIT_COMMAND_KEYS, START_OPTION)
+UNIT_PARAMS_OPTION = "obstacle_params"
+"""``reset(options=...)`` key: a mapping that pins fields of the parameters of a kind of
+:data:`~lipm_push_env.envs.scenarios.UNIT_KINDS` (its unit's parameter dataclass, e.g.
+:class:`~lipm_push_env.sim.obstacles.door.DoorParams`), over the drawn ones."""
+RESET_OPTIONS = (*SCENARIO_KEYS, *PERTURBATION_KEYS, *GAIT_COMMAND_KEYS, START_OPTION, UNIT_PARAMS_OPTION)
 START_CACHE_SIZE = 16
 """Starts of steady walking (one per gait) an env keeps, the least recently used dropped first.
 Making one walks ~4 s from standing: 33-45 ms of wall time (T = 0.7-1.3 s), about what a whole
@@ -495,7 +502,15 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             tracking=params_from(TrackingParams, tracking, "tracking"),
             push=self.push,
             residual_scope=self.task.residual_scope,
+            obstacle_units=UNIT_KINDS if self.scenario_ranges.unit_kinds else (),
         )
+        self.unit_ranges = (
+            {kind: unit.ranges_type() for kind, unit in OBSTACLE_UNITS.items()} if self.simulation.stage is not None else {}
+        )
+        """Where each hosted obstacle unit's parameters are drawn from (its kind's ranges); empty
+        where the scenario ranges weight none of :data:`~lipm_push_env.envs.scenarios.UNIT_KINDS`."""
+        self.obstacle_unit_params = None
+        """The parameters of this episode's obstacle unit (None: the obstacle is a kind of v0-v2)."""
         self.step_s = self.dt
         """:attr:`dt` as built, for the step's own uses (a property chain into MuJoCo costs ~1 us a read) [s]."""
         self._frame_every_period = render_every_control_period
@@ -637,7 +652,42 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         drawn = NOMINAL if self.randomization is None else draw(self.np_random, self.randomization, period)
         perturbation = pin(drawn, options)
         perturbation.delay_periods(period)  # a pinned delay must be a whole number of control periods
-        return scenario, perturbation, self._gait_from(options), bool(standing)
+        gait = self._gait_from(options)
+        return scenario, perturbation, gait, self._unit_params_from(scenario.obstacle_kind, options), bool(standing)
+
+    def _unit_params_from(self, kind: str, options: Mapping[str, Any]):
+        """The parameters of the episode's obstacle unit (None for a kind of v0-v2): every hosted
+        kind's drawn, in :data:`~lipm_push_env.envs.scenarios.UNIT_KINDS` order and whatever the
+        kind (after the gait command, so the older versions' draws are as they were), the
+        episode's then pinned by the ``obstacle_params`` option."""
+        given = options.get(UNIT_PARAMS_OPTION)
+        if given is not None and not isinstance(given, Mapping):
+            raise ValueError(f"reset option {UNIT_PARAMS_OPTION} must be a mapping of parameter names to values, got {given!r}")
+        if not self.unit_ranges:
+            if kind in UNIT_KINDS:
+                raise ValueError(
+                    f"obstacle_kind {kind!r} is not hosted by this env: its scenario_ranges weight none of {UNIT_KINDS} "
+                    f"(LipmPush-v3 does, or give {kind}_weight > 0)"
+                )
+            if given is not None:
+                raise ValueError(f"reset option {UNIT_PARAMS_OPTION} sets the parameters of a kind of {UNIT_KINDS}: this env hosts none")
+            return None
+        drawn = {unit_kind: ranges.draw(self.np_random) for unit_kind, ranges in self.unit_ranges.items()}
+        if kind not in UNIT_KINDS:
+            if given:
+                raise ValueError(f"reset option {UNIT_PARAMS_OPTION} sets the parameters of a kind of {UNIT_KINDS}, not of a {kind!r}")
+            return None
+        params = drawn[kind]
+        if not given:
+            return params
+        known = [f.name for f in dataclasses.fields(params)]
+        unknown = sorted(set(given) - set(known), key=str)
+        if unknown:
+            raise ValueError(f"reset option {UNIT_PARAMS_OPTION}: {unknown} are not parameters of a {kind}; they are {known}")
+        try:
+            return params.replace(**given)
+        except (TypeError, ValueError) as error:
+            raise ValueError(f"reset option {UNIT_PARAMS_OPTION} for a {kind}: {error}") from None
 
     def _gait_from(self, options: Mapping[str, Any]) -> GaitParams:
         """The next episode's gait: :attr:`base_gait` with the command drawn from
@@ -655,31 +705,34 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        scenario, perturbation, gait, standing = self._episode_from(options)
+        scenario, perturbation, gait, unit_params, standing = self._episode_from(options)
         start = self._cached_start(gait)
         self.gait = gait
         t_contact = start.contact_step_start_s + scenario.contact_phase * gait.step_period_s
-        obstacle = obstacle_params(scenario, float(np.interp(t_contact, start.times_s, start.hand_front_x_m)))
+        face_x = float(np.interp(t_contact, start.times_s, start.hand_front_x_m))
+        obstacle = obstacle_params(scenario, face_x)
+        unit = None if unit_params is None else (scenario.obstacle_kind, unit_params, face_x)
         sim = self.simulation
         self.controller.residual = Residual()
         if standing:
             if self.controller.gait != gait:
                 sim.set_gait(gait)
             sim.reset_standing()
-            sim.configure_obstacle(obstacle)
+            sim.configure_obstacle(obstacle, unit)
             self._perturb(perturbation)
             # The controller reports its status from its first update on: run that one period.
             self._measurement = sim.advance()
         else:
             sim.restore(start.snapshot)
-            sim.configure_obstacle(obstacle)
+            sim.configure_obstacle(obstacle, unit)
             self._perturb(perturbation)
             self._add_reset_noise()
             self._measurement = sim.measure()
         self.scenario, self.obstacle, self.perturbation = scenario, obstacle, perturbation
-        self.demand = self.task.demand(
-            scenario, self.push.f_max_n, self.outcome_params.give_way_fraction, self.gait.walking_speed_m_s
-        )
+        self.obstacle_unit_params = unit_params
+        judged = (self.push.f_max_n, self.outcome_params.give_way_fraction, self.gait.walking_speed_m_s)
+        # An obstacle unit's demand is its kind's rule (obstacle_demands); v0-v2's kinds the task's.
+        self.demand = unit_demand(sim.obstacle_unit, *judged) if unit is not None else self.task.demand(scenario, *judged)
         self._scenario_options, self._perturbation_options = scenario.as_options(), perturbation.as_options()
         self.start_time_s = self._measurement.time_s
         self.rest_time_s = 0.0
@@ -810,7 +863,7 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
         gap_m: float,
     ) -> dict[str, Any]:
         m = self._measurement
-        return {
+        info = {
             "is_success": success,
             "is_safe": outcomes.is_safe(outcome),
             "outcome": outcome or TIMEOUT,
@@ -831,6 +884,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
             "push_force_est_n": m.push_force_est_n,
             "push_force_true_n": m.push_force_true_n,
         }
+        if self.unit_ranges:
+            params = self.obstacle_unit_params
+            info[UNIT_PARAMS_OPTION] = {} if params is None else dataclasses.asdict(params)
+        return info
 
     # -- rendering ----------------------------------------------------------------------------
 

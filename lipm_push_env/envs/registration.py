@@ -20,6 +20,7 @@ from gymnasium.envs.registration import WrapperSpec
 ENV_ID = "LipmPush-v0"
 ENV_ID_V1 = "LipmPush-v1"
 ENV_ID_V2 = "LipmPush-v2"
+ENV_ID_V3 = "LipmPush-v3"
 MAX_EPISODE_STEPS = 80
 """Registered time limit in env steps of every version: 8 s of simulated time at the default 10 Hz."""
 ENTRY_POINT = "lipm_push_env.envs.env:LipmPushEnv"
@@ -66,7 +67,32 @@ which a stopped robot may still walk on), the robot as the paper's was (a force 
 offset and noise, a mass error), the controller a careful team would run on it (the tare, a
 noise-aware contact detector, the walk-on from a stop), and v1's board and stall penalty."""
 
-VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS, ENV_ID_V2: V2_KWARGS}
+V3_SENSING = {
+    "force_drift_range_n_s": (-0.05, 0.05),
+    "impact_spike_range_n": (0.0, 4.0),
+    "impact_time_constant_range_s": (0.01, 0.04),
+}
+"""v3's sensing over the episode beside v2's group (:mod:`lipm_push_env.sim.randomize` argues the
+ranges): a drift of the estimate's offset after the tare and an impact pulse at the touch."""
+
+V3_KWARGS = {
+    "task": "v3",
+    "randomization": {**V2_RANDOMIZATION, **V3_SENSING},
+    "scenario_ranges": {
+        "board_weight": 1.0, "door_weight": 1.0, "person_weight": 1.0, "sticking_box_weight": 1.0, "padded_wall_weight": 1.0,
+    },
+    "push": {**V2_PUSH, "swing_from_measured_foot": True},
+    "gait_command_ranges": {},
+    "stall_penalty": 5.0,
+}
+"""What ``LipmPush-v3`` sets beside the class defaults: its task spec (:data:`~lipm_push_env.envs.tasks.V3`:
+v2's decisions, the gait command observed, a time budget to get past what gives way), the world
+the paper names (a door, a person, a sticking box and a padded wall beside v2's four kinds, each
+kind one share), walking at a commanded stride and step period drawn per episode over their
+argued ranges, v2's sensing with a drift and an impact pulse, and v2's controller swinging from
+the measured foot (on v2 that one change removed 5 of the best constant's 10 collisions)."""
+
+VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS, ENV_ID_V2: V2_KWARGS, ENV_ID_V3: V3_KWARGS}
 """Each registered id -> its registration kwargs, oldest first."""
 NEWEST_ENV_ID = list(VERSIONS)[-1]
 """The newest registered version: what ``lipm-push train``, ``eval`` and ``bench`` run unless told
@@ -89,6 +115,13 @@ HISTORY = {
         "detector, the walk-on from a stop), two more action entries that scale the give-way and contact "
         "thresholds, those thresholds and the tared force in the observation, every obstacle's demand from its "
         "physics, rules under which a stopped robot may still walk on."
+    ),
+    ENV_ID_V3: (
+        "the world the paper names: a hinged door with a closer and maybe a latch, a person who holds, steps back or "
+        "walks away, a box that sticks before it slides and a padded wall, beside v2's four kinds; walking at a "
+        "commanded stride (0.06-0.14 m) and step period (0.7-1.3 s), observed; a time budget to get past what gives "
+        "way (the \"late\" outcome and its penalty); a drift of the force estimate and an impact pulse at the touch; "
+        "the swing from the measured foot."
     ),
 }
 """Each registered id -> what it brought over the one before: the env's Version History (the
@@ -152,5 +185,5 @@ def make(env_id: str, **kwargs):
     """``gymnasium.make`` for the project's own runs: without Gymnasium's notice that v0 and v1 have
     been superseded (a user's ``gymnasium.make("LipmPush-v0")`` still shows it)."""
     with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=r".*LipmPush-v[01] is out of date", category=DeprecationWarning)
+        warnings.filterwarnings("ignore", message=r".*LipmPush-v[012] is out of date", category=DeprecationWarning)
         return gymnasium.make(env_id, **kwargs)

@@ -8,7 +8,8 @@ through :func:`pin_scenario`. Its five fields are the reset options' keys:
 key               meaning
 ================  ==========================================================================
 obstacle_kind     "wall" (fixed), "sliding" (Coulomb friction) or "viscous" (damped) box, or
-                  "board" (a plate on a spring)
+                  "board" (a plate on a spring); in v3 also "door", "person", "sticking_box",
+                  "padded_wall" (:data:`UNIT_KINDS`, whose parameters are the units' own)
 obstacle_mass_kg  mass of a movable box [kg], > 0
 friction          Coulomb friction coefficient of a box on the floor, >= 0
 damping_n_s_m     viscous resistance of a box [N s/m], >= 0
@@ -35,7 +36,14 @@ import numpy as np
 
 from lipm_push_env.core.params import ObstacleParams, Params, RangeParams, bounded
 
-SCENARIO_KINDS = ("wall", "sliding", "viscous", "board")
+UNIT_KINDS = ("door", "person", "sticking_box", "padded_wall")
+"""The obstacle kinds of ``LipmPush-v3`` beside v0-v2's, each one unit of
+:data:`lipm_push_env.sim.obstacles.KINDS` (named here so that this module needs no MuJoCo):
+their parameters are drawn from the units' own ranges and pinned by the reset option
+``obstacle_params``, not by this module's fields."""
+V2_KINDS = ("wall", "sliding", "viscous", "board")
+"""The obstacle kinds of v0-v2 (v0 draws the first three), each set by this module's fields."""
+SCENARIO_KINDS = (*V2_KINDS, *UNIT_KINDS)
 """Obstacle kinds a scenario can draw ("none" is for walking without an obstacle, never drawn)."""
 
 
@@ -57,6 +65,12 @@ class ScenarioRanges(RangeParams):
     paper's bending aluminium board: a plate on a spring. Its stiffness is drawn from
     ``stiffness_range_n_m``: the paper's board bent visibly under a push of 5-10 N, i.e. by a few
     millimetres to a few centimetres, which is 300-3000 N/m.
+
+    The kinds of :data:`UNIT_KINDS` (a door, a person, a sticking box, a padded wall; weights 0
+    but in ``LipmPush-v3``) take none of these ranges: their parameters are the units' own
+    (:mod:`lipm_push_env.sim.obstacles`, which argues their ranges). Adding them with weight 0
+    leaves every older draw as it was: the kind is drawn by inverse CDF, and zero weights after
+    the old kinds leave the old kinds' intervals where they were.
     """
 
     wall_weight: float = bounded(1.0, ge=0, doc="relative probability of a fixed wall")
@@ -68,23 +82,33 @@ class ScenarioRanges(RangeParams):
     damping_range_n_s_m: tuple[float, float] = bounded((5.0, 200.0), ge=0, doc="(low, high) viscous resistance of a box [N s/m]")
     contact_phase_range: tuple[float, float] = bounded((0.0, 1.0), ge=0, le=1, doc="(low, high) fraction of the step period elapsed when the hand touches")
     stiffness_range_n_m: tuple[float, float] = bounded((300.0, 3000.0), gt=0, doc="(low, high) spring of a board [N/m]")
+    door_weight: float = bounded(0.0, ge=0, doc="relative probability of a hinged door with a closer and maybe a latch")
+    person_weight: float = bounded(0.0, ge=0, doc="relative probability of a person")
+    sticking_box_weight: float = bounded(0.0, ge=0, doc="relative probability of a box with static friction above kinetic")
+    padded_wall_weight: float = bounded(0.0, ge=0, doc="relative probability of a wall behind a compliant pad")
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if sum(self.kind_weights.values()) == 0:
-            raise ValueError("ScenarioRanges: at least one of wall_weight, sliding_weight, viscous_weight, board_weight must be > 0")
+            names = ", ".join(f"{kind}_weight" for kind in SCENARIO_KINDS)
+            raise ValueError(f"ScenarioRanges: at least one of {names} must be > 0")
 
     @property
     def kind_weights(self) -> dict[str, float]:
         """Sampling weight of each of :data:`SCENARIO_KINDS`, in that order (not normalised)."""
-        return dict(zip(SCENARIO_KINDS, (self.wall_weight, self.sliding_weight, self.viscous_weight, self.board_weight)))
+        return {kind: getattr(self, f"{kind}_weight") for kind in SCENARIO_KINDS}
+
+    @property
+    def unit_kinds(self) -> tuple[str, ...]:
+        """The kinds of :data:`UNIT_KINDS` of positive weight."""
+        return tuple(kind for kind in UNIT_KINDS if getattr(self, f"{kind}_weight") > 0)
 
 
 OBSTACLE_KINDS = SCENARIO_KINDS
 """The obstacle kinds a scenario can have."""
 
 __all__ = [
-    "GAIT_COMMAND_KEYS", "OBSTACLE_KINDS", "SCENARIO_KINDS", "GaitCommand", "GaitCommandRanges", "Scenario", "ScenarioRanges",
+    "GAIT_COMMAND_KEYS", "OBSTACLE_KINDS", "SCENARIO_KINDS", "UNIT_KINDS", "V2_KINDS", "GaitCommand", "GaitCommandRanges", "Scenario", "ScenarioRanges",
     "obstacle_params", "pin_gait_command", "pin_scenario", "sample_gait_command", "sample_scenario",
 ]
 
@@ -175,9 +199,12 @@ def obstacle_params(scenario: Scenario, face_x_m: float) -> ObstacleParams:
     A wall is locked (mass, friction and damping do not act); a sliding box has its mass and
     Coulomb friction and no damping; a viscous box its mass and damping and no Coulomb friction;
     a board is a plate of :data:`BOARD_MASS_KG` on the scenario's spring, damped at
-    :data:`BOARD_DAMPING_RATIO` of critical.
+    :data:`BOARD_DAMPING_RATIO` of critical. A kind of :data:`UNIT_KINDS` is an obstacle unit of
+    its own: the biped's obstacle is then of kind "none".
     """
     kind = scenario.obstacle_kind
+    if kind in UNIT_KINDS:
+        return ObstacleParams(kind="none")
     if kind == "board":
         k = scenario.stiffness_n_m
         return ObstacleParams(

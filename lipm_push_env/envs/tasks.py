@@ -25,6 +25,7 @@ from .actions import (
 )
 from .observations import (
     BaseObservation,
+    CommandObservation,
     DecisionObservation,
     ObservationSet,
     ResponseObservation,
@@ -99,7 +100,14 @@ obstacle that gives way (:class:`~lipm_push_env.envs.outcomes.BudgetRules`) and 
 in its reward (:class:`~lipm_push_env.envs.rewards.LateRewardTerms`). Play it with
 ``task=V3_BUDGET`` beside v2's registered kwargs."""
 
-TASKS = {spec.name: spec for spec in (V0, V1, V2)}
+V3 = V2.replace(name="v3", observation=CommandObservation, rules=outcomes.BudgetRules(), reward=LateRewardTerms())
+"""``LipmPush-v3``: v2's actions and decisions, the gait command in the observation (33 entries),
+a time budget to get past an obstacle that gives way
+(:class:`~lipm_push_env.envs.outcomes.BudgetRules`, the late outcome) and the late penalty in the
+reward (:class:`~lipm_push_env.envs.rewards.LateRewardTerms`). The obstacle units' demands are
+their kinds' rules (:mod:`lipm_push_env.envs.obstacle_demands`), v2's kinds v2's."""
+
+TASKS = {spec.name: spec for spec in (V0, V1, V2, V3)}
 """Each task version's name -> its spec."""
 
 

@@ -13,6 +13,8 @@ shipped as a small JSON file the evaluation reads.
 ``oracle``      told the obstacle's kind and what its physics demands (privileged: the robot cannot
                 know either), it plays the best constant of that class of obstacles on training
                 seeds; a ceiling, not a baseline a robot could run
+``privileged``  told what the obstacle demands from its model and parameters (privileged), it
+                takes the give-way decision by rule (:func:`privileged_policy`); a ceiling too
 ==============  ==================================================================================
 
 The shipped files live in ``lipm_push_env/policies/`` (:data:`SHIPPED`); a missing one is a
@@ -30,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from lipm_push_env.control.identification import GIVE_WAY, ObstacleIdentifier
+from lipm_push_env.envs.outcomes import MUST_WALK_ON
 from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2
 
 SHIPPED = {
@@ -119,6 +122,22 @@ def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
         return np.asarray(best["action"], dtype=np.float32)
 
     return act
+
+
+def privileged_policy(env) -> Callable[[np.ndarray], np.ndarray]:
+    """The privileged controller: told what the obstacle demands, from its model and parameters
+    (``env.unwrapped.demand``, read at every step once the env is reset: the robot cannot know
+    it), it decides by rule: give way at the first sign of it (the give-way threshold's scale at
+    its smallest, -1) where the obstacle must be walked on; never give way (+1: the decision held
+    back, waiting costs a stopped robot time, not the episode) where it must be stopped for or may
+    be: stopping in time is always a success there, and it is the rule for a person who walks
+    away. The arm's gain, the stopping step and the contact threshold stay the controller's (0).
+    v2's action (four entries) only."""
+    if env.action_space.shape != (4,):
+        raise ValueError(f"the privileged policy takes v2's action (4 entries), got shape {env.action_space.shape}")
+    unwrapped = env.unwrapped
+    give_way, hold = (np.array([0.0, 0.0, scale, 0.0], dtype=np.float32) for scale in (-1.0, 1.0))
+    return lambda obs: give_way if unwrapped.demand == MUST_WALK_ON else hold
 
 
 class IdentifyPolicy:

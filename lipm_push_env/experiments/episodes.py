@@ -66,7 +66,7 @@ import gymnasium as gym
 import numpy as np
 
 from lipm_push_env.core.params import PushParams, params_from
-from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, ENV_ID_V2, LipmPushEnv
+from lipm_push_env.envs.env import ENV_ID, ENV_ID_V1, ENV_ID_V2, ENV_ID_V3, LipmPushEnv
 from lipm_push_env.envs.observations import OBSERVATIONS
 from lipm_push_env.envs.registration import NEWEST_ENV_ID, VERSIONS, make
 from lipm_push_env.envs.scenarios import Scenario, ScenarioRanges
@@ -76,7 +76,7 @@ from . import baselines, evaluation_cli
 from .models import ALGORITHMS, MODEL_FILE, ModelSource, find_model, model_files
 from .results import EpisodeResult
 
-POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "oracle", "residual", "direct")
+POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "oracle", "privileged", "residual", "direct")
 LEARNED = ("residual", "direct")
 """The policies that load a trained model."""
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
@@ -173,6 +173,8 @@ def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constan
         return baselines.oracle_policy(env, env_id)
     if policy_name == "identify":
         return baselines.identify_policy(env)
+    if policy_name == "privileged":
+        return baselines.privileged_policy(env)
     if policy_name in LEARNED:
         learned_kwargs = {**env_kwargs, "action_mode": "direct"} if policy_name == "direct" else env_kwargs
         return trained_policy(_model_dir(policy_name, model_dir, model_dirs), env, env_id, learned_kwargs)
@@ -283,8 +285,9 @@ def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
 SHIPPED_POLICIES = {ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1", ENV_ID_V2: "policies/residual-v2"}
 """The trained residual policy shipped inside the package for each env id (model.zip,
 vecnormalize.pkl, run.json), each with its README: how it was made and what it does."""
-DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400, ENV_ID_V2: 400}
-"""Scenarios of the default evaluation set per env id (100 per obstacle kind); each policy runs every one."""
+DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400, ENV_ID_V2: 400, ENV_ID_V3: 400}
+"""Scenarios of the default evaluation set per env id (100 per obstacle kind, 50 of v3's eight);
+each policy runs every one."""
 
 
 def shipped_policy_dir(env_id: str = ENV_ID) -> str:
@@ -310,10 +313,10 @@ def env_scenario_ranges(env_id: str) -> ScenarioRanges:
 def default_policies(env_id: str, model_given: bool = False) -> list[str]:
     """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env
     id. v0, v1: analytic, the residual, no_arm, the constant; v2: analytic, the residual, the fixed
-    rules (constant, tuned, identify), the oracle, no_arm (a policy whose file is not shipped is left
-    out; the residual is in wherever ``model_given``, a model of the user's)."""
+    rules (constant, tuned, identify), the oracle, no_arm; v3 as v2 (a policy whose file is not
+    shipped is left out; the residual is in wherever ``model_given``, a model of the user's)."""
     learned = ["residual"] if is_shipped_policy(env_id) or model_given else []
-    if env_id == ENV_ID_V2:
+    if env_id in (ENV_ID_V2, ENV_ID_V3):
         fixed = [name for name in ("constant", "tuned") if baselines.is_shipped(name, env_id)] + ["identify"]
         return ["analytic", *learned, *fixed, *(["oracle"] if baselines.is_shipped("oracle", env_id) else []), "no_arm"]
     return ["analytic", *learned, "no_arm", *(["constant"] if baselines.is_shipped("constant", env_id) else [])]

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from lipm_push_env.envs.registration import ENV_ID_V1, VERSIONS, make
-from lipm_push_env.envs.scenarios import SCENARIO_KINDS
+from lipm_push_env.envs.scenarios import V2_KINDS
 
 from . import constant
 from .evaluation import make_scenario_set, run_evaluation
@@ -52,7 +52,7 @@ from .stats import Rate, safety_rates, success_rates
 POLICIES = ("analytic", "best_constant", "best_constant_from_contact", "kind_oracle", "kind_oracle_from_contact")
 """The policies played on the evaluation set, in the report's order."""
 FROM_CONTACT = ("best_constant_from_contact", "kind_oracle_from_contact")
-KINDS = SCENARIO_KINDS
+KINDS = V2_KINDS
 
 
 def grids(env_id: str, points: int, episodes: int, grid_dir: str | os.PathLike, out_dir: str | os.PathLike,

@@ -18,7 +18,7 @@ import json
 import os
 
 from lipm_push_env.envs.outcomes import is_safe
-from lipm_push_env.envs.scenarios import SCENARIO_KINDS as KINDS
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS
 from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
 
@@ -44,6 +44,12 @@ def load(spec: str) -> dict[int, dict[str, str]]:
     return rows
 
 
+def kinds_of(episodes: dict) -> list[str]:
+    """The obstacle kinds the episodes met, in :data:`~lipm_push_env.envs.scenarios.OBSTACLE_KINDS` order."""
+    met = {r["obstacle_kind"] for r in episodes.values()}
+    return [kind for kind in OBSTACLE_KINDS if kind in met]
+
+
 def row(label: str, episodes: dict[int, dict[str, str]], base: dict[int, dict[str, str]]) -> str:
     if set(episodes) != set(base):
         raise SystemExit(f"lipm-push paired: {label} ran other scenarios than the base")
@@ -52,7 +58,7 @@ def row(label: str, episodes: dict[int, dict[str, str]], base: dict[int, dict[st
     n, successes = len(ok), sum(ok.values())
     safe = sum(is_safe(r["outcome"]) for r in episodes.values())
     low, high = wilson_interval(successes, n)
-    kinds = [sum(ok[s] for s, r in episodes.items() if r["obstacle_kind"] == kind) for kind in KINDS]
+    kinds = [sum(ok[s] for s, r in episodes.items() if r["obstacle_kind"] == kind) for kind in kinds_of(base)]
     wins = sum(ok[s] and not base_ok[s] for s in ok)
     losses = sum(base_ok[s] and not ok[s] for s in ok)
     return (f"| {label} | {successes / n:.1%} [{low:.1%}, {high:.1%}] | {safe / n:.1%} | " + " | ".join(map(str, kinds))
@@ -62,9 +68,10 @@ def row(label: str, episodes: dict[int, dict[str, str]], base: dict[int, dict[st
 def table(base_spec: str, runs: list[str]) -> str:
     """The Markdown table: the base's row, then one per ``LABEL=PATH:POLICY`` of ``runs``."""
     base = load(base_spec)
+    kinds = kinds_of(base)
     lines = [
-        "| policy | task success [95% Wilson] | safe | " + " | ".join(KINDS) + " | wins / losses vs base | sign test p |",
-        "|" + " --- |" * (5 + len(KINDS)),
+        "| policy | task success [95% Wilson] | safe | " + " | ".join(kinds) + " | wins / losses vs base | sign test p |",
+        "|" + " --- |" * (5 + len(kinds)),
         row(f"base: {base_spec.rpartition(':')[2]}", base, base),
     ]
     for spec in runs:

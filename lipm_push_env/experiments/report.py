@@ -25,7 +25,6 @@ from matplotlib.lines import Line2D
 from lipm_push_env.core import lipm
 from lipm_push_env.envs.outcomes import DEMAND_RULES, OUTCOMES
 from lipm_push_env.envs.registration import VERSIONS
-from lipm_push_env.envs.scenarios import OBSTACLE_KINDS
 from lipm_push_env.envs.tasks import task_spec
 from lipm_push_env.experiments import plotting
 from lipm_push_env.experiments.results import RECORD_FIELDS, EpisodeResult
@@ -35,6 +34,7 @@ from lipm_push_env.experiments.stats import (
     Rate,
     breakdown,
     heatmap_counts,
+    kinds_of,
     outcome_counts,
     policies_of,
     safety_rates,
@@ -48,7 +48,7 @@ FIGURE_DIR = "figures"
 _DPI = 110
 _OUTCOME_COLOURS = {"stopped": "tab:green", "pushed_through": "tab:blue", "stalled": "tab:orange", "collided": "tab:red", "fell": "tab:purple", "timeout": "tab:gray", "late": "tab:olive"}
 _NO_EPISODE = "-"
-NOT_FIXED_RULES = frozenset({"residual", "direct", "oracle"})
+NOT_FIXED_RULES = frozenset({"residual", "direct", "oracle", "privileged"})
 """The policies a verdict does not count among the fixed rules: the learned ones (they load a
 trained model) and the oracle (told the obstacle's class, which no robot is)."""
 
@@ -145,7 +145,7 @@ def _rate_table(results: Sequence[EpisodeResult]) -> tuple:
 def _breakdown_table(results: Sequence[EpisodeResult], dimension: str, binning: Binning) -> tuple:
     table = breakdown(results, dimension, binning)
     policies = list(table)
-    rows = [[label] + [_cell(table[p][label]) for p in policies] for label in strata(dimension, binning)]
+    rows = [[label] + [_cell(table[p][label]) for p in policies] for label in strata(dimension, binning, results)]
     return ("table", [DIMENSIONS[dimension][0]] + policies, rows)
 
 
@@ -261,12 +261,13 @@ def success_by_kind_figure(results: Sequence[EpisodeResult], path: Path) -> Path
     policies = policies_of(results)
     table = breakdown(results, "kind")
     overall = success_rates(results)
-    groups = [*OBSTACLE_KINDS, "all"]
+    kinds = kinds_of(results)
+    groups = [*kinds, "all"]
     fig = plotting.figure(9, 4)
     ax = fig.add_subplot()
     width = 0.8 / len(policies)
     for i, policy in enumerate(policies):
-        rates = [table[policy][k] for k in OBSTACLE_KINDS] + [overall[policy]]
+        rates = [table[policy][k] for k in kinds] + [overall[policy]]
         for g, rate in enumerate(rates):
             if rate is None:
                 continue
@@ -304,8 +305,8 @@ def _heatmap_figure(results: Sequence[EpisodeResult], rows: str, columns: str, b
         for (i, j), n in np.ndenumerate(episodes):
             text = f"{rate[i, j]:.0%}\n{successes[i, j]}/{n}" if n else "no\nepisode"
             ax.text(j, i, text, ha="center", va="center", fontsize=9)
-        ax.set_xticks(range(episodes.shape[1]), strata(columns, binning), fontsize=9)
-        ax.set_yticks(range(episodes.shape[0]), strata(rows, binning), fontsize=9)
+        ax.set_xticks(range(episodes.shape[1]), strata(columns, binning, results), fontsize=9)
+        ax.set_yticks(range(episodes.shape[0]), strata(rows, binning, results), fontsize=9)
         ax.set_xlabel(DIMENSIONS[columns][0])
         ax.set_ylabel(DIMENSIONS[rows][0])
         ax.set_title(policy)

@@ -136,10 +136,17 @@ DIMENSIONS = {
 _UNITS = {"mass": " kg", "friction": "", "phase": ""}
 
 
-def strata(dimension: str, binning: Binning | None = None) -> list[str]:
-    """The labels of ``dimension``'s strata, in order (the kind needs no ``binning``)."""
+def kinds_of(results: Sequence[EpisodeResult]) -> list[str]:
+    """The obstacle kinds the episodes met, in :data:`~lipm_push_env.envs.scenarios.OBSTACLE_KINDS` order."""
+    met = {r.obstacle_kind for r in results}
+    return [kind for kind in OBSTACLE_KINDS if kind in met]
+
+
+def strata(dimension: str, binning: Binning | None = None, results: Sequence[EpisodeResult] | None = None) -> list[str]:
+    """The labels of ``dimension``'s strata, in order (the kind needs no ``binning``; given
+    ``results``, its strata are the kinds they met, :func:`kinds_of`)."""
     if dimension == "kind":
-        return list(OBSTACLE_KINDS)
+        return list(OBSTACLE_KINDS) if results is None else kinds_of(results)
     if dimension not in DIMENSIONS:
         raise ValueError(f"dimension must be one of {list(DIMENSIONS)}, got {dimension!r}")
     if binning is None:
@@ -148,10 +155,10 @@ def strata(dimension: str, binning: Binning | None = None) -> list[str]:
     return [f"{a:.3g}-{b:.3g}{_UNITS[dimension]}" for a, b in zip(edges, edges[1:])]
 
 
-def stratum_index(result: EpisodeResult, dimension: str, binning: Binning | None = None) -> int:
-    """Which of :func:`strata` the episode falls in."""
+def stratum_index(result: EpisodeResult, dimension: str, binning: Binning | None = None, labels: Sequence[str] | None = None) -> int:
+    """Which of :func:`strata` the episode falls in (of the kind's ``labels`` where given)."""
     if dimension == "kind":
-        return OBSTACLE_KINDS.index(result.obstacle_kind)
+        return (OBSTACLE_KINDS if labels is None else list(labels)).index(result.obstacle_kind)
     _, key, edges_name = DIMENSIONS[dimension]
     edges = getattr(binning, edges_name)
     return int(np.clip(np.searchsorted(edges, getattr(result, key), side="right") - 1, 0, len(edges) - 2))
@@ -160,13 +167,14 @@ def stratum_index(result: EpisodeResult, dimension: str, binning: Binning | None
 def breakdown(
     results: Sequence[EpisodeResult], dimension: str, binning: Binning | None = None
 ) -> dict[str, dict[str, Rate | None]]:
-    """policy -> stratum label -> success rate there (None where the policy has no episode)."""
-    labels = strata(dimension, binning)
+    """policy -> stratum label -> success rate there (None where the policy has no episode); the
+    kinds are those the episodes met."""
+    labels = strata(dimension, binning, results)
     table = {}
     for policy in policies_of(results):
         mine = [r for r in results if r.policy == policy]
         table[policy] = {
-            label: _rate(r for r in mine if stratum_index(r, dimension, binning) == i) for i, label in enumerate(labels)
+            label: _rate(r for r in mine if stratum_index(r, dimension, binning, labels) == i) for i, label in enumerate(labels)
         }
     return table
 
@@ -175,11 +183,12 @@ def heatmap_counts(
     results: Sequence[EpisodeResult], policy: str, rows: str, columns: str, binning: Binning
 ) -> tuple[np.ndarray, np.ndarray]:
     """(successes, episodes) of ``policy`` per (row stratum, column stratum), as two integer arrays."""
-    shape = (len(strata(rows, binning)), len(strata(columns, binning)))
+    row_labels, column_labels = strata(rows, binning, results), strata(columns, binning, results)
+    shape = (len(row_labels), len(column_labels))
     successes, episodes = np.zeros(shape, dtype=int), np.zeros(shape, dtype=int)
     for r in results:
         if r.policy == policy:
-            cell = stratum_index(r, rows, binning), stratum_index(r, columns, binning)
+            cell = stratum_index(r, rows, binning, row_labels), stratum_index(r, columns, binning, column_labels)
             episodes[cell] += 1
             successes[cell] += r.is_success
     return successes, episodes
@@ -237,7 +246,7 @@ def verdict(results: Sequence[EpisodeResult], candidate: str = "residual", basel
     kinds = breakdown(results, "kind")
     by_kind = {
         kind: (kinds[candidate][kind], kinds[baseline][kind])
-        for kind in OBSTACLE_KINDS
+        for kind in kinds[candidate]
         if kinds[candidate][kind] is not None and kinds[baseline][kind] is not None
     }
     return Verdict(candidate, baseline, rates[candidate], rates[baseline], by_kind)

@@ -70,6 +70,16 @@ LipmPush-v2:
     - lipm_push_env.experiments.training.ZeroInitActionHead:
         log_std: [-2.3, -4.6, -0.7, -2.3]
 
+# v3: v2's entry as it stands, untuned for v3 (its action is v2's four entries); issue-level
+# studies on v3 replace it with what they measure.
+LipmPush-v3:
+  <<: *lipm_push
+  n_timesteps: 400000
+  policy_kwargs: "dict(log_std_init=-2.3, net_arch=dict(pi=[64, 64], vf=[64, 64]), activation_fn=nn.Tanh, ortho_init=True)"
+  callback:
+    - lipm_push_env.experiments.training.ZeroInitActionHead:
+        log_std: [-2.3, -4.6, -0.7, -2.3]
+
 # A cheap standard env for the tests and the pipeline's smoke runs (rl-zoo's Pendulum-v1 entry,
 # with the residual-style initialisation of the entries above).
 Pendulum-v1:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from collections.abc import Callable
 from importlib.resources import files
 from typing import NamedTuple
 
@@ -59,11 +60,32 @@ def asset_path() -> str:
     return str(files("lipm_push_env.assets") / _ASSET)
 
 
+def biped_spec() -> mujoco.MjSpec:
+    """A fresh spec of the biped's MJCF file (to add bodies to before compiling)."""
+    return mujoco.MjSpec.from_file(asset_path())
+
+
 def build_model(
-    servo: ServoParams = ServoParams(), arm: ArmParams = ArmParams(), sim: SimParams = SimParams()
+    servo: ServoParams = ServoParams(),
+    arm: ArmParams = ArmParams(),
+    sim: SimParams = SimParams(),
+    add_to_spec: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> mujoco.MjModel:
-    """Compile the biped and apply servo gains and limits, arm motor limits, timestep, integrator."""
-    model = mujoco.MjModel.from_xml_path(asset_path())
+    """Compile the biped and apply servo gains and limits, arm motor limits, timestep, integrator.
+
+    ``add_to_spec`` adds bodies to the biped's spec before it is compiled (the obstacle units of
+    :class:`~lipm_push_env.sim.obstacles.stage.Stage`); without it the file is compiled as it is.
+    """
+    if add_to_spec is None:
+        model = mujoco.MjModel.from_xml_path(asset_path())
+    else:
+        spec = biped_spec()
+        bare = spec.compile()
+        add_to_spec(spec)
+        model = spec.compile()
+        # What the renderer's free camera and scale follow: the biped's, not a world stretched
+        # to parked obstacles far away (the physics' statistics stay as compiled).
+        model.stat.extent, model.stat.center = bare.stat.extent, bare.stat.center
     model.opt.timestep = sim.timestep_s
     model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{sim.integrator.upper()}")
     leg_limits = {"hip": servo.hip_torque_max_nm, "knee": servo.knee_torque_max_nm, "ankle": servo.ankle_torque_max_nm}

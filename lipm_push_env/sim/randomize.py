@@ -62,12 +62,12 @@ it measures (:class:`~lipm_push_env.core.params.PushParams`' ``tare`` and ``nois
 robot with such an estimate must; v1's fixed 0.5 N threshold fires on such an estimate while the
 robot still walks free.
 
-The sensing over the episode (:data:`V3_SENSING`, proposed for the next version beside v2's group,
-not registered): the estimate's error changes while the episode runs. Off by default (the
-ranges one value, :data:`DRAWN_ONLY_WHERE_WIDE`), so v0-v2 draw and run as they were.
+The sensing over the episode (:data:`lipm_push_env.envs.registration.V3_SENSING`, v3's beside
+v2's group): the estimate's error changes while the episode runs. Off by default (the ranges one
+value, :data:`DRAWN_ONLY_WHERE_WIDE`), so v0-v2 draw and run as they were.
 
 ======================================  ===============  =====================================================
-perturbation                            proposed range   physical argument
+perturbation                            v3's range       physical argument
 ======================================  ===============  =====================================================
 ``force_drift_n_s``                     -0.05 - 0.05     a ramp of the offset from the sensing's first update:
                                         N/s              the tare follows it while the robot walks free (its
@@ -212,14 +212,6 @@ DRAWN_ONLY_WHERE_WIDE = frozenset({"force_drift_n_s", "impact_spike_n", "impact_
 """The fields :func:`draw` takes from the generator only where their range has a width (else its
 value, with no number drawn): added after v1 and v2 were frozen, at their "off" ranges they leave
 every later draw of a seed (the sensing's noise, the reset noise) where it was."""
-
-V3_SENSING = {
-    "force_drift_range_n_s": (-0.05, 0.05),
-    "impact_spike_range_n": (0.0, 4.0),
-    "impact_time_constant_range_s": (0.01, 0.04),
-}
-"""The sensing over the episode proposed for the next version, beside v2's group (the module
-docstring argues the ranges): ``randomization={**V2_RANDOMIZATION, **V3_SENSING}``. Not registered."""
 
 
 def draw(rng: np.random.Generator, ranges: RandomizationRanges, period_s: float) -> Perturbation:

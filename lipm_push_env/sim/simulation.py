@@ -35,7 +35,7 @@ from lipm_push_env.control.controller import (
 )
 from lipm_push_env.control.gait import WalkPlan
 from lipm_push_env.control.observer import ReactionForceObserver
-from lipm_push_env.robot.model import build_model, configure_obstacle, obstacle_face_x
+from lipm_push_env.robot.model import biped_spec, build_model, configure_obstacle, obstacle_face_x
 from lipm_push_env.robot.names import SIDES
 
 _SENSORS_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
@@ -43,12 +43,14 @@ from lipm_push_env.core.params import (
     ArmParams,
     GaitParams,
     ObstacleParams,
+    Params,
     PushParams,
     ServoParams,
     SimParams,
     TrackingParams,
 )
 
+from .obstacles.stage import Stage, has_script
 from .randomize import NOMINAL, NominalModel, Perturbation, Sensing, apply_physics
 
 SETTLE_S = 0.1
@@ -168,6 +170,9 @@ class Simulation:
         gait, servo, arm, sim, tracking, push: the parameter sets.
         residual_scope: where the controller reads its residual
             (:data:`~lipm_push_env.control.controller.RESIDUAL_SCOPES`).
+        obstacle_units: the obstacle kinds of :data:`~lipm_push_env.sim.obstacles.KINDS` the model
+            hosts beside the biped's own obstacle (a :class:`~lipm_push_env.sim.obstacles.stage.Stage`);
+            none by default.
     """
 
     def __init__(
@@ -180,10 +185,17 @@ class Simulation:
         tracking: TrackingParams = TrackingParams(),
         push: PushParams = PushParams(),
         residual_scope: str = "contact",
+        obstacle_units: tuple[str, ...] = (),
     ):
         self.params = {"gait": gait, "servo": servo, "arm": arm, "sim": sim, "tracking": tracking, "push": push}
-        self.model = build_model(servo, arm, sim)
+        self.stage = Stage(biped_spec, tuple(obstacle_units)) if obstacle_units else None
+        """The obstacle units the model hosts (None: the biped's own obstacle only)."""
+        self.model = build_model(servo, arm, sim, None if self.stage is None else self.stage.add_to)
         self.data = mujoco.MjData(self.model)
+        if self.stage is not None:
+            self.stage.bind(self.model, self.data)
+        self._script = None
+        """The active obstacle unit, where it has a scripted part to run before every physics step."""
         self.n_steps = int(n_steps)
         """Walking steps of every plan it walks (:meth:`set_gait` makes another of as many)."""
         self.plan = WalkPlan(gait, self.n_steps)
@@ -198,6 +210,8 @@ class Simulation:
             for i, side in enumerate(SIDES)
         ]
         hands = set(b.hand_geoms.values())
+        self._obstacle_geoms = frozenset((int(b.obstacle_geom),) + (() if self.stage is None else tuple(self.stage.geoms)))
+        """Geoms of every obstacle the model holds (parked ones touch nothing)."""
         self._body_geoms = frozenset(int(g) for g in b.robot_geoms if g not in hands)
         self._hand_geoms = frozenset(int(g) for g in hands)
         self._force6 = np.zeros(6)
@@ -224,9 +238,22 @@ class Simulation:
 
     # -- set-up ------------------------------------------------------------------------------
 
-    def configure_obstacle(self, obstacle: ObstacleParams) -> None:
-        """Kind, mass, friction, damping and place of the obstacle for the next run."""
-        configure_obstacle(self.model, self.data, obstacle)
+    def configure_obstacle(self, obstacle: ObstacleParams, unit: tuple[str, Params, float] | None = None) -> None:
+        """Kind, mass, friction, damping and place of the obstacle for the next run; or, with
+        ``unit`` = (kind, params, face x), the hosted obstacle unit of that kind (:attr:`stage`)
+        there, the biped's own obstacle then of kind "none"."""
+        if unit is not None and self.stage is None:
+            raise ValueError(f"obstacle kind {unit[0]!r} needs a simulation that hosts it (obstacle_units)")
+        configure_obstacle(self.model, self.data, ObstacleParams(kind="none") if unit is not None else obstacle)
+        if self.stage is not None:
+            active = self.stage.configure(*(unit or (None,)))
+            self._script = active if has_script(active) else None
+            mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def obstacle_unit(self):
+        """The hosted obstacle unit in front of the robot this run (None: the biped's own obstacle)."""
+        return None if self.stage is None else self.stage.active
 
     def perturb(self, perturbation: Perturbation, rng: np.random.Generator) -> None:
         """Apply ``perturbation`` from now on: the physics (:func:`~lipm_push_env.sim.randomize.apply_physics`),
@@ -274,6 +301,7 @@ class Simulation:
             "observers": [o.snapshot() for o in self.observers],
             "push_est": self._push_est,
             "sensed": self.sensed,
+            "stage": None if self.stage is None else self.stage.snapshot(),
         }
 
     def restore(self, snapshot: dict) -> None:
@@ -290,6 +318,9 @@ class Simulation:
             observer.restore(saved)
         self._push_est = snapshot["push_est"]
         self.sensed = snapshot["sensed"]
+        if self.stage is not None:
+            self.stage.restore(snapshot["stage"])
+            self._script = self.stage.active if has_script(self.stage.active) else None
 
     def hand_front_x(self) -> float:
         """World x of the front of the (left) hand now."""
@@ -322,10 +353,10 @@ class Simulation:
         return state
 
     def _hand_touches_obstacle(self) -> bool:
-        """A hand geom is in contact with the obstacle now."""
-        obstacle, hands = self.biped.obstacle_geom, self._hand_geoms
+        """A hand geom is in contact with an obstacle now."""
+        obstacles, hands = self._obstacle_geoms, self._hand_geoms
         return any(
-            (g1 == obstacle and g2 in hands) or (g2 == obstacle and g1 in hands) for g1, g2 in self.data.contact.geom.tolist()
+            (g1 in obstacles and g2 in hands) or (g2 in obstacles and g1 in hands) for g1, g2 in self.data.contact.geom.tolist()
         )
 
     def advance(self) -> Measurement:
@@ -363,20 +394,13 @@ class Simulation:
         self.controller.step(self.sense()).apply(self.biped, data, self._arrays)
         tock = time.perf_counter()
         first = self.observers[0]
+        script = self._script
         if self.nstep > 1:
-            # Sensors are read once a period, after its last timestep: the others skip computing
-            # them (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep; in
-            # lockstep, computing them at every timestep costs v1's env.step +2.2% to +2.6%).
-            # Sensors feed nothing back into the dynamics, so the motion is the same bit for bit.
-            opt = model.opt
-            flags = opt.disableflags
-            opt.disableflags = flags | _SENSORS_OFF
-            try:
-                mujoco.mj_step(model, data, nstep=self.nstep - 1)
-            finally:
-                opt.disableflags = flags
+            self._step_without_sensors(self.nstep - 1, script)
         # The observers differentiate over the last timestep; the others take the first one's M(q) qdd.
         first.sample_velocity(data)
+        if script is not None:
+            script.before_step(model, data)
         mujoco.mj_step(model, data)
         tack = time.perf_counter()
         period = self.period_s
@@ -389,6 +413,31 @@ class Simulation:
         self.physics_wall_s += tack - tock
         self.control_wall_s += tock - tick
         return tack
+
+    def _step_without_sensors(self, n: int, script) -> None:
+        """``n`` physics steps without computing the sensors, the obstacle's ``script`` (if any)
+        before each.
+
+        Sensors are read once a period, after its last timestep: the others skip computing them
+        (the contact sensors need MuJoCo's post-constraint pass, ~5% of a timestep; in lockstep,
+        computing them at every timestep costs v1's env.step +2.2% to +2.6%). Sensors feed nothing
+        back into the dynamics, so the motion is the same bit for bit. An obstacle's scripted part
+        (a latch, stick-slip, a person's stance) runs before every physics step, so with one the
+        steps are taken one at a time.
+        """
+        model, data = self.model, self.data
+        opt = model.opt
+        flags = opt.disableflags
+        opt.disableflags = flags | _SENSORS_OFF
+        try:
+            if script is None:
+                mujoco.mj_step(model, data, nstep=n)
+            else:
+                for _ in range(n):
+                    script.before_step(model, data)
+                    mujoco.mj_step(model, data)
+        finally:
+            opt.disableflags = flags
 
     def _fell(self, com_z: float, pitch: float) -> bool:
         tracking = self.tracking
@@ -420,7 +469,7 @@ class Simulation:
             push_force_true_n=push_true,
             hand_x_base_m=c * dx + s * dz,
             hand_z_base_m=-s * dx + c * dz,
-            obstacle_x_m=obstacle_face_x(b, self.model, data),
+            obstacle_x_m=obstacle_face_x(b, self.model, data) if self.obstacle_unit is None else self.stage.face_x_m(),
             pitch_rad=pitch,
         )
 
@@ -449,17 +498,17 @@ class Simulation:
     def _obstacle_contacts(self, with_push: bool = True) -> tuple[bool, float]:
         """(a non-hand robot geom touches the obstacle, the hands' push on it along x); without
         ``with_push`` the push is not computed (0)."""
-        model, data, b = self.model, self.data, self.biped
-        obstacle = b.obstacle_geom
+        model, data = self.model, self.data
+        obstacles = self._obstacle_geoms
         collided = False
         push = 0.0
         # One read of the contacts' geom pairs (and of their frames, at the first hand contact).
         contacts = data.contact
         frames = None
         for i, (g1, g2) in enumerate(contacts.geom.tolist()):
-            if g1 != obstacle and g2 != obstacle:
+            if g1 not in obstacles and g2 not in obstacles:
                 continue
-            other = g2 if g1 == obstacle else g1
+            other = g2 if g1 in obstacles else g1
             if other in self._hand_geoms:
                 if not with_push:
                     continue
@@ -468,7 +517,7 @@ class Simulation:
                     frames = contacts.frame
                 # The contact frame's first axis is the normal, pointing from geom1 to geom2.
                 f = float(self._force6[0] * frames[i, 0])
-                push += f if g1 != obstacle else -f
+                push += f if g1 not in obstacles else -f
             elif other in self._body_geoms:
                 collided = True
         return collided, push
