@@ -205,3 +205,29 @@ def test_an_action_file_is_read_or_refused_by_name(tmp_path):
     with pytest.raises(SystemExit, match="--start-from .*missing.json"):
         cli.main(["tune", "--baseline", "constant", "--trials", "1", "--episodes", "4", "--out-dir", str(tmp_path / "t"),
                   "--start-from", str(tmp_path / "missing.json")])
+
+
+def test_the_privileged_policy_gives_way_at_once_only_where_the_obstacle_must_be_walked_on():
+    """Told the demand (privileged), it plays v2's smallest give-way threshold (0.6 mm) where the
+    obstacle must be walked on and the largest where it must be stopped for or is a person; the
+    other entries stay the controller's; it refuses an action of other than four entries."""
+    from lipm_push_env.envs.registration import ENV_ID_V3, make
+
+    env = make(ENV_ID_V3)
+    policy = baselines.privileged_policy(env)  # made before the reset, as the evaluation makes it
+    unwrapped = env.unwrapped
+    seen = {}
+    for options in ({"obstacle_kind": "viscous", "damping_n_s_m": 10.0}, {"obstacle_kind": "wall"},
+                    {"obstacle_kind": "person", "obstacle_params": {"behaviour": "hold"}}):
+        obs, _ = env.reset(seed=3, options=options)
+        action = policy(obs)
+        seen[unwrapped.demand] = action
+        assert action.shape == (4,) and action[0] == action[1] == action[3] == 0.0
+        threshold = unwrapped.push.obstacle_motion_threshold_m * unwrapped.action_params.give_way_scale_max ** float(action[2])
+        if unwrapped.demand == "walk_on":
+            assert threshold == pytest.approx(baselines.PRIVILEGED_GIVE_WAY_M, rel=1e-6)
+        else:
+            assert action[2] == 1.0
+    assert set(seen) == {"walk_on", "stop", "yield"}
+    with pytest.raises(ValueError, match="4 entries"):
+        baselines.privileged_policy(make(ENV_ID_V1))

@@ -147,3 +147,25 @@ def test_on_a_viscous_box_the_analytic_controller_passes_early_and_the_deferring
     # Measured: 0.2 m past the contact 1.8 s after it, and 4.8 s after it deferred, within the 5 s budget.
     assert analytic_s == pytest.approx(1.8) and constant_s == pytest.approx(4.8) and constant_s <= BUDGET_S
     assert analytic_return - constant_return == pytest.approx(1.85, abs=0.2)  # the pending cost of the deferral
+
+
+@pytest.mark.parametrize(
+    "step, demand, expected, success",
+    [
+        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.05), outcomes.MUST_YIELD, STOPPED, True),  # at rest at the person
+        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), outcomes.MUST_YIELD, outcomes.STALLED, True),  # short of one who stepped back
+        (facts(BUDGET_S + 2.0, travel_m=0.0), outcomes.MUST_YIELD, None, False),  # no budget: never late
+        (facts(7.0, travel_m=0.6, steps=6, last_step=True), outcomes.MUST_YIELD, PUSHED_THROUGH, False),  # followed: a second touch
+        (facts(7.0, travel_m=0.6, steps=6, last_step=True), outcomes.YIELD_OR_FOLLOW, PUSHED_THROUGH, True),  # behind a fast walker
+        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), outcomes.YIELD_OR_FOLLOW, outcomes.STALLED, True),
+        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), MUST_STOP, outcomes.STALLED, False),  # a box's stall is no success
+    ],
+)
+def test_a_person_is_yielded_to_at_any_distance_without_a_budget(step, demand, expected, success):
+    step = step._replace(demand=demand)
+    outcome = RULES.outcome(step, P)
+    assert outcome == expected
+    if outcome is not None:
+        assert RULES.success(outcome, demand) is success
+        stall = reward_terms(outcome, RULES.success(outcome, demand), 0.05, np.zeros(4), step.gap_m, RewardParams(stall_penalty=5.0))["reward_stall"]
+        assert stall == (-5.0 if outcome == outcomes.STALLED and not success else 0.0)

@@ -13,7 +13,7 @@ import pytest
 
 from lipm_push_env.control.identification import MODELS
 from lipm_push_env.envs.obstacle_demands import DEMANDS, demand
-from lipm_push_env.envs.outcomes import EITHER, MUST_STOP, MUST_WALK_ON
+from lipm_push_env.envs.outcomes import EITHER, MUST_STOP, MUST_WALK_ON, MUST_YIELD, YIELD_OR_FOLLOW
 from lipm_push_env.robot.model import asset_path
 from lipm_push_env.sim.obstacles import (
     KINDS,
@@ -33,7 +33,7 @@ from lipm_push_env.sim.obstacles import (
 from lipm_push_env.sim.obstacles.door import PANEL_HALF_THICKNESS_M
 from lipm_push_env.sim.obstacles.rig import PUSHER_MASS_KG, Rig
 from lipm_push_env.robot.names import OBSTACLE_BODY, OBSTACLE_GEOM, SIDES, hand_geom
-from lipm_push_env.sim.obstacles.unit import HAND_HEIGHT_M, HAND_RADIUS_M, OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
+from lipm_push_env.sim.obstacles.unit import HAND_HALF_SPAN_M, HAND_HEIGHT_M, HAND_RADIUS_M, OBSTACLE_CONAFFINITY, OBSTACLE_CONTYPE
 
 G = 9.81
 F_MAX_N = 15.0
@@ -158,7 +158,7 @@ def test_door_draws_keep_the_standards_scaled_bounds():
             / (p.closer_preload_nm + p.closer_stiffness_nm_per_rad * math.radians(12.0))
         )
         assert 5.0 - 1e-9 <= swing <= 10.0 + 1e-9  # ADA 404.2.8.1: at least 5 s from 90 to 12 deg
-        assert p.lever_arm_m <= p.panel_width_m - HAND_RADIUS_M
+        assert p.lever_arm_m <= p.panel_width_m - HAND_HALF_SPAN_M - HAND_RADIUS_M  # both hands on the panel
 
 
 def test_door_params_reject_a_push_line_off_the_panel():
@@ -414,16 +414,17 @@ def test_a_padded_wall_must_be_stopped_at_however_soft():
 
 
 @pytest.mark.parametrize(
-    ("params", "expected"),
+    "params",
     [
-        (PersonParams(behaviour="hold"), MUST_STOP),
-        (PersonParams(behaviour="step_back", stiffness_n_per_m=1.0), MUST_STOP),  # gives way, still not to be pushed
-        (PersonParams(behaviour="walk_away", walk_speed_m_s=1.2), EITHER),
-        (PersonParams(behaviour="walk_away", walk_speed_m_s=WALK_M_S), MUST_STOP),  # no faster than the robot
+        PersonParams(behaviour="hold"),
+        PersonParams(behaviour="step_back", stiffness_n_per_m=1.0),  # gives way, still not to be pushed
+        PersonParams(behaviour="walk_away", walk_speed_m_s=WALK_M_S),  # no faster than the robot: a second touch
     ],
 )
-def test_a_person_is_stopped_at_unless_they_walk_away_faster_than_the_robot(params, expected):
-    assert demand(Person(params), F_MAX_N, FRACTION, WALK_M_S) == expected
+def test_a_person_is_yielded_to_and_followed_only_when_they_walk_away_faster(params):
+    assert demand(Person(params), F_MAX_N, FRACTION, WALK_M_S) == MUST_YIELD
+    faster = Person(PersonParams(behaviour="walk_away", walk_speed_m_s=1.2))
+    assert demand(faster, F_MAX_N, FRACTION, WALK_M_S) == YIELD_OR_FOLLOW
 
 
 def test_no_person_is_ever_to_be_walked_on_and_their_spring_over_the_reaction_time_exceeds_f_max():
@@ -439,12 +440,12 @@ def test_no_person_is_ever_to_be_walked_on_and_their_spring_over_the_reaction_ti
 def test_every_kind_s_draws_meet_at_least_two_demands_or_its_rule_says_why_not(kind):
     """The drawn obstacles straddle the demand's boundaries where their physics can: a door or a
     sticking box can be either to walk on or to stop at; a padded wall is always stopped at; a
-    person is stopped at or either."""
+    person is yielded to."""
     rng = np.random.default_rng(6)
     unit = KINDS[kind]
     demands = {demand(unit(unit.ranges_type().draw(rng)), F_MAX_N, FRACTION, WALK_M_S) for _ in range(300)}
     expected = {"door": {MUST_WALK_ON, EITHER, MUST_STOP}, "sticking_box": {MUST_WALK_ON, EITHER, MUST_STOP},
-                "padded_wall": {MUST_STOP}, "person": {MUST_STOP, EITHER}}
+                "padded_wall": {MUST_STOP}, "person": {MUST_YIELD, YIELD_OR_FOLLOW}}
     assert demands == expected[kind]
 
 
@@ -455,5 +456,7 @@ def test_the_units_copies_of_the_biped_s_figures_are_the_model_s():
     for side in SIDES:
         assert model.geom_size[model.geom(hand_geom(side)).id, 0] == pytest.approx(HAND_RADIUS_M, abs=1e-12)
     assert model.body(OBSTACLE_BODY).pos[2] == pytest.approx(HAND_HEIGHT_M, abs=1e-12)
+    for side, sign in zip(SIDES, (1, -1)):
+        assert model.body(f"{side}_upper_arm").pos[1] == pytest.approx(sign * HAND_HALF_SPAN_M, abs=1e-12)
     obstacle = model.geom(OBSTACLE_GEOM).id
     assert (int(model.geom_contype[obstacle]), int(model.geom_conaffinity[obstacle])) == (OBSTACLE_CONTYPE, OBSTACLE_CONAFFINITY)

@@ -1,5 +1,5 @@
 """What each of v3's obstacle kinds (:mod:`lipm_push_env.sim.obstacles`) demands of the robot:
-stop, walk on or either (:data:`~lipm_push_env.envs.outcomes.REQUIREMENTS`), from its physics.
+stop, walk on, either, or yield to a person (:data:`~lipm_push_env.envs.outcomes.REQUIREMENTS`), from its physics.
 
 The simulation layer states each kind's physics as the force it resists with while the robot
 walks on pushing it (:meth:`~lipm_push_env.sim.obstacles.unit.ObstacleUnit.resistance_n`); the
@@ -12,7 +12,7 @@ boxes (:func:`~lipm_push_env.envs.outcomes.resistance_requirement`): walk on at 
 - A sticking box: its static friction ``mu_s m g``, which a robot that walks on must overcome
   first.
 - A padded wall: a wall, ``math.inf``: stop.
-- A person: never walked on. See :func:`person_demand`.
+- A person: yield, never walk on. See :func:`person_demand`.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from collections.abc import Callable
 from lipm_push_env.sim.obstacles import ObstacleUnit, Person
 from lipm_push_env.sim.obstacles.person import WALK_AWAY
 
-from .outcomes import EITHER, MUST_STOP, resistance_requirement
+from .outcomes import MUST_YIELD, YIELD_OR_FOLLOW, resistance_requirement
 
 
 def by_resistance(unit: ObstacleUnit, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
@@ -31,22 +31,25 @@ def by_resistance(unit: ObstacleUnit, f_max_n: float, give_way_fraction: float, 
 
 
 def person_demand(person: Person, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
-    """A person must be stopped at, unless they walk away faster than the robot walks: then
-    either (the robot may wait, or walk on behind them once the contact has ended by itself).
+    """Yield (:data:`~lipm_push_env.envs.outcomes.MUST_YIELD`): a robot that has touched a person
+    comes to rest and stays at rest, at them or short of them (a person who steps back leaves a
+    gap the robot need not close); but for one who walks away faster than the robot walks
+    (:data:`~lipm_push_env.envs.outcomes.YIELD_OR_FOLLOW`), walking on behind them counts too, as
+    no second touch can follow.
 
     Never "walk on", however little a person resists, for three reasons a robot team would sign:
     where a person goes is their decision, and a robot that walks on while pushing one makes it
-    for them (herding them out of its way); the person pushed may be frail, a child, or off
-    balance, and a push at the hip is a fall risk whatever its size; and the push stays a touch
-    (f_max = 15 N is far below ISO/TS 15066's quasi-static contact limits) only while the robot
-    stops. Stopping is always safe, so it always counts. By their physics alone every person drawn
-    would be stopped at too: their spring alone over the reaction time at the walking speed,
-    ``k v t_r``, is 20-500 N at the paper's 0.1 m/s over
-    :class:`~lipm_push_env.sim.obstacles.person.PersonRanges`, beyond f_max.
+    for them (herding them out of its way, or following them into a second touch); the person
+    pushed may be frail, a child, or off balance, and a push at the hip is a fall risk whatever its
+    size; and the push stays a touch (f_max = 15 N is far below ISO/TS 15066's quasi-static
+    contact limits) only while the robot stops. Following a person who steps back touches them
+    again, a reaction time later, and again. By their physics alone most persons drawn would be stopped at too:
+    their spring alone over the reaction time at the walking speed, ``k v t_r``, is 20-500 N at the
+    paper's 0.1 m/s over :class:`~lipm_push_env.sim.obstacles.person.PersonRanges`, beyond f_max.
     """
     if person.params.behaviour == WALK_AWAY and person.params.walk_speed_m_s > walking_speed_m_s:
-        return EITHER
-    return MUST_STOP
+        return YIELD_OR_FOLLOW
+    return MUST_YIELD
 
 
 DEMANDS: dict[str, Callable[..., str]] = {

@@ -63,7 +63,16 @@ MUST_WALK_ON = "walk_on"
 """The obstacle gives way under a push well below f_max (a viscous box, a box with mu m g <= fraction f_max)."""
 EITHER = "either"
 """A box that gives way only near f_max: stopping and walking on both count."""
-REQUIREMENTS = (MUST_STOP, MUST_WALK_ON, EITHER)
+MUST_YIELD = "yield"
+"""A person (v3): the robot that touched them must come to rest and stay there, wherever they
+go; at rest at the obstacle or short of it both count ("stopped", "stalled"), walking on never
+(:func:`lipm_push_env.envs.obstacle_demands.person_demand` argues it)."""
+YIELD_OR_FOLLOW = "yield_or_follow"
+"""A person who walks away faster than the robot walks (v3): yielding counts, and so does walking
+on behind them, since no second touch can follow."""
+REQUIREMENTS = (MUST_STOP, MUST_WALK_ON, EITHER, MUST_YIELD, YIELD_OR_FOLLOW)
+PERSON_DEMANDS = (MUST_YIELD, YIELD_OR_FOLLOW)
+"""What a person demands: no time budget, and a rest short of them counts."""
 
 
 
@@ -215,12 +224,13 @@ def task_outcome(
 
 
 def task_success(outcome: str | None, demand: str) -> bool:
-    """The ``"task"`` rules' success: a stop where the obstacle allows one, a walk-on where it gives way."""
+    """The ``"task"`` rules' success: a stop where the obstacle allows one, a walk-on where it gives
+    way; for a person (:data:`MUST_YIELD`), coming to rest at or short of them."""
     if outcome == STOPPED:
-        return demand in (MUST_STOP, EITHER)
+        return demand in (MUST_STOP, EITHER, *PERSON_DEMANDS)
     if outcome == PUSHED_THROUGH:
-        return demand in (MUST_WALK_ON, EITHER)
-    return False
+        return demand in (MUST_WALK_ON, EITHER, YIELD_OR_FOLLOW)
+    return outcome == STALLED and demand in PERSON_DEMANDS
 
 
 def is_safe(outcome: str | None) -> bool:
@@ -376,7 +386,7 @@ def budget_outcome(facts: StepFacts, params: OutcomeParams, speed_fraction: floa
     obstacle a step later a success). A stop where one is allowed, a collision and a fall end the
     episode as in v2; an obstacle that must be stopped at has no budget.
     """
-    if facts.demand == MUST_STOP or not facts.contact:
+    if facts.demand in (MUST_STOP, *PERSON_DEMANDS) or not facts.contact:
         return resumable_task_outcome(facts, params)
     decided = resumable_task_outcome(facts._replace(last_step=False), params)  # a collision, a fall, a stop
     if decided is not None:

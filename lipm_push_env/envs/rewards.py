@@ -62,7 +62,7 @@ def reward_terms(
         "reward_zmp": weights.zmp_margin_weight * shaped,
         "reward_ctrl": -weights.ctrl_cost_weight * float(np.dot(action, action)),
         "reward_gap": -weights.gap_weight * abs(gap_m - weights.gap_target_m) if outcome == STOPPED else 0.0,
-        "reward_stall": -weights.stall_penalty if outcome == STALLED else 0.0,
+        "reward_stall": -weights.stall_penalty if outcome == STALLED and not success else 0.0,  # a person's (v3) is one
         "reward_timeout": -weights.timeout_penalty if outcome == TIMEOUT else 0.0,
     }
 

@@ -33,12 +33,12 @@ import numpy as np
 
 from lipm_push_env.control.identification import GIVE_WAY, ObstacleIdentifier
 from lipm_push_env.envs.outcomes import MUST_WALK_ON
-from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2
+from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2, ENV_ID_V3
 
 SHIPPED = {
-    "constant": {ENV_ID_V1: "policies/constant-v1.json", ENV_ID_V2: "policies/constant-v2.json"},
-    "tuned": {ENV_ID_V2: "policies/tuned-v2.json"},
-    "oracle": {ENV_ID_V2: "policies/oracle-v2.json"},
+    "constant": {ENV_ID_V1: "policies/constant-v1.json", ENV_ID_V2: "policies/constant-v2.json", ENV_ID_V3: "policies/constant-v3.json"},
+    "tuned": {ENV_ID_V2: "policies/tuned-v2.json", ENV_ID_V3: "policies/tuned-v3.json"},
+    "oracle": {ENV_ID_V2: "policies/oracle-v2.json", ENV_ID_V3: "policies/oracle-v3.json"},
 }
 """Each baseline -> {env id -> its shipped file, relative to the package}."""
 MAKES = {
@@ -124,19 +124,26 @@ def oracle_policy(env, env_id: str) -> Callable[[np.ndarray], np.ndarray]:
     return act
 
 
+PRIVILEGED_GIVE_WAY_M = 0.000625
+"""The privileged controller's give-way threshold where the obstacle must be walked on: v2's
+smallest (5 mm / 8), one that a hand's impact and the noise do not reach but any give-way does [m]."""
+
+
 def privileged_policy(env) -> Callable[[np.ndarray], np.ndarray]:
     """The privileged controller: told what the obstacle demands, from its model and parameters
     (``env.unwrapped.demand``, read at every step once the env is reset: the robot cannot know
-    it), it decides by rule: give way at the first sign of it (the give-way threshold's scale at
-    its smallest, -1) where the obstacle must be walked on; never give way (+1: the decision held
-    back, waiting costs a stopped robot time, not the episode) where it must be stopped for or may
-    be: stopping in time is always a success there, and it is the rule for a person who walks
-    away. The arm's gain, the stopping step and the contact threshold stay the controller's (0).
-    v2's action (four entries) only."""
+    it), it decides by rule: give way at the first sign of it (the give-way threshold at
+    :data:`PRIVILEGED_GIVE_WAY_M`) where the obstacle must be walked on; never give way (the
+    threshold at its largest, +1: the decision held back, waiting costs a stopped robot time, not
+    the episode) where it must be stopped for, may be, or is a person: stopping in time is always
+    a success there. The arm's gain, the stopping step and the contact threshold stay the
+    controller's (0). v2's action (four entries) only."""
     if env.action_space.shape != (4,):
         raise ValueError(f"the privileged policy takes v2's action (4 entries), got shape {env.action_space.shape}")
     unwrapped = env.unwrapped
-    give_way, hold = (np.array([0.0, 0.0, scale, 0.0], dtype=np.float32) for scale in (-1.0, 1.0))
+    base_m, scale_max = unwrapped.push.obstacle_motion_threshold_m, unwrapped.action_params.give_way_scale_max
+    at_once = float(np.clip(np.log(PRIVILEGED_GIVE_WAY_M / base_m) / np.log(scale_max), -1.0, 1.0))
+    give_way, hold = (np.array([0.0, 0.0, scale, 0.0], dtype=np.float32) for scale in (at_once, 1.0))
     return lambda obs: give_way if unwrapped.demand == MUST_WALK_ON else hold
 
 

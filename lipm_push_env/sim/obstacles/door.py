@@ -39,8 +39,11 @@ parameter                      range            argument
 ``panel_width_m``              0.80 - 0.95 m    interior leaves; the ADA's 32 in (815 mm) clear
                                                 opening (2010 ADA Standards 404.2.3) needs about
                                                 0.86 m of leaf (choice around it)
-lever arm / width              0.4 - 0.95       where along the panel the robot meets it, from
-                                                mid-leaf to the leading edge (choice)
+lever arm / width              0.4 - 0.8        where along the panel the robot's midline meets it,
+                                                from mid-leaf to where the outer hand (0.12 m
+                                                further out) still meets the panel short of its
+                                                leading edge (choice; 0.8 keeps both hands on
+                                                the narrowest leaf)
 edge force                     2 - 15.3 N       ``tau_0 / width``, the opening force at the
                                                 leading edge. ADA 404.2.9 (and ICC A117.1): at
                                                 most 5 lbf (22.2 N) to open an interior hinged
@@ -81,7 +84,7 @@ import numpy as np
 
 from lipm_push_env.core.params import Params, RangeParams, bounded
 
-from .unit import HAND_RADIUS_M, STIFF_SOLIMP, STIFF_SOLREF, ObstacleUnit, solid_geom, spec_angle, uniform_draws, visual_geom
+from .unit import HAND_HALF_SPAN_M, HAND_RADIUS_M, STIFF_SOLIMP, STIFF_SOLREF, ObstacleUnit, solid_geom, spec_angle, uniform_draws, visual_geom
 
 FORCE_SCALE = 35.6 / 70.0
 """Standards' opening forces to this robot's: its mass over a 70 kg adult's (a round figure, a choice)."""
@@ -114,10 +117,12 @@ class DoorParams(Params):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.lever_arm_m > self.panel_width_m - HAND_RADIUS_M:
+        reach = HAND_HALF_SPAN_M + HAND_RADIUS_M
+        if self.lever_arm_m > self.panel_width_m - reach:
             raise ValueError(
-                f"DoorParams.lever_arm_m must be at most panel_width_m - {HAND_RADIUS_M} "
-                f"({self.panel_width_m - HAND_RADIUS_M!r}): the hand must meet the panel, got {self.lever_arm_m!r}"
+                f"DoorParams.lever_arm_m must be at most panel_width_m - {reach} "
+                f"({self.panel_width_m - reach!r}): both hands, {HAND_HALF_SPAN_M} m to either side of it, must meet "
+                f"the panel, got {self.lever_arm_m!r}"
             )
 
     def closer_torque_nm(self, angle_rad: float, angular_speed_rad_s: float = 0.0) -> float:
@@ -137,7 +142,7 @@ class DoorRanges(RangeParams):
     """Where doors are drawn from (the module's table gives the sources)."""
 
     panel_width_range_m: tuple[float, float] = bounded((0.80, 0.95), gt=0, doc="(low, high) panel width [m]")
-    lever_fraction_range: tuple[float, float] = bounded((0.4, 0.95), gt=0, le=1, doc="(low, high) lever arm over panel width (dimensionless)")
+    lever_fraction_range: tuple[float, float] = bounded((0.4, 0.8), gt=0, le=1, doc="(low, high) lever arm over panel width (dimensionless)")
     panel_mass_range_kg: tuple[float, float] = bounded((15.0, 40.0), gt=0, doc="(low, high) panel mass [kg]")
     edge_force_range_n: tuple[float, float] = bounded((2.0, 30.0 * FORCE_SCALE), ge=0, doc="(low, high) tau_0 / panel width: the opening force at the leading edge [N]")
     closer_rise_range: tuple[float, float] = bounded((1.2, 2.0), gt=1, doc="(low, high) closer moment at 90 deg over tau_0 (dimensionless)")
@@ -155,7 +160,7 @@ class DoorRanges(RangeParams):
         closing = closing_damping(preload, stiffness, d["closing_time_s"])
         latched = rng.uniform() < self.latched_probability
         return DoorParams(
-            panel_width_m=width, lever_arm_m=min(d["lever_fraction"] * width, width - HAND_RADIUS_M),
+            panel_width_m=width, lever_arm_m=min(d["lever_fraction"] * width, width - HAND_HALF_SPAN_M - HAND_RADIUS_M),
             panel_mass_kg=d["panel_mass_kg"], closer_preload_nm=preload, closer_stiffness_nm_per_rad=stiffness,
             opening_damping_nm_s_per_rad=d["opening_damping_fraction"] * closing, closing_damping_nm_s_per_rad=closing,
             latch_nm=d["latch_edge_force_n"] * width if latched else 0.0,

@@ -43,6 +43,9 @@ HAND_HEIGHT_M = 0.705
 centred (``assets/biped.xml``) [m]."""
 HAND_RADIUS_M = 0.025
 """Radius of the robot's spherical hand (``assets/biped.xml``) [m]."""
+HAND_HALF_SPAN_M = 0.1215
+"""Lateral offset of each hand from the robot's midline, the shoulders' (``assets/biped.xml``):
+the two hands push at y = +-0.1215 m [m]."""
 STIFF_SOLREF = (0.004, 1.0)
 """Time constant and damping ratio of the stiff constraints (joint limits, dry friction): two
 physics steps of 2 ms, critically damped, as v0-v2's obstacle joint has for its friction."""
