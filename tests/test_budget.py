@@ -156,8 +156,8 @@ def test_on_a_viscous_box_the_analytic_controller_passes_early_and_the_deferring
         (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), outcomes.MUST_YIELD, outcomes.STALLED, True),  # short of one who stepped back
         (facts(BUDGET_S + 2.0, travel_m=0.0), outcomes.MUST_YIELD, None, False),  # no budget: never late
         (facts(7.0, travel_m=0.6, steps=6, last_step=True), outcomes.MUST_YIELD, PUSHED_THROUGH, False),  # followed: a second touch
-        (facts(7.0, travel_m=0.6, steps=6, last_step=True), outcomes.YIELD_OR_FOLLOW, PUSHED_THROUGH, True),  # behind a fast walker
-        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), outcomes.YIELD_OR_FOLLOW, outcomes.STALLED, True),
+        (facts(7.0, travel_m=0.6, steps=6, last_step=True), outcomes.REST_OR_PASS, PUSHED_THROUGH, True),  # behind a fast walker
+        (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), outcomes.REST_OR_PASS, outcomes.STALLED, True),
         (facts(7.0, rest_s=0.2, pushing=False, gap_m=0.4), MUST_STOP, outcomes.STALLED, False),  # a box's stall is no success
     ],
 )

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from lipm_push_env.control.identification import MODELS
-from lipm_push_env.envs.obstacle_demands import DEMANDS, demand
-from lipm_push_env.envs.outcomes import EITHER, MUST_STOP, MUST_WALK_ON, MUST_YIELD, YIELD_OR_FOLLOW
+from lipm_push_env.envs.obstacle_demands import DEMANDS, by_resistance, demand
+from lipm_push_env.envs.outcomes import EITHER, MUST_STOP, MUST_WALK_ON, MUST_YIELD, REST_OR_PASS
 from lipm_push_env.robot.model import asset_path
 from lipm_push_env.sim.obstacles import (
     KINDS,
@@ -370,10 +370,16 @@ def door_breaking_away_at(force_n: float) -> Door:
 
 @pytest.mark.parametrize(
     ("force_n", "expected"),
-    [(0.8 * F_MAX_N, MUST_WALK_ON), (0.8 * F_MAX_N + 1e-6, EITHER), (F_MAX_N - 1e-6, EITHER), (F_MAX_N, MUST_STOP), (30.0, MUST_STOP)],
+    [(0.8 * F_MAX_N, REST_OR_PASS), (0.8 * F_MAX_N + 1e-6, REST_OR_PASS), (F_MAX_N - 1e-6, REST_OR_PASS), (F_MAX_N, MUST_STOP), (30.0, MUST_STOP)],
 )
 def test_a_latched_door_s_demand_is_its_breakaway_against_the_fractions_of_f_max(force_n, expected):
-    assert demand(door_breaking_away_at(force_n), F_MAX_N, FRACTION, WALK_M_S) == expected
+    """v2's fractions of f_max on the breakaway, but a door that opens under the push is
+    "rest_or_pass": this biped cannot walk through it without its body touching the panel."""
+    door = door_breaking_away_at(force_n)
+    assert demand(door, F_MAX_N, FRACTION, WALK_M_S) == expected
+    assert by_resistance(door, F_MAX_N, FRACTION, WALK_M_S) == (
+        MUST_WALK_ON if force_n <= 0.8 * F_MAX_N else EITHER if force_n < F_MAX_N else MUST_STOP
+    )
 
 
 def swing_push_n(p: DoorParams, hand_speed_m_s: float) -> float:
@@ -389,7 +395,7 @@ def test_an_unlatched_door_s_demand_is_the_largest_push_of_its_swing_at_the_walk
     # cos^2 is flat at shut while the spring and the hand's shorter lever rise: the largest push is past shut
     assert swing_push_n(light, WALK_M_S) > 6.0 / 0.6
     assert Door(light).resistance_n(WALK_M_S) == pytest.approx(swing_push_n(light, WALK_M_S), rel=1e-4)
-    assert demand(Door(light), F_MAX_N, FRACTION, WALK_M_S) == MUST_WALK_ON
+    assert demand(Door(light), F_MAX_N, FRACTION, WALK_M_S) == REST_OR_PASS  # opens under the push
     # an opening damper adds c v / r^2 at shut: 20 * 0.1 / 0.36 = 5.6 N, past f_max
     damped = light.replace(opening_damping_nm_s_per_rad=20.0)
     assert Door(damped).resistance_n(WALK_M_S) == pytest.approx(swing_push_n(damped, WALK_M_S), rel=1e-4)
@@ -424,7 +430,7 @@ def test_a_padded_wall_must_be_stopped_at_however_soft():
 def test_a_person_is_yielded_to_and_followed_only_when_they_walk_away_faster(params):
     assert demand(Person(params), F_MAX_N, FRACTION, WALK_M_S) == MUST_YIELD
     faster = Person(PersonParams(behaviour="walk_away", walk_speed_m_s=1.2))
-    assert demand(faster, F_MAX_N, FRACTION, WALK_M_S) == YIELD_OR_FOLLOW
+    assert demand(faster, F_MAX_N, FRACTION, WALK_M_S) == REST_OR_PASS
 
 
 def test_no_person_is_ever_to_be_walked_on_and_their_spring_over_the_reaction_time_exceeds_f_max():
@@ -438,14 +444,14 @@ def test_no_person_is_ever_to_be_walked_on_and_their_spring_over_the_reaction_ti
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
 def test_every_kind_s_draws_meet_at_least_two_demands_or_its_rule_says_why_not(kind):
-    """The drawn obstacles straddle the demand's boundaries where their physics can: a door or a
-    sticking box can be either to walk on or to stop at; a padded wall is always stopped at; a
+    """The drawn obstacles straddle the demand's boundaries where their physics can: a sticking box
+    can be either to walk on or to stop at, a door to stop at or to rest anywhere at; a padded wall is always stopped at; a
     person is yielded to."""
     rng = np.random.default_rng(6)
     unit = KINDS[kind]
     demands = {demand(unit(unit.ranges_type().draw(rng)), F_MAX_N, FRACTION, WALK_M_S) for _ in range(300)}
-    expected = {"door": {MUST_WALK_ON, EITHER, MUST_STOP}, "sticking_box": {MUST_WALK_ON, EITHER, MUST_STOP},
-                "padded_wall": {MUST_STOP}, "person": {MUST_YIELD, YIELD_OR_FOLLOW}}
+    expected = {"door": {REST_OR_PASS, MUST_STOP}, "sticking_box": {MUST_WALK_ON, EITHER, MUST_STOP},
+                "padded_wall": {MUST_STOP}, "person": {MUST_YIELD, REST_OR_PASS}}
     assert demands == expected[kind]
 
 

@@ -173,8 +173,10 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     The planar MuJoCo biped of *Collision Avoidance Method of Humanoid Robot with Arm Force*
     (35.6 kg, Table 1) walks forward on the linear inverted pendulum (LIPM) plan with its arms
     held forward. Its hand touches an obstacle it knows nothing about: a fixed wall, a box that
-    slides with Coulomb friction, a box with viscous resistance or (v1) the paper's bending board,
-    a plate on a spring. The analytic controller of the paper then pushes with an arm spring
+    slides with Coulomb friction, a box with viscous resistance, (v1) the paper's bending board,
+    a plate on a spring, or (v3) the world the paper names: a hinged door with a closer and maybe
+    a latch, a person who holds their ground, steps back or walks away, a box that sticks before it
+    slides, a wall behind a compliant pad. The analytic controller of the paper then pushes with an arm spring
     ``k_arm`` (eq. 20) and places its next foot ``l_stop`` ahead of the centre of gravity (eq. 29)
     so that it stops short of the obstacle; when the obstacle gives way it walks on while pushing
     (eqs. 31-32). The agent learns a *residual*: a correction to ``k_arm`` and ``l_stop``. A zero
@@ -229,9 +231,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
 
     __OBSERVATIONS__
 
-    :class:`~lipm_push_env.envs.observations.CommandObservation`, for the next version (no
-    registered version uses it), appends the episode's gait command to v2's: ``stride_command`` and
-    ``step_period_command``, each mapped from its limits onto [-1, 1] (the paper's 0.1 m and 1.0 s are 0).
+    v3's observation (:class:`~lipm_push_env.envs.observations.CommandObservation`) appends the
+    episode's gait command to v2's: ``stride_command`` and ``step_period_command``, each mapped
+    from its limits onto [-1, 1] (the paper's 0.1 m and 1.0 s are 0).
 
     ## Rewards
 
@@ -252,7 +254,9 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     - ``reward_timeout``: ``-timeout_penalty`` on the step that reaches the time limit with no
       other outcome ("timeout"; 0 by default and in v1);
     - ``reward_gap``: ``-gap_weight * |gap - gap_target_m|`` on a "stopped" step, ``gap`` the
-      distance from the robot's front surface to the obstacle: stop short of it, not far away.
+      distance from the robot's front surface to the obstacle: stop short of it, not far away;
+    - (v3, :class:`~lipm_push_env.envs.rewards.LateRewardTerms`) ``reward_pending``: -0.05 a step
+      while an obstacle that gives way has not been got past, and ``reward_late``: -5 on a "late" step.
 
     ## Starting State
 
@@ -274,6 +278,11 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
     "board"), ``obstacle_mass_kg``, ``friction``, ``damping_n_s_m``, ``contact_phase`` (0-1),
     ``stiffness_n_m``, and every field of ``Perturbation`` (also without ``randomization``, for
     robustness sweeps), ``stride_m`` and ``step_period_s`` (the gait command, below);
+    in v3 ``obstacle_kind`` also takes "door", "person", "sticking_box", "padded_wall", whose
+    parameters are drawn after the gait command from their units' ranges
+    (:mod:`lipm_push_env.sim.obstacles`: every kind's drawn, whatever the kind) and pinned field by
+    field with ``obstacle_params`` (a mapping of the kind's parameter dataclass's fields, e.g.
+    ``{"latch_nm": 0.0}`` for a door; ``info["obstacle_params"]`` holds the episode's);
     ``start_from_standing=True`` starts the episode standing instead, one
     control period after t = 0 (with no noise). Unknown keys or out-of-range values raise
     ValueError. A wall ignores mass, friction, damping and stiffness; a sliding box has Coulomb
@@ -310,7 +319,16 @@ class LipmPushEnv(gym.Env, utils.EzPickle):
       else as "stalled" (safe, no success). A walk-on is judged at the time limit:
       "pushed_through" (``truncated``) when, since contact, the robot began ``walk_on_steps``
       steps and its COG travelled ``walk_on_travel_m``, else "timeout".
-    - both: "collided" when a robot geom other than the hands touches the obstacle; "fell" when
+    - ``"budget"`` (v3): v2's, with a time to get past what gives way
+      (:class:`~lipm_push_env.envs.outcomes.BudgetRules`): an obstacle to be walked on (or that
+      may be) not walked on within ``walk_on_travel_m / (0.5 v) + 1 s`` of the contact, ``v`` the
+      commanded walking speed, ends as "late" (safe, no success, terminal). A door, a sticking box
+      and a padded wall are judged by the force they resist with, as v2's boxes
+      (:mod:`lipm_push_env.envs.obstacle_demands`); a person is yielded to: "yield" (a rest at
+      them or short of them succeeds, "stopped" or "stalled"; walking on fails) or, for one who
+      walks away faster than the robot, "rest_or_pass" (walking on behind them succeeds too); no
+      time budget applies to a person.
+    - all: "collided" when a robot geom other than the hands touches the obstacle; "fell" when
       the upper body pitches or the COG drops beyond ``TrackingParams``' limits (terminal).
 
     ``truncated`` at the time limit (80 env steps by default, 8 s at the default 10 Hz), with the

@@ -8,7 +8,8 @@ knows nothing of the task and every kind is judged against the same fractions of
 boxes (:func:`~lipm_push_env.envs.outcomes.resistance_requirement`): walk on at most
 ``give_way_fraction`` f_max, stop from f_max, either in between.
 
-- A door: its latch's breakaway and the closer's push over the swing at the walking speed.
+- A door: its latch's breakaway and the closer's push over the swing at the walking speed; one
+  that opens under the push may be rested at anywhere or walked through (:func:`door_demand`).
 - A sticking box: its static friction ``mu_s m g``, which a robot that walks on must overcome
   first.
 - A padded wall: a wall, ``math.inf``: stop.
@@ -22,7 +23,7 @@ from collections.abc import Callable
 from lipm_push_env.sim.obstacles import ObstacleUnit, Person
 from lipm_push_env.sim.obstacles.person import WALK_AWAY
 
-from .outcomes import MUST_YIELD, YIELD_OR_FOLLOW, resistance_requirement
+from .outcomes import MUST_STOP, MUST_YIELD, REST_OR_PASS, resistance_requirement
 
 
 def by_resistance(unit: ObstacleUnit, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
@@ -30,11 +31,27 @@ def by_resistance(unit: ObstacleUnit, f_max_n: float, give_way_fraction: float, 
     return resistance_requirement(unit.resistance_n(walking_speed_m_s), f_max_n, give_way_fraction)
 
 
+def door_demand(door: ObstacleUnit, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
+    """Stop where the door resists with f_max or more (its latch's breakaway, or the closer over the
+    swing at the walking speed, as :func:`by_resistance` judges); a door that opens under the push
+    demands :data:`~lipm_push_env.envs.outcomes.REST_OR_PASS`: a rest anywhere (at the door, or
+    short of the panel it swung open) or getting through it, not a walk-on: this biped cannot walk
+    through a door it pushes open with its hands alone. Its hands push 0.12 m to either side of its midline and reach only
+    0.06-0.12 m ahead of a pelvis 0.52 m wide; a panel opened by the angle theta stands
+    ``0.14 tan(theta)`` nearer the pelvis's hinge-side edge than at the inner hand, which reaches
+    the reach at 30-40 deg, long before the panel clears the body near 90 deg (measured: every door
+    walked on ends against the pelvis, whatever the lever arm). Coming to rest is a success
+    wherever the swung panel leaves the robot; walking through would be too, for a robot that
+    manages it without touching the panel with its body."""
+    demand = by_resistance(door, f_max_n, give_way_fraction, walking_speed_m_s)
+    return MUST_STOP if demand == MUST_STOP else REST_OR_PASS
+
+
 def person_demand(person: Person, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float) -> str:
     """Yield (:data:`~lipm_push_env.envs.outcomes.MUST_YIELD`): a robot that has touched a person
     comes to rest and stays at rest, at them or short of them (a person who steps back leaves a
     gap the robot need not close); but for one who walks away faster than the robot walks
-    (:data:`~lipm_push_env.envs.outcomes.YIELD_OR_FOLLOW`), walking on behind them counts too, as
+    (:data:`~lipm_push_env.envs.outcomes.REST_OR_PASS`), walking on behind them counts too, as
     no second touch can follow.
 
     Never "walk on", however little a person resists, for three reasons a robot team would sign:
@@ -48,12 +65,12 @@ def person_demand(person: Person, f_max_n: float, give_way_fraction: float, walk
     paper's 0.1 m/s over :class:`~lipm_push_env.sim.obstacles.person.PersonRanges`, beyond f_max.
     """
     if person.params.behaviour == WALK_AWAY and person.params.walk_speed_m_s > walking_speed_m_s:
-        return YIELD_OR_FOLLOW
+        return REST_OR_PASS
     return MUST_YIELD
 
 
 DEMANDS: dict[str, Callable[..., str]] = {
-    "door": by_resistance, "person": person_demand, "sticking_box": by_resistance, "padded_wall": by_resistance,
+    "door": door_demand, "person": person_demand, "sticking_box": by_resistance, "padded_wall": by_resistance,
 }
 """Each kind of :data:`~lipm_push_env.sim.obstacles.KINDS` -> its demand rule (a new kind registers
 its rule here)."""

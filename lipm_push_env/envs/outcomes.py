@@ -67,12 +67,14 @@ MUST_YIELD = "yield"
 """A person (v3): the robot that touched them must come to rest and stay there, wherever they
 go; at rest at the obstacle or short of it both count ("stopped", "stalled"), walking on never
 (:func:`lipm_push_env.envs.obstacle_demands.person_demand` argues it)."""
-YIELD_OR_FOLLOW = "yield_or_follow"
-"""A person who walks away faster than the robot walks (v3): yielding counts, and so does walking
-on behind them, since no second touch can follow."""
-REQUIREMENTS = (MUST_STOP, MUST_WALK_ON, EITHER, MUST_YIELD, YIELD_OR_FOLLOW)
-PERSON_DEMANDS = (MUST_YIELD, YIELD_OR_FOLLOW)
-"""What a person demands: no time budget, and a rest short of them counts."""
+REST_OR_PASS = "rest_or_pass"
+"""An obstacle that goes away by itself or swings open (v3: a person who walks away faster than
+the robot walks, a door that opens under the push): a rest anywhere counts, at it or short of it,
+and so does getting past it."""
+REQUIREMENTS = (MUST_STOP, MUST_WALK_ON, EITHER, MUST_YIELD, REST_OR_PASS)
+REST_ANYWHERE = (MUST_YIELD, REST_OR_PASS)
+"""The demands under which a rest out of reach ("stalled") succeeds, with no time budget: what
+the robot may leave where it is, or let go its own way."""
 
 
 
@@ -227,10 +229,10 @@ def task_success(outcome: str | None, demand: str) -> bool:
     """The ``"task"`` rules' success: a stop where the obstacle allows one, a walk-on where it gives
     way; for a person (:data:`MUST_YIELD`), coming to rest at or short of them."""
     if outcome == STOPPED:
-        return demand in (MUST_STOP, EITHER, *PERSON_DEMANDS)
+        return demand in (MUST_STOP, EITHER, *REST_ANYWHERE)
     if outcome == PUSHED_THROUGH:
-        return demand in (MUST_WALK_ON, EITHER, YIELD_OR_FOLLOW)
-    return outcome == STALLED and demand in PERSON_DEMANDS
+        return demand in (MUST_WALK_ON, EITHER, REST_OR_PASS)
+    return outcome == STALLED and demand in REST_ANYWHERE
 
 
 def is_safe(outcome: str | None) -> bool:
@@ -386,7 +388,7 @@ def budget_outcome(facts: StepFacts, params: OutcomeParams, speed_fraction: floa
     obstacle a step later a success). A stop where one is allowed, a collision and a fall end the
     episode as in v2; an obstacle that must be stopped at has no budget.
     """
-    if facts.demand in (MUST_STOP, *PERSON_DEMANDS) or not facts.contact:
+    if facts.demand in (MUST_STOP, *REST_ANYWHERE) or not facts.contact:
         return resumable_task_outcome(facts, params)
     decided = resumable_task_outcome(facts._replace(last_step=False), params)  # a collision, a fall, a stop
     if decided is not None:

@@ -36,6 +36,8 @@ and scaled (i.e. at least Walker2d-v5's in the same pass), and env.step at most
 :data:`TARGET_STEP_OVER_PHYSICS` times its raw physics. ``LipmPush-v1``: env.step at most
 :data:`TARGET_STEP_OVER_PHYSICS` times its raw physics and a real-time factor at least 1.2 times
 Walker2d-v5's in the same pass (no absolute target: the machine's speed moves it).
+``LipmPush-v2``: v1's, and env.step at most 1.1 times v1's in the same run; ``LipmPush-v3``:
+v1's, and env.step at most 1.15 times v2's in the same run.
 """
 
 from __future__ import annotations
@@ -58,7 +60,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from lipm_push_env.envs.registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, NEWEST_ENV_ID, make
+from lipm_push_env.envs.registration import ENV_ID, ENV_ID_V1, ENV_ID_V2, ENV_ID_V3, NEWEST_ENV_ID, make
 from lipm_push_env.experiments.arguments import count
 
 TARGET_REAL_TIME_FACTOR = 80.0
@@ -89,6 +91,7 @@ TARGETS = {
     ENV_ID: Targets(TARGET_STEP_OVER_PHYSICS, 1.0, TARGET_REAL_TIME_FACTOR),
     ENV_ID_V1: Targets(TARGET_STEP_OVER_PHYSICS, 1.2),
     ENV_ID_V2: Targets(TARGET_STEP_OVER_PHYSICS, 1.2, compared_with=ENV_ID_V1, over_compared_max=1.1),
+    ENV_ID_V3: Targets(TARGET_STEP_OVER_PHYSICS, 1.2, compared_with=ENV_ID_V2, over_compared_max=1.15),
 }
 """Each registered env id's targets (the ``--env-id`` choices)."""
 
