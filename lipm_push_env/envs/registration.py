@@ -84,6 +84,7 @@ V3_KWARGS = {
     "push": {**V2_PUSH, "swing_from_measured_foot": True},
     "gait_command_ranges": {},
     "give_way_scale_max": 32.0,
+    "contact_threshold_scale_max": 10.0,
     "stall_penalty": 5.0,
 }
 """What ``LipmPush-v3`` sets beside the class defaults: its task spec (:data:`~lipm_push_env.envs.tasks.V3`:
@@ -92,9 +93,11 @@ the paper names (a door, a person, a sticking box and a padded wall beside v2's 
 kind one share), walking at a commanded stride and step period drawn per episode over their
 argued ranges, v2's sensing with a drift and an impact pulse, and v2's controller swinging from
 the measured foot (on v2 that one change removed 5 of the best constant's 10 collisions). The
-give-way entry spans 0.16-160 mm (``give_way_scale_max`` 32, v2's 8: 0.6-40 mm): v2's tuned
-threshold (50 mm) lay outside v2's box, and holding a decision back past a person's step back
-takes more than 40 mm of the hand's travel."""
+decision entries span what the tuned controller searches, inside: the give-way threshold
+0.16-160 mm (``give_way_scale_max`` 32, v2's 8: 0.6-40 mm; the tuned search's 1-100 mm; v2's tuned
+threshold, 50 mm, lay outside v2's box) and the contact threshold a tenth to ten times the
+controller's (``contact_threshold_scale_max`` 10, v2's 4; the tuned search's floor 0.2-4 N over
+the controller's 0.5 N)."""
 
 VERSIONS = {ENV_ID: {}, ENV_ID_V1: V1_KWARGS, ENV_ID_V2: V2_KWARGS, ENV_ID_V3: V3_KWARGS}
 """Each registered id -> its registration kwargs, oldest first."""

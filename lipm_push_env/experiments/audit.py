@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
+from lipm_push_env.envs.registration import NEWEST_ENV_ID, VERSIONS
 
 from .constant import action_size
 from .episodes import DEFAULT_EPISODES, add_env_kwarg_argument, checked_env_kwargs, env_scenario_ranges, policy_identities, run_episode
@@ -133,7 +133,7 @@ def audit(env_id: str, entries: Sequence[int], points: int, out_dir: str | os.Pa
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env-id", default=ENV_ID_V2, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
+    parser.add_argument("--env-id", default=NEWEST_ENV_ID, choices=tuple(VERSIONS), help="the environment (default: the newest, %(default)s)")
     parser.add_argument("--entries", type=int, nargs="+", default=[0, 1, 2], help="action entries the grid spans (default 0 1 2)")
     parser.add_argument("--points", type=int, default=3, help="grid values per entry (default 3: -1, 0, 1)")
     parser.add_argument("--episodes", type=int, default=None, help="scenarios of the evaluation set (default: the env id's, 400 for v2)")

@@ -129,6 +129,16 @@ PRIVILEGED_GIVE_WAY_M = 0.000625
 smallest (5 mm / 8), one that a hand's impact and the noise do not reach but any give-way does [m]."""
 
 
+def give_way_entry(unwrapped, threshold_m: float = PRIVILEGED_GIVE_WAY_M) -> float:
+    """The give-way entry (a2) that sets the threshold to ``threshold_m`` in this env's action
+    box, or its end (-1, +1) where the box does not reach it: -1 exactly in v2's box
+    (5 mm / 8), -0.6 in v3's (5 mm / 32 ** 0.6)."""
+    base_m, scale_max = unwrapped.push.obstacle_motion_threshold_m, unwrapped.action_params.give_way_scale_max
+    if threshold_m <= base_m / scale_max * (1.0 + 1e-9):
+        return -1.0
+    return float(min(np.log(threshold_m / base_m) / np.log(scale_max), 1.0))
+
+
 def privileged_policy(env) -> Callable[[np.ndarray], np.ndarray]:
     """The privileged controller: told what the obstacle demands, from its model and parameters
     (``env.unwrapped.demand``, read at every step once the env is reset: the robot cannot know
@@ -141,9 +151,7 @@ def privileged_policy(env) -> Callable[[np.ndarray], np.ndarray]:
     if env.action_space.shape != (4,):
         raise ValueError(f"the privileged policy takes v2's action (4 entries), got shape {env.action_space.shape}")
     unwrapped = env.unwrapped
-    base_m, scale_max = unwrapped.push.obstacle_motion_threshold_m, unwrapped.action_params.give_way_scale_max
-    at_once = float(np.clip(np.log(PRIVILEGED_GIVE_WAY_M / base_m) / np.log(scale_max), -1.0, 1.0))
-    give_way, hold = (np.array([0.0, 0.0, scale, 0.0], dtype=np.float32) for scale in (at_once, 1.0))
+    give_way, hold = (np.array([0.0, 0.0, scale, 0.0], dtype=np.float32) for scale in (give_way_entry(unwrapped), 1.0))
     return lambda obs: give_way if unwrapped.demand == MUST_WALK_ON else hold
 
 
@@ -151,9 +159,10 @@ class IdentifyPolicy:
     """The model-based engineer's rule: after contact, identify what the hand pushes against from
     the push's response (:class:`~lipm_push_env.control.identification.ObstacleIdentifier`: least
     squares of the tared force on the hand's travel and speed, spring, damper or Coulomb), and take
-    the give-way decision from the fit: give way at once (``give_way_scale`` at its smallest) where
+    the give-way decision from the fit: give way at once where
     the fit says the obstacle yields under a push the arms can keep up at the walking speed, else
-    hold the decision back (at its largest: waiting costs a stopped robot time, not the episode).
+    hold the decision back (at its largest: waiting costs a stopped robot time, not the episode);
+    "at once" is v2's smallest threshold in any version's box (:func:`give_way_entry`).
     Once it has decided to give way, it keeps to it. It reads only the observation (the entries a
     robot has: the tared force, the measured noise, the hand's travel and speed) and the robot's
     own f_max and walking speed (the episode's commanded gait, read at each decision: the policy is
@@ -172,6 +181,7 @@ class IdentifyPolicy:
         self._unwrapped = unwrapped
         self._identifier = ObstacleIdentifier()
         self._gave_way = False
+        self._at_once = give_way_entry(unwrapped)
         self.decisions: list = []
         """Each step's decision after contact (for reports)."""
 
@@ -185,7 +195,7 @@ class IdentifyPolicy:
             decision = self._identifier.decision(float(obs[i["force_noise_n"]]), self._f_max_n, speed)
             self.decisions.append(decision)
             self._gave_way = decision.action == GIVE_WAY
-        return np.array([0.0, 0.0, -1.0 if self._gave_way else 1.0, 0.0], dtype=np.float32)
+        return np.array([0.0, 0.0, self._at_once if self._gave_way else 1.0, 0.0], dtype=np.float32)
 
 
 def identify_policy(env) -> Callable[[np.ndarray], np.ndarray]:

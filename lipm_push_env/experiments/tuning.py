@@ -35,7 +35,7 @@ from typing import Any
 import gymnasium as gym
 
 from lipm_push_env.envs.actions import ActionParams
-from lipm_push_env.envs.registration import ENV_ID_V2, VERSIONS
+from lipm_push_env.envs.registration import NEWEST_ENV_ID, VERSIONS
 
 from . import baselines
 from .constant import SET_SEED, TRAIN_SEED_BASE, action_size
@@ -192,7 +192,7 @@ def search(env_id: str, baseline: str, trials: int, episodes: int, out_dir: str 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env-id", default=ENV_ID_V2, choices=tuple(VERSIONS), help="the environment (default %(default)s)")
+    parser.add_argument("--env-id", default=NEWEST_ENV_ID, choices=tuple(VERSIONS), help="the environment (default: the newest, %(default)s)")
     parser.add_argument("--baseline", choices=BASELINES, required=True, help="what to search: a constant action, or the controller's settings")
     parser.add_argument("--trials", type=int, default=60, help="trials to finish (a resumed search runs the rest; default 60)")
     parser.add_argument("--episodes", type=int, default=160, help="training scenarios each trial plays (default 160)")
