@@ -234,9 +234,10 @@ class Door(ObstacleUnit):
     def latch_torque_nm(self, data: mujoco.MjData) -> float:
         """Torque the latch held the door shut with at the last step (> 0 against a push that
         opens it; 0 while released) [N m]. The lock's one constraint row has the Jacobian +1 on
-        the hinge (its residual is the angle), so its force is that torque, of opposite sign."""
-        rows = (data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (data.efc_id == self.latch)
-        return -float(data.efc_force[rows].sum())
+        the hinge (its residual is the angle), so its force is that torque, of opposite sign.
+        MuJoCo puts the ``data.ne`` equality rows first, so only those are searched."""
+        ids, forces = data.efc_id, data.efc_force
+        return -sum(forces.item(i) for i in range(data.ne) if ids.item(i) == self.latch)
 
     def before_step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         p = self.params

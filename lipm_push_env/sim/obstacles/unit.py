@@ -82,15 +82,15 @@ def contact_force_on(model: mujoco.MjModel, data: mujoco.MjData, geoms: np.ndarr
     applies on geom2, so a geom that is a contact's geom1 receives its opposite.
     """
     total = np.zeros(3)
+    if data.ncon == 0:
+        return total
+    pairs = (data.contact.geom[:, :, None] == geoms).any(axis=2)  # (ncon, 2): which side of each contact is the unit's
+    touching = np.flatnonzero(pairs[:, 0] != pairs[:, 1])
     local = np.zeros(6)
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        on_first, on_second = contact.geom1 in geoms, contact.geom2 in geoms
-        if on_first == on_second:
-            continue
+    for i in touching.tolist():
         mujoco.mj_contactForce(model, data, i, local)
-        world = contact.frame.reshape(3, 3).T @ local[:3]
-        total += world if on_second else -world
+        world = data.contact.frame[i].reshape(3, 3).T @ local[:3]
+        total += world if pairs[i, 1] else -world
     return total
 
 
