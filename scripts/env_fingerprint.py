@@ -1,7 +1,7 @@
 """Check that the frozen versions are as they were frozen: a hash of their trajectories where one is
 recorded, else (v0) its evaluation's outcomes, episode by episode.
 
-The hash: N seeded episodes (12 for v0, 120 for v1 and v2: :data:`EPISODES`), zero actions in the
+The hash: N seeded episodes (12 for v0, 120 for v1 to v3: :data:`EPISODES`), zero actions in the
 even ones and uniform random actions (numpy seed 0) in the odd ones; the SHA-256 covers every
 observation and reward bit for bit. Run it before and after a change that should leave the
 environments as they are (a speed-up, a cleanup, a visual-only geom): any difference, even in the
@@ -23,7 +23,7 @@ and this CPU kind (:func:`cpu_kind`). Where it has none (a new MuJoCo release, a
 v0's check compares what does not hang on the last floating-point bit: the outcome of each of the
 900 episodes of v0's evaluation (``lipm-push eval --env-id LipmPush-v0``: 300 scenarios, analytic,
 residual and no_arm) and their counts per policy and obstacle kind, against :data:`OUTCOMES_FILE`
-(recorded where the hash matched); v1's and v2's say that nothing is recorded to compare with
+(recorded where the hash matched); v1's to v3's say that nothing is recorded to compare with
 (exit 2). ``--outcomes`` runs v0's outcome comparison whatever is recorded. Exit 0: as frozen;
 1: changed (what changed is printed); 2: nothing to compare with.
 """
@@ -64,11 +64,15 @@ KNOWN = {
     "LipmPush-v2": {
         "4.2.0": {"AMD EPYC": "797d3d6114482db3a179c24226a35c8ca18194f68f1657cbd2b30f7d049d34bc"},
     },
+    "LipmPush-v3": {
+        "4.2.0": {"AMD EPYC": "105fa53145321d6f4ddc1c8d4ea196c760abb5291dae116ac35b5f9e3bf9bccf"},
+    },
 }
 """Frozen env id -> MuJoCo release -> {CPU kind (:func:`cpu_kind`) -> the hash of its
 :data:`EPISODES` episodes}: the Intel Xeon (2 cores, KVM) where the first policies were trained,
-the AMD EPYC (2 cores, KVM)."""
-EPISODES = {"LipmPush-v0": 12, "LipmPush-v1": 120, "LipmPush-v2": 120}
+the AMD EPYC (2 cores, KVM). v3's is recorded with its baselines: they were searched on these
+trajectories."""
+EPISODES = {"LipmPush-v0": 12, "LipmPush-v1": 120, "LipmPush-v2": 120, "LipmPush-v3": 120}
 """Frozen env id -> the episodes its recorded hash covers."""
 
 CPU_KINDS = ("Intel Xeon", "AMD EPYC")
@@ -174,12 +178,12 @@ def check_outcomes(workers: int | None = None) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--env-id", default="LipmPush-v0", choices=tuple(KNOWN), help="the frozen version to hash (default LipmPush-v0)")
-    parser.add_argument("--episodes", type=int, default=None, help="seeded episodes (default: the version's recorded count, 12 for v0, 120 for v1 and v2)")
+    parser.add_argument("--episodes", type=int, default=None, help="seeded episodes (default: the version's recorded count, 12 for v0, 120 for v1 to v3)")
     parser.add_argument("--check", action="store_true", help="the version as frozen: the recorded hash (for v0 where none is: the evaluation's outcomes)")
     parser.add_argument("--outcomes", action="store_true", help="compare v0's evaluation outcomes with the frozen ones (whatever hash is recorded)")
     args = parser.parse_args(argv)
     if args.outcomes and args.env_id != "LipmPush-v0":
-        parser.error("--outcomes compares LipmPush-v0's evaluation only (v1 and v2 are checked by their hashes)")
+        parser.error("--outcomes compares LipmPush-v0's evaluation only (v1 to v3 are checked by their hashes)")
     if args.outcomes:
         return check_outcomes()
     episodes = EPISODES[args.env_id] if args.episodes is None else args.episodes

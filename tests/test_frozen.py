@@ -1,9 +1,9 @@
-"""LipmPush-v0, -v1 and -v2 are frozen: their shipped policies were trained on them, so their
+"""LipmPush-v0 to -v3 are frozen: their shipped policies and baselines were made on them, so their
 trajectories must not move.
 
 Where a hash is recorded for the installed MuJoCo release and this CPU kind, each version's
-episodes (12 for v0, 120 for v1 and v2) must hash to it; where none is, the 900 episodes of v0's
-evaluation must end as recorded (v0's check never skips), and v1's and v2's skip, naming the
+episodes (12 for v0, 120 for v1 to v3) must hash to it; where none is, the 900 episodes of v0's
+evaluation must end as recorded (v0's check never skips), and v1-v3's skip, naming the
 release and CPU kind no hash is recorded for."""
 
 from __future__ import annotations
@@ -53,8 +53,8 @@ def test_the_frozen_outcomes_cover_v0s_whole_evaluation(script):
     assert sorted({int(r["scenario_id"]) for r in rows}) == list(range(300))
 
 
-@pytest.mark.parametrize("env_id", ["LipmPush-v1", "LipmPush-v2"])
-def test_v1_and_v2_are_as_frozen(script, env_id):
+@pytest.mark.parametrize("env_id", ["LipmPush-v1", "LipmPush-v2", "LipmPush-v3"])
+def test_v1_to_v3_are_as_frozen(script, env_id):
     expected = script.recorded_hash(env_id)
     if expected is None:
         pytest.skip(f"no {env_id} hash is recorded for MuJoCo {mujoco.__version__} on {script.cpu_kind()}")

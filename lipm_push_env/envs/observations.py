@@ -11,7 +11,7 @@ and :meth:`~ObservationSet.observe`, which an env step calls with what the robot
 the controller's status. :class:`BaseObservation` is v0's (:data:`OBSERVATIONS`);
 :class:`ResponseObservation` is v1's: the estimates as the robot sensed them and how the obstacle
 responds to the push (:data:`RESPONSE_OBSERVATIONS`); :class:`DecisionObservation` v2's, with the
-decisions' force and thresholds; :class:`CommandObservation`, for the next version (no registered
+decisions' force and thresholds; :class:`CommandObservation`, v3's (no other registered
 one uses it), v2's with the episode's gait command.
 """
 
@@ -244,7 +244,7 @@ COMMAND_OBSERVATIONS = (
 class CommandObservation(DecisionObservation):
     """v2's observation (:class:`DecisionObservation`), then :data:`COMMAND_OBSERVATIONS`: what the
     robot was asked to walk at, which sets its orbital energy at contact and the time its stop
-    decision has. For the next version, with ``gait_command_ranges`` set; no registered version uses it."""
+    decision has. ``LipmPush-v3``'s, with ``gait_command_ranges`` set."""
 
     entries = DecisionObservation.entries + COMMAND_OBSERVATIONS
 

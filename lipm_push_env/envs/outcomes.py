@@ -13,7 +13,7 @@ outcome             what happened
 ``collided``        a robot geom other than the hands touches the obstacle
 ``fell``            the upper body pitches or the COG drops beyond the fall limits
 ``timeout``         none of these before the time limit
-``late``            the next version's budget rules only: an obstacle that gives way not got past
+``late``            v3's budget rules only: an obstacle that gives way not got past
                     within the time budget after contact (safe, no success)
 ==================  ================================================================================
 
@@ -30,7 +30,7 @@ Two rule sets decide them (:class:`ContactRules` and :class:`TaskRules`, chosen 
   from it; in between, either counts. :func:`task_outcome`, :func:`task_success`.
 
 Two more build on them: ``"resumable"`` (``LipmPush-v2``, :class:`ResumableTaskRules`), and the
-next version's ``"budget"`` (:class:`BudgetRules`, no registered version uses it), under which an
+v3's ``"budget"`` (:class:`BudgetRules`), under which an
 obstacle that gives way must be walked on within a time budget from the commanded speed
 (:func:`pass_budget_s`), else the episode ends "late".
 
@@ -379,7 +379,7 @@ def pass_budget_s(travel_m: float, walking_speed_m_s: float, speed_fraction: flo
 
 
 def budget_outcome(facts: StepFacts, params: OutcomeParams, speed_fraction: float, allowance_s: float) -> str | None:
-    """The ``"budget"`` rules (the next version's): :func:`resumable_task_outcome`'s, but an
+    """The ``"budget"`` rules (v3's): :func:`resumable_task_outcome`'s, but an
     obstacle that gives way (demand :data:`MUST_WALK_ON` or :data:`EITHER`) must be got past in
     time: once the time since contact reaches :func:`pass_budget_s`, a robot that has not walked on
     (``walk_on_steps`` steps and ``walk_on_travel_m`` of COG travel since contact) nor stopped
@@ -403,7 +403,7 @@ def budget_outcome(facts: StepFacts, params: OutcomeParams, speed_fraction: floa
 
 @dataclasses.dataclass(frozen=True)
 class BudgetRules(ResumableTaskRules):
-    """``"budget"`` (the next version's, no registered version uses it): :func:`budget_outcome`,
+    """``"budget"`` (``LipmPush-v3``'s): :func:`budget_outcome`,
     and v2's success (:func:`task_success`) and truncations. "late" is decided when the budget runs out, inside the task, so it is a
     termination (Gymnasium's terminal state: nothing after it can make the episode a success); the
     endings at the time limit (a walk-on, a stall there, a timeout) are truncations, as in v2.

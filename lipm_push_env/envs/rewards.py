@@ -70,7 +70,7 @@ def reward_terms(
 @dataclasses.dataclass(frozen=True)
 class LateRewardTerms:
     """The reward of the ``"budget"`` rules (:class:`~lipm_push_env.envs.outcomes.BudgetRules`, the
-    next version's; a TaskSpec's ``reward``): :func:`reward_terms` (v0-v2's terms, unchanged) and two
+    v3's; a TaskSpec's ``reward``): :func:`reward_terms` (v0-v2's terms, unchanged) and two
     terms that value getting past early:
 
     - ``reward_pending``: ``-pending_cost`` on every step after the contact, in front of an

@@ -95,7 +95,7 @@ entries), every obstacle's demand from its resistance at the walking speed, and 
 a robot that stopped may still walk on."""
 
 V3_BUDGET = V2.replace(name="v3-budget", rules=outcomes.BudgetRules(), reward=LateRewardTerms())
-"""The next version's building block, not registered: v2 with a time budget to get past an
+"""v3's first building block, not registered (the budget probe's): v2 with a time budget to get past an
 obstacle that gives way (:class:`~lipm_push_env.envs.outcomes.BudgetRules`) and the late penalty
 in its reward (:class:`~lipm_push_env.envs.rewards.LateRewardTerms`). Play it with
 ``task=V3_BUDGET`` beside v2's registered kwargs."""

@@ -20,7 +20,8 @@ kind                 physics in MuJoCo                           scripted part (
 what every kind is; :class:`~lipm_push_env.sim.obstacles.rig.Rig` runs one kind alone with a
 pusher at the hands' height. What each kind demands of the robot (stop, walk on, either) is
 judged from :meth:`~lipm_push_env.sim.obstacles.unit.ObstacleUnit.resistance_n` in
-:mod:`lipm_push_env.envs.obstacle_demands`. The kinds are not yet part of any environment.
+:mod:`lipm_push_env.envs.obstacle_demands`. ``LipmPush-v3`` hosts every kind in its model
+(:class:`~lipm_push_env.sim.obstacles.stage.Stage`).
 """
 
 from __future__ import annotations
