@@ -53,16 +53,16 @@ def test_a_tiny_audit_counts_an_evaluation_folders_policies_too(tmp_path):
     scenarios = make_scenario_set(env_scenario_ranges(ENV_ID_V2), 4, 0)
     run_evaluation(functools.partial(run_episode, env_id=ENV_ID_V2), ["analytic"], scenarios, tmp_path / "eval",
                    progress=False, n_examples=0)
-    assert cli.main(["audit", "--episodes", "4", "--points", "2", "--entries", "2", "--out-dir", str(tmp_path / "audit"),
-                     "--eval-dir", str(tmp_path / "eval"), "--workers", "1", "--no-progress"]) == 0
+    assert cli.main(["audit", "--env-id", ENV_ID_V2, "--episodes", "4", "--points", "2", "--entries", "2", "--out-dir",
+                     str(tmp_path / "audit"), "--eval-dir", str(tmp_path / "eval"), "--workers", "1", "--no-progress"]) == 0
     found = json.loads((tmp_path / "audit" / "audit.json").read_text())
     assert found["n"] == 4 and found["policies"] == ["analytic"] and found["grid"]["actions"] == 2
     assert found["solvable"] >= found["grid"]["solvable"]
 
 
 def test_an_audit_under_env_kwargs_plays_them_and_names_its_best_action(tmp_path):
-    assert cli.main(["audit", "--episodes", "4", "--points", "2", "--entries", "2", "--out-dir", str(tmp_path / "audit"),
-                     "--workers", "1", "--no-progress", "--env-kwarg", "time_limit_steps=10"]) == 0
+    assert cli.main(["audit", "--env-id", ENV_ID_V2, "--episodes", "4", "--points", "2", "--entries", "2", "--out-dir",
+                     str(tmp_path / "audit"), "--workers", "1", "--no-progress", "--env-kwarg", "time_limit_steps=10"]) == 0
     found = json.loads((tmp_path / "audit" / "audit.json").read_text())
     assert found["env_kwargs"] == {"time_limit_steps": 10}
     assert found["grid"]["best"]["name"] in ("audit-0", "audit-1") and found["grid"]["best"]["successes"] <= 4
