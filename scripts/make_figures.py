@@ -9,6 +9,7 @@ episode.gif               LipmPush-v2, the best constant action, a viscous box i
                           behind, one frame per env step (README, environment)
 obstacle_kinds.png        the four obstacle kinds as the side camera sees them at the touch
                           (environment)
+v3_obstacle_kinds.png     v3's eight kinds likewise, at the paper's gait (v3)
 paper/fig*.png            ``lipm-push reproduce``'s figures like the paper's Figs. 7, 9-12 (paper)
 v2_success_by_kind.png    success per policy and obstacle kind over results/v2-evaluation (v2)
 v2_decision.png           the analytic controller and the best constant on one viscous box to be
@@ -33,7 +34,7 @@ import numpy as np
 from PIL import Image
 
 from lipm_push_env.envs.registration import make
-from lipm_push_env.envs.scenarios import V2_KINDS, Scenario
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, V2_KINDS, Scenario
 from lipm_push_env.experiments import baselines, plotting, report, reproduce
 from lipm_push_env.experiments.episodes import run_episode
 from lipm_push_env.experiments.results import EpisodeResult
@@ -109,18 +110,20 @@ def episode_gif(results: list[EpisodeResult], path: Path) -> Path:
     return path
 
 
-def obstacle_kinds(path: Path) -> Path:
-    """The four kinds side by side in a 2 x 2 mosaic, each as the camera sees it a few steps into
-    the same episode (the zero action), the obstacle placed for a touch halfway through a step."""
-    env = make(ENV_ID, render_mode="rgb_array", width=KINDS_SIZE[0], height=KINDS_SIZE[1])
+def obstacle_kinds(path: Path, env_id: str = ENV_ID, kinds: tuple[str, ...] = V2_KINDS, columns: int = 2,
+                   options: dict | None = None) -> Path:
+    """The kinds side by side in a mosaic of ``columns``, each as the camera sees it a few steps
+    into the same episode (the zero action), the obstacle placed for a touch halfway through a
+    step (``options`` added to the reset's)."""
+    env = make(env_id, render_mode="rgb_array", width=KINDS_SIZE[0], height=KINDS_SIZE[1])
     tiles = []
-    for kind in V2_KINDS:
-        env.reset(seed=0, options=Scenario(obstacle_kind=kind).as_options())
+    for kind in kinds:
+        env.reset(seed=0, options={**Scenario(obstacle_kind=kind).as_options(), **(options or {})})
         for _ in range(5):
             env.step(np.zeros(env.action_space.shape, np.float32))
         tiles.append(env.render()[::2, ::2])
     env.close()
-    rows = [np.concatenate(tiles[i : i + 2], axis=1) for i in (0, 2)]
+    rows = [np.concatenate(tiles[i : i + columns], axis=1) for i in range(0, len(tiles), columns)]
     iio.imwrite(path, np.concatenate(rows, axis=0), optimize=True)
     return path
 
@@ -178,6 +181,9 @@ def v2_decision(results: list[EpisodeResult], path: Path) -> Path:
 MAKERS = {
     "episode": lambda results, out: [episode_gif(results, out / "episode.gif")],
     "obstacle_kinds": lambda results, out: [obstacle_kinds(out / "obstacle_kinds.png")],
+    "v3_obstacle_kinds": lambda results, out: [obstacle_kinds(
+        out / "v3_obstacle_kinds.png", "LipmPush-v3", OBSTACLE_KINDS, 4, {"stride_m": 0.1, "step_period_s": 1.0},
+    )],
     "paper": lambda results, out: paper_figures(out / "paper"),
     "v2_success_by_kind": lambda results, out: [v2_success_by_kind(results, out / "v2_success_by_kind.png")],
     "v2_decision": lambda results, out: [v2_decision(results, out / "v2_decision.png")],

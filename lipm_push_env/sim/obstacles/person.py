@@ -178,7 +178,7 @@ class Person(ObstacleUnit):
             stiffness=p.stiffness_n_per_m, damping=p.damping_n_s_per_m, springref=0.0,
         )
         z = 0.1 + height
-        solid_geom(body, self.name("body"), BODY_HALF_SIZE_M, p.mass_kg, (0.3, 0.45, 0.7, 1.0), pos=(0.0, 0.0, z))
+        solid_geom(body, self.name("body"), BODY_HALF_SIZE_M, p.mass_kg, (0.55, 0.3, 0.45, 1.0), pos=(0.0, 0.0, z))
         visual_geom(body, self.name("head"), mujoco.mjtGeom.mjGEOM_SPHERE, (0.11, 0, 0), (0.9, 0.75, 0.6, 1.0), pos=(0.0, 0.0, z + height + 0.13))
         for side, y in (("left_foot", 0.1), ("right_foot", -0.1)):
             visual_geom(stance, self.name(side), mujoco.mjtGeom.mjGEOM_BOX, (0.13, 0.05, 0.04), (0.2, 0.2, 0.2, 1.0), pos=(0.0, y, 0.04))
