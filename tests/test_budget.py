@@ -169,3 +169,22 @@ def test_a_person_is_yielded_to_at_any_distance_without_a_budget(step, demand, e
         assert RULES.success(outcome, demand) is success
         stall = reward_terms(outcome, RULES.success(outcome, demand), 0.05, np.zeros(4), step.gap_m, RewardParams(stall_penalty=5.0))["reward_stall"]
         assert stall == (-5.0 if outcome == outcomes.STALLED and not success else 0.0)
+
+
+def test_v3_judges_v2_s_kinds_as_v2_and_its_report_says_what_every_kind_demands():
+    """v3's task demand is v2's rule on v2's kinds (the units have theirs), under its own sentence
+    in the evaluation report's header, which names the door's and the person's demands."""
+    v3 = TASKS["v3"]
+    assert v3.demand is outcomes.world_requirement
+    for kind, extra in (("viscous", {"damping_n_s_m": 50.0}), ("sliding", {"friction": 0.1, "obstacle_mass_kg": 5.0}), ("wall", {})):
+        scenario = outcomes_scenario(kind, **extra)
+        for speed in (0.05, 0.1, 0.2):
+            assert v3.demand(scenario, 15.0, 0.8, speed) == outcomes.physical_requirement(scenario, 15.0, 0.8, speed)
+    sentence = outcomes.DEMAND_RULES[v3.demand]
+    assert "door" in sentence and "person" in sentence and "padded" in sentence
+
+
+def outcomes_scenario(kind: str, **fields):
+    from lipm_push_env.envs.scenarios import Scenario
+
+    return Scenario(obstacle_kind=kind, **fields)

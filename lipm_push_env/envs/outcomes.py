@@ -142,11 +142,22 @@ def physical_requirement(scenario, f_max_n: float, give_way_fraction: float, wal
     return requirement(kind, scenario.obstacle_mass_kg, scenario.friction, f_max_n, give_way_fraction, g)
 
 
+def world_requirement(scenario, f_max_n: float, give_way_fraction: float, walking_speed_m_s: float, g: float = lipm.G) -> str:
+    """v3's demand of v2's kinds: :func:`physical_requirement`'s, at the episode's commanded speed
+    (the env judges v3's obstacle units by their kinds' rules,
+    :mod:`lipm_push_env.envs.obstacle_demands`, before it asks this)."""
+    return physical_requirement(scenario, f_max_n, give_way_fraction, walking_speed_m_s, g)
+
+
 DEMAND_RULES = {
     scenario_requirement: "walls and boards must be stopped at, every viscous box walked on, a sliding box walked on where "
     "its friction mu m g is at most 0.8 f_max and stopped at from f_max",
     physical_requirement: "walls and boards must be stopped at; a box by the force it resists with at the walking speed "
     "(mu m g sliding, c v viscous): walked on at most 0.8 f_max, stopped at from f_max, either in between",
+    world_requirement: "walls, boards and padded walls must be stopped at; a box (sliding, viscous, sticking) by the force "
+    "it resists with at the commanded speed, as in v2; a door stopped at where it holds f_max, else rested at anywhere or "
+    "passed; a person yielded to (a rest at them or short of them, never a walk-on; behind one who walks away faster than "
+    "the robot, a walk-on too)",
 }
 """Each demand function -> what it demands, in a sentence (the evaluation report's header)."""
 

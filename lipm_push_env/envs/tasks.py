@@ -100,7 +100,10 @@ obstacle that gives way (:class:`~lipm_push_env.envs.outcomes.BudgetRules`) and 
 in its reward (:class:`~lipm_push_env.envs.rewards.LateRewardTerms`). Play it with
 ``task=V3_BUDGET`` beside v2's registered kwargs."""
 
-V3 = V2.replace(name="v3", observation=CommandObservation, rules=outcomes.BudgetRules(), reward=LateRewardTerms())
+V3 = V2.replace(
+    name="v3", observation=CommandObservation, rules=outcomes.BudgetRules(), reward=LateRewardTerms(),
+    demand=outcomes.world_requirement,
+)
 """``LipmPush-v3``: v2's actions and decisions, the gait command in the observation (33 entries),
 a time budget to get past an obstacle that gives way
 (:class:`~lipm_push_env.envs.outcomes.BudgetRules`, the late outcome) and the late penalty in the

@@ -313,12 +313,14 @@ def env_scenario_ranges(env_id: str) -> ScenarioRanges:
 def default_policies(env_id: str, model_given: bool = False) -> list[str]:
     """What ``lipm-push eval`` compares by default: the baselines and every shipped policy of the env
     id. v0, v1: analytic, the residual, no_arm, the constant; v2: analytic, the residual, the fixed
-    rules (constant, tuned, identify), the oracle, no_arm; v3 as v2 (a policy whose file is not
-    shipped is left out; the residual is in wherever ``model_given``, a model of the user's)."""
+    rules (constant, tuned, identify), the oracle, no_arm; v3 as v2 and the privileged rule (a
+    policy whose file is not shipped is left out; the residual is in wherever ``model_given``, a
+    model of the user's)."""
     learned = ["residual"] if is_shipped_policy(env_id) or model_given else []
     if env_id in (ENV_ID_V2, ENV_ID_V3):
         fixed = [name for name in ("constant", "tuned") if baselines.is_shipped(name, env_id)] + ["identify"]
-        return ["analytic", *learned, *fixed, *(["oracle"] if baselines.is_shipped("oracle", env_id) else []), "no_arm"]
+        told = (["oracle"] if baselines.is_shipped("oracle", env_id) else []) + (["privileged"] if env_id == ENV_ID_V3 else [])
+        return ["analytic", *learned, *fixed, *told, "no_arm"]
     return ["analytic", *learned, "no_arm", *(["constant"] if baselines.is_shipped("constant", env_id) else [])]
 
 
