@@ -18,7 +18,7 @@ from pathlib import Path
 
 from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
-FIXED = ("analytic", "constant", "tuned", "identify", "no_arm")
+FIXED = ("analytic", "constant", "tuned", "identify", "identify_excite", "no_arm")
 """The rules a robot could run: neither learned nor told anything it cannot sense."""
 PRIVILEGED = ("oracle", "privileged")
 """The policies told the obstacle's class or demand."""

@@ -231,3 +231,35 @@ def test_the_privileged_policy_gives_way_at_once_only_where_the_obstacle_must_be
     assert set(seen) == {"walk_on", "stop", "yield"}
     with pytest.raises(ValueError, match="4 entries"):
         baselines.privileged_policy(make(ENV_ID_V1))
+
+
+def test_identify_excite_swings_k_arm_until_its_first_decision_then_plays_identify():
+    """On v3, after the contact and before the identification decides, the k_arm entry follows
+    +-0.3 sin(2 pi t / 0.6 s) of the time since contact; from the first decision on it is 0; an
+    amplitude outside [0, 1] is a ValueError."""
+    import math
+
+    import numpy as np
+
+    from lipm_push_env.control.identification import UNDECIDED
+    from lipm_push_env.envs.registration import ENV_ID_V3, make
+
+    env = make(ENV_ID_V3)
+    policy = baselines.identify_excite_policy(env)
+    obs, _ = env.reset(seed=4, options={"obstacle_kind": "viscous", "damping_n_s_m": 40.0, "stride_m": 0.1, "step_period_s": 1.0})
+    unwrapped, swung, after = env.unwrapped, [], []
+    for _ in range(80):
+        action = policy(obs)
+        undecided = not policy.decisions or all(d.action == UNDECIDED for d in policy.decisions)
+        if policy.decisions and undecided:
+            expected = baselines.EXCITE_K_ARM * math.sin(2 * math.pi * unwrapped.time_since_contact_s / baselines.EXCITE_PERIOD_S)
+            assert action[0] == pytest.approx(expected, abs=1e-6)
+            swung.append(action[0])
+        elif policy.decisions:
+            after.append(action[0])
+        obs, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            break
+    assert swung and max(np.abs(swung)) > 0.1 and after and set(after) == {0.0}
+    with pytest.raises(ValueError, match="excite_k_arm"):
+        baselines.IdentifyPolicy(env, excite_k_arm=1.5)

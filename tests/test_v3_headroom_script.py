@@ -46,10 +46,10 @@ def test_the_committed_evaluation_gives_the_page_s_figures(capsys):
     for r in records:
         episodes.setdefault(r["policy"], {})[int(r["scenario_id"])] = {**r, "is_success": r["is_success"] == "True"}
     wins = {p: sum(e["is_success"] for e in v.values()) for p, v in episodes.items()}
-    assert wins["tuned"] == max(wins[p] for p in script.FIXED if p in wins) == 351
-    assert (wins["oracle"], wins["privileged"], wins["constant"], wins["identify"], wins["analytic"]) == (360, 353, 342, 350, 321)
+    assert wins["identify_excite"] == max(wins[p] for p in script.FIXED if p in wins) == 354
+    assert (wins["oracle"], wins["privileged"], wins["tuned"], wins["constant"], wins["identify"], wins["analytic"]) == (360, 353, 351, 342, 350, 321)
     page = (ROOT / "docs" / "v3.md").read_text(encoding="utf-8")
-    assert "**87.8% [84.2%,\n90.6%]**" in page or "87.8% [84.2%, 90.6%]" in page
+    assert "**88.5% [85.0%, 91.3%]**" in page
 
 
 def test_the_v3_page_s_evaluation_table_is_the_committed_episodes():
@@ -63,7 +63,7 @@ def test_the_v3_page_s_evaluation_table_is_the_committed_episodes():
     page = (ROOT / "docs" / "v3.md").read_text(encoding="utf-8")
     table = page[page.index("## The evaluation set"):page.index("## Feasibility")]
     labels = {"oracle": "oracle (privileged)"}
-    for policy in ("tuned", "identify", "constant", "analytic", "oracle", "privileged", "no_arm"):
+    for policy in ("identify_excite", "tuned", "identify", "constant", "analytic", "oracle", "privileged", "no_arm"):
         mine = [r for r in rows if r["policy"] == policy]
         n, wins = len(mine), sum(r["is_success"] == "True" for r in mine)
         safe = sum(is_safe(r["outcome"]) for r in mine)

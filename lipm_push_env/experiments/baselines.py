@@ -10,6 +10,8 @@ shipped as a small JSON file the evaluation reads.
                 beside them: the best fixed rule (:mod:`lipm_push_env.experiments.tuning`)
 ``identify``    online identification of the obstacle from the push's response after contact, and
                 the give-way decision from the fit by rule (:class:`IdentifyPolicy`)
+``identify_``   ``identify`` exciting the speed: k_arm's entry swung until the first decision
+``excite``      (:func:`identify_excite_policy`)
 ``oracle``      told the obstacle's kind and what its physics demands (privileged: the robot cannot
                 know either), it plays the best constant of that class of obstacles on training
                 seeds; a ceiling, not a baseline a robot could run
@@ -24,6 +26,7 @@ ValueError that names the command that makes it.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Mapping, Sequence
 from importlib.resources import files
 from pathlib import Path
@@ -31,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from lipm_push_env.control.identification import GIVE_WAY, ObstacleIdentifier
+from lipm_push_env.control.identification import GIVE_WAY, UNDECIDED, ObstacleIdentifier
 from lipm_push_env.envs.outcomes import MUST_WALK_ON
 from lipm_push_env.envs.registration import ENV_ID_V1, ENV_ID_V2, ENV_ID_V3
 
@@ -155,6 +158,13 @@ def privileged_policy(env) -> Callable[[np.ndarray], np.ndarray]:
     return lambda obs: give_way if unwrapped.demand == MUST_WALK_ON else hold
 
 
+EXCITE_K_ARM = 0.3
+"""``identify_excite``'s swing of the k_arm entry until its first decision: k_arm times 2 ** +-0.3
+(+-23%), so the push, and the speed at which a yielding obstacle moves, swing about the walk's."""
+EXCITE_PERIOD_S = 0.6
+"""The swing's period: three env steps each way, shorter than the contact step [s]."""
+
+
 class IdentifyPolicy:
     """The model-based engineer's rule: after contact, identify what the hand pushes against from
     the push's response (:class:`~lipm_push_env.control.identification.ObstacleIdentifier`: least
@@ -169,7 +179,7 @@ class IdentifyPolicy:
     made before the reset that draws it). v2's action only.
     """
 
-    def __init__(self, env) -> None:
+    def __init__(self, env, excite_k_arm: float = 0.0, excite_period_s: float = EXCITE_PERIOD_S) -> None:
         unwrapped = env.unwrapped
         names = [entry.name for entry in unwrapped.task.observation.entries]
         needed = ("contact", "push_force_tared_n", "force_noise_n", "hand_travel_m", "hand_speed_m_s")
@@ -182,6 +192,10 @@ class IdentifyPolicy:
         self._identifier = ObstacleIdentifier()
         self._gave_way = False
         self._at_once = give_way_entry(unwrapped)
+        if not 0.0 <= excite_k_arm <= 1.0 or excite_period_s <= 0:
+            raise ValueError(f"excite_k_arm must be in [0, 1] and excite_period_s > 0, got {excite_k_arm!r}, {excite_period_s!r}")
+        self._excite = (excite_k_arm, excite_period_s)
+        self._undecided = True
         self.decisions: list = []
         """Each step's decision after contact (for reports)."""
 
@@ -195,9 +209,22 @@ class IdentifyPolicy:
             decision = self._identifier.decision(float(obs[i["force_noise_n"]]), self._f_max_n, speed)
             self.decisions.append(decision)
             self._gave_way = decision.action == GIVE_WAY
-        return np.array([0.0, 0.0, self._at_once if self._gave_way else 1.0, 0.0], dtype=np.float32)
+            self._undecided = self._undecided and decision.action == UNDECIDED
+        amplitude, period = self._excite
+        a0 = 0.0
+        if amplitude > 0 and self._undecided:  # swing the arm's gain, and with it the hand's speed, until it decides
+            a0 = amplitude * math.sin(2.0 * math.pi * self._unwrapped.time_since_contact_s / period)
+        return np.array([a0, 0.0, self._at_once if self._gave_way else 1.0, 0.0], dtype=np.float32)
 
 
 def identify_policy(env) -> Callable[[np.ndarray], np.ndarray]:
     """A fresh :class:`IdentifyPolicy` for one episode of ``env``."""
     return IdentifyPolicy(env)
+
+
+def identify_excite_policy(env) -> Callable[[np.ndarray], np.ndarray]:
+    """:class:`IdentifyPolicy` exciting the speed: until its first decision it swings k_arm's
+    entry by :data:`EXCITE_K_ARM` over :data:`EXCITE_PERIOD_S`, so the hand's speed varies and
+    the fits can tell a damper (``c v``) from Coulomb friction (``F0``), whose regressors a steady
+    speed makes proportional."""
+    return IdentifyPolicy(env, excite_k_arm=EXCITE_K_ARM)

@@ -76,7 +76,7 @@ from . import baselines, evaluation_cli
 from .models import ALGORITHMS, MODEL_FILE, ModelSource, find_model, model_files
 from .results import EpisodeResult
 
-POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "oracle", "privileged", "residual", "direct")
+POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "identify_excite", "oracle", "privileged", "residual", "direct")
 LEARNED = ("residual", "direct")
 """The policies that load a trained model."""
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
@@ -173,6 +173,8 @@ def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constan
         return baselines.oracle_policy(env, env_id)
     if policy_name == "identify":
         return baselines.identify_policy(env)
+    if policy_name == "identify_excite":
+        return baselines.identify_excite_policy(env)
     if policy_name == "privileged":
         return baselines.privileged_policy(env)
     if policy_name in LEARNED:
@@ -319,6 +321,7 @@ def default_policies(env_id: str, model_given: bool = False) -> list[str]:
     learned = ["residual"] if is_shipped_policy(env_id) or model_given else []
     if env_id in (ENV_ID_V2, ENV_ID_V3):
         fixed = [name for name in ("constant", "tuned") if baselines.is_shipped(name, env_id)] + ["identify"]
+        fixed += ["identify_excite"] if env_id == ENV_ID_V3 else []
         told = (["oracle"] if baselines.is_shipped("oracle", env_id) else []) + (["privileged"] if env_id == ENV_ID_V3 else [])
         return ["analytic", *learned, *fixed, *told, "no_arm"]
     return ["analytic", *learned, "no_arm", *(["constant"] if baselines.is_shipped("constant", env_id) else [])]
