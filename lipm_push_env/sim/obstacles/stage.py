@@ -98,8 +98,8 @@ class Stage:
         joints = self._rows["jnt"]
         self._rows["dof"] = model.jnt_dofadr[joints]
         self._qpos = model.jnt_qposadr[joints]
-        self._mocap = [int(model.body_mocapid[b]) for b in self._rows["body"] if model.body_mocapid[b] >= 0]
-        self._mocap_bodies = [int(b) for b in self._rows["body"] if model.body_mocapid[b] >= 0]
+        self._mocap = [(int(model.body_mocapid[b]), int(b)) for b in self._rows["body"] if model.body_mocapid[b] >= 0]
+        """(mocap id, body id) of every unit's mocap body."""
         self.geoms = frozenset(
             int(model.geom(unit.name(part)).id) for unit in self.units.values() for part in unit.touch_geoms
         )
@@ -134,7 +134,7 @@ class Stage:
             getattr(model, name)[self._qpos] = getattr(fresh, name)[self._qpos]
         data.qpos[self._qpos] = model.qpos0[self._qpos]
         data.qvel[self._rows["dof"]] = 0.0
-        for mocap, body in zip(self._mocap, self._mocap_bodies):
+        for mocap, body in self._mocap:
             data.mocap_pos[mocap] = model.body_pos[body]
             data.mocap_quat[mocap] = model.body_quat[body]
         for eq in self._rows["eq"]:
