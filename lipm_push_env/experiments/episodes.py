@@ -139,8 +139,8 @@ def trained_policy(
     key = str(source.model_path.resolve())
     if key not in _policies:
         _policies[key] = load_policy(source)
-    check_spaces(_policies[key].model, env)  # every time: a process keeps a loaded model for every env it meets
-    return _policies[key].predict
+    check_spaces(_policies[key].model, env, source.frame_stack)  # every time: a process keeps a loaded model for every env it meets
+    return _policies[key].actor()
 
 
 def _zero_action(env: gym.Env) -> Callable[[np.ndarray], np.ndarray]:

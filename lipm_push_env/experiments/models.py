@@ -61,6 +61,8 @@ class ModelSource:
     """The ``gymnasium.make`` kwargs the run recorded; None where nothing recorded them."""
     record_path: Path | None = None
     """The file the env id, kwargs and algorithm were read from (``run.json`` or zoo's ``args.yml``)."""
+    frame_stack: int = 1
+    """Observations the model sees at once, stacked (the run's ``frame_stack``; 1 where nothing recorded it)."""
 
     @property
     def files(self) -> tuple[Path, ...]:
@@ -156,17 +158,24 @@ def _recorded(model_path: Path) -> dict[str, Any]:
     for run_file in (folder / RUN_FILE, *((folder.parent / RUN_FILE,) if folder.name == CHECKPOINT_DIR else ())):
         if run_file.is_file():
             config = json.loads(run_file.read_text(encoding="utf-8"))["config"]
-            return {"env_id": config["env_id"], "env_kwargs": config["env_kwargs"], "algo": "ppo", "record_path": run_file}
+            return {
+                "env_id": config["env_id"], "env_kwargs": config["env_kwargs"], "algo": config.get("algo", "ppo"),
+                "record_path": run_file, "frame_stack": config.get("frame_stack", 1),
+            }
     zoo = zoo_env_dir(folder)
     if zoo is None:
         return {}
     args = read_zoo_yaml(zoo / ZOO_ARGS_FILE)
     config_file = zoo / ZOO_CONFIG_FILE
     # As rl-zoo3's enjoy reads them: the entry's env_kwargs, replaced by the command line's where given.
-    env_kwargs = read_zoo_yaml(config_file).get("env_kwargs") or {} if config_file.is_file() else {}
+    config = read_zoo_yaml(config_file) if config_file.is_file() else {}
+    env_kwargs = config.get("env_kwargs") or {}
     if args.get("env_kwargs") is not None:
         env_kwargs = args["env_kwargs"]
-    return {"env_id": args.get("env"), "env_kwargs": dict(env_kwargs), "algo": args.get("algo"), "record_path": zoo / ZOO_ARGS_FILE}
+    return {
+        "env_id": args.get("env"), "env_kwargs": dict(env_kwargs), "algo": args.get("algo"), "record_path": zoo / ZOO_ARGS_FILE,
+        "frame_stack": config.get("frame_stack") or 1,
+    }
 
 
 def find_model(path: str | Path, algo: str | None = None, vecnormalize: str | Path | None = None) -> ModelSource:

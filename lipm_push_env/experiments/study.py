@@ -12,7 +12,10 @@ Methods (:data:`METHODS`): ``residual``, PPO on the env id's residual action (v1
 ``--env-id`` says otherwise; the baselines are :func:`study_baselines`) with the zero-initialised
 action head (the untrained policy is the analytic controller); ``direct``, the same PPO on the
 same controller with ``action_mode="direct"`` (the action sets k_arm and l_stop over fixed
-ranges; the analytic values are not used): the ablation of the residual structure.
+ranges; the analytic values are not used): the ablation of the residual structure; ``memory``,
+the residual PPO on the last :data:`MEMORY_FRAMES` observations at once (rl-zoo3's ``frame_stack``,
+stable-baselines3's VecFrameStack), a learner with memory of the push's response; ``sac``, SAC
+(off-policy) on the residual action from the package's ``hyperparams/sac.yaml``.
 
 Layout of ``--out-dir`` (default ``results/v1-study``), which every backend fills the same way::
 
@@ -60,8 +63,31 @@ from .results import EpisodeResult
 from .stats import breakdown, safety_rates, success_rates
 from .study_stats import interval_over_seeds, rliable_statistics, score_matrices
 
-METHODS = {"residual": {}, "direct": {"action_mode": "direct"}}
-"""Each learned method -> the env kwargs it trains and is evaluated with."""
+@dataclasses.dataclass(frozen=True)
+class Method:
+    """A learned method of a study: the learned policy its models play, the env kwargs it trains
+    and is evaluated with, and the settings it changes in the hyperparameter file's entry."""
+
+    policy: str = "residual"
+    """The learned policy of :data:`~lipm_push_env.experiments.episodes.LEARNED` its models play."""
+    algo: str = "ppo"
+    """The algorithm: PPO trains from the study's hyperparameter file, another from the package's file of it."""
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
+    settings: tuple[tuple[str, Any], ...] = ()
+    """(name, value) pairs over the entry (under a hyperparameter point's own)."""
+
+
+MEMORY_FRAMES = 8
+"""Observations the ``memory`` method's policy sees at once: 0.8 s at v1-v3's 10 Hz, the push's
+first response (a person's reaction, a box's first travel) and the decision it feeds."""
+
+METHODS = {
+    "residual": Method(),
+    "direct": Method(policy="direct", env_kwargs=(("action_mode", "direct"),)),
+    "memory": Method(settings=(("frame_stack", MEMORY_FRAMES),)),
+    "sac": Method(algo="sac"),
+}
+"""Each learned method by name."""
 VALIDATION_SEED_BASE = 900_000
 """First reset seed of the validation set: below the evaluation seeds, far above the training runs' own."""
 VALIDATION_SET_SEED = 2
@@ -86,7 +112,8 @@ class StudyConfig(Params):
     """What a study trains and how it measures it."""
 
     env_id: str = ENV_ID_V1
-    methods: tuple[str, ...] = tuple(METHODS)
+    methods: tuple[str, ...] = ("residual", "direct")
+    """Names of :data:`METHODS` (the default: the residual and its ablation, as v1's study)."""
     seeds: tuple[int, ...] = (0, 1, 2)
     timesteps: int = bounded(400_000, ge=1, doc="env steps each run trains for")
     checkpoint_freq: int = bounded(25_000, ge=1, doc="env steps between checkpoints: the learning curve's resolution")
@@ -168,28 +195,25 @@ def evaluation_set(config: StudyConfig):
 
 
 def _train_config(config: StudyConfig, spec: RunSpec):
-    from .train_config import load_config
+    from .train_config import DEFAULT_CONFIG_PATHS, load_config
 
-    point = dict(config.hyperparameters[spec.point])
-    entry = load_config(config.config_path, config.env_id)
-    env_kwargs = {**entry.env_kwargs, **dict(config.env_kwargs), **METHODS[spec.method]}
+    method = METHODS[spec.method]
+    path = config.config_path if method.algo == "ppo" else DEFAULT_CONFIG_PATHS[method.algo]
+    point = {**dict(method.settings), **dict(config.hyperparameters[spec.point])}
+    entry = load_config(path, config.env_id, method.algo)
+    env_kwargs = {**entry.env_kwargs, **dict(config.env_kwargs), **dict(method.env_kwargs)}
     return load_config(
-        config.config_path, config.env_id, n_timesteps=config.timesteps, checkpoint_freq=config.checkpoint_freq,
+        path, config.env_id, method.algo, n_timesteps=config.timesteps, checkpoint_freq=config.checkpoint_freq,
         env_kwargs=env_kwargs, **point,
     )
 
 
 def checkpoints(run_dir: Path) -> list[tuple[int, Path, Path]]:
     """(steps, model, statistics) of every complete checkpoint of a run, by steps."""
-    from .training import CHECKPOINT_DIR, CHECKPOINT_PREFIX
+    from .training import CHECKPOINT_DIR
+    from .training import checkpoints as saved
 
-    found = []
-    for model in (run_dir / CHECKPOINT_DIR).glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
-        steps = model.name[len(CHECKPOINT_PREFIX) + 1: -len("_steps.zip")]
-        stats = model.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{steps}_steps.pkl")
-        if steps.isdigit() and stats.is_file():
-            found.append((int(steps), model, stats))
-    return sorted(found)
+    return [(c.timesteps, c.model_path, c.vecnormalize_path) for c in saved(run_dir / CHECKPOINT_DIR)]
 
 
 def _policy_dir(where: Path, model: Path, stats: Path) -> Path:
@@ -204,12 +228,14 @@ def _policy_dir(where: Path, model: Path, stats: Path) -> Path:
 
 
 def _evaluate(config: StudyConfig, method: str, model_dir: Path, scenarios, seed_base: int, out: Path) -> list[EpisodeResult]:
+    """The model's episodes, played as its method's learned policy (the episodes carry that policy's name)."""
     from .episodes import run_episode
 
+    policy = METHODS[method].policy
     episode_fn = functools.partial(
-        run_episode, env_id=config.env_id, env_kwargs=dict(config.env_kwargs), model_dirs={method: str(model_dir)}
+        run_episode, env_id=config.env_id, env_kwargs=dict(config.env_kwargs), model_dirs={policy: str(model_dir)}
     )
-    return run_evaluation(episode_fn, [method], scenarios, out, workers=1, progress=False, n_examples=0, seed_base=seed_base)
+    return run_evaluation(episode_fn, [policy], scenarios, out, workers=1, progress=False, n_examples=0, seed_base=seed_base)
 
 
 def _rates(results: Sequence[EpisodeResult]) -> dict[str, Any]:

@@ -1,9 +1,10 @@
-"""The PPO run's configuration: :class:`TrainConfig` and the YAML file it is read from.
+"""A training run's configuration: :class:`TrainConfig` and the YAML file it is read from.
 
-The hyperparameters ship inside the package, ``lipm_push_env/hyperparams/ppo.yaml``
-(:data:`DEFAULT_CONFIG_PATH`, one entry per Gymnasium env id, in rl-baselines3-zoo's syntax, so
-``python -m rl_zoo3.train --algo ppo --env <id> --gym-packages lipm_push_env -conf <file>`` trains
-from it as is; its comments list the keys). :func:`load_config` reads an entry into a validated
+The hyperparameters ship inside the package, one file per algorithm (:data:`ALGOS`):
+``lipm_push_env/hyperparams/ppo.yaml`` (:data:`DEFAULT_CONFIG_PATH`) and ``sac.yaml``
+(:data:`DEFAULT_CONFIG_PATHS`), one entry per Gymnasium env id, in rl-baselines3-zoo's syntax, so
+``python -m rl_zoo3.train --algo <algo> --env <id> --gym-packages lipm_push_env -conf <file>`` trains
+from it as is; their comments list the keys). :func:`load_config` reads an entry into a validated
 :class:`TrainConfig`, with the command line's overrides; an unknown key or a bad value is a
 ValueError naming it and the file. Where rl-zoo3 ``eval``s a string (``policy_kwargs``,
 ``normalize``), :func:`zoo_value` parses it instead, allowing literals, ``dict(...)`` and a few
@@ -17,6 +18,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Mapping
 from importlib.resources import files
 from pathlib import Path
@@ -28,8 +30,11 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from lipm_push_env.core.params import Params, bounded
 
-DEFAULT_CONFIG_PATH = Path(str(files("lipm_push_env") / "hyperparams" / "ppo.yaml"))
-"""The hyperparameters shipped inside the package."""
+ALGOS = ("ppo", "sac")
+"""The algorithms a run trains with: stable-baselines3's PPO (on-policy) and SAC (off-policy)."""
+DEFAULT_CONFIG_PATHS = {algo: Path(str(files("lipm_push_env") / "hyperparams" / f"{algo}.yaml")) for algo in ALGOS}
+"""Each algorithm's hyperparameters shipped inside the package."""
+DEFAULT_CONFIG_PATH = DEFAULT_CONFIG_PATHS["ppo"]
 
 VEC_ENVS: dict[str, type[DummyVecEnv] | type[SubprocVecEnv]] = {"dummy": DummyVecEnv, "subproc": SubprocVecEnv}
 POLICIES = ("MlpPolicy", "MultiInputPolicy")
@@ -55,7 +60,16 @@ QUICK_SETTINGS: dict[str, int] = {
     "n_epochs": 2,
     "checkpoint_freq": 128,
 }
-"""What ``--quick`` changes: three rollouts of 2 x 64 steps and a checkpoint after each update."""
+"""What ``--quick`` changes for PPO: three rollouts of 2 x 64 steps and a checkpoint after each update."""
+QUICK_SAC_SETTINGS: dict[str, int] = {
+    "n_timesteps": 384,
+    "n_envs": 2,
+    "batch_size": 64,
+    "buffer_size": 1000,
+    "learning_starts": 64,
+    "checkpoint_freq": 128,
+}
+"""What ``--quick`` changes for SAC: 384 steps, updates from the 64th, a checkpoint every 128."""
 
 # Each kind of field annotation -> (test of a value, what the error says the value must be).
 _KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
@@ -80,6 +94,7 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "policy": POLICIES,
     "activation_fn": tuple(ACTIVATIONS),
     "callback": CALLBACKS,
+    "algo": ALGOS,
 }
 
 # TrainConfig fields passed to PPO() under the same name.
@@ -97,6 +112,25 @@ PPO_ARGS = (
     "use_sde",
     "sde_sample_freq",
 )
+# TrainConfig fields passed to SAC() under the same name.
+SAC_ARGS = (
+    "learning_rate",
+    "buffer_size",
+    "learning_starts",
+    "batch_size",
+    "tau",
+    "gamma",
+    "train_freq",
+    "gradient_steps",
+    "ent_coef",
+    "use_sde",
+    "sde_sample_freq",
+)
+ALGO_ARGS = {"ppo": PPO_ARGS, "sac": SAC_ARGS}
+SAC_DEFAULTS: dict[str, Any] = {"batch_size": 256, "ent_coef": "auto", "log_std_init": -3.0, "net_arch_pi": (256, 256), "net_arch_vf": (256, 256)}
+"""stable-baselines3's SAC defaults where they are not its PPO's (:class:`TrainConfig`'s): what an
+entry of a SAC file leaves out takes these, as rl-zoo3 leaves it to SAC()."""
+_ENT_COEF_AUTO = re.compile(r"auto(_(?P<init>[0-9.eE+-]+))?")
 
 # How run.json files recorded the config before the file took rl-zoo3's syntax.
 _OLD_ACTIVATION_NAMES = {"tanh": "nn.Tanh", "relu": "nn.ReLU", "elu": "nn.ELU", "leaky_relu": "nn.LeakyReLU"}
@@ -107,10 +141,14 @@ _OLD_CALLBACK_NAMES = {"lipm_push_env.training.ZeroInitActionHead": ZERO_INIT_AC
 
 @dataclasses.dataclass(frozen=True)
 class TrainConfig(Params):
-    """Everything a PPO run depends on except its seed. Defaults are stable-baselines3's PPO defaults."""
+    """Everything a training run depends on except its seed. Defaults are stable-baselines3's PPO
+    defaults (:func:`load_config` starts a SAC entry from :data:`SAC_DEFAULTS`); a field one
+    algorithm does not have is left at its default by the other's files."""
 
     env_id: str
     """Gymnasium env id, e.g. "LipmPush-v0" or "Pendulum-v1"."""
+    algo: str = "ppo"
+    """The algorithm, a name of :data:`ALGOS`: which file's entry it is (rl-zoo3's ``--algo``), not a key of the file."""
     n_envs: int = bounded(1, ge=1, doc="environments stepped in parallel")
     vec_env: str = "dummy"
     """"dummy" (all envs in this process) or "subproc" (one process each); the command line's
@@ -139,7 +177,8 @@ class TrainConfig(Params):
     gamma: float = bounded(0.99, gt=0, le=1, doc="discount factor (also VecNormalize's reward discount)")
     gae_lambda: float = bounded(0.95, ge=0, le=1, doc="GAE bias-variance trade-off")
     clip_range: float = bounded(0.2, gt=0, doc="PPO's probability-ratio clip")
-    ent_coef: float = bounded(0.0, ge=0, doc="entropy bonus weight")
+    ent_coef: float | str = 0.0
+    """Entropy bonus weight, >= 0; SAC's may also be "auto" (learned, from 1) or "auto_<initial value>"."""
     vf_coef: float = bounded(0.5, ge=0, doc="value-loss weight")
     max_grad_norm: float = bounded(0.5, gt=0, doc="gradient-norm clip")
     use_sde: bool = False
@@ -150,19 +189,29 @@ class TrainConfig(Params):
     sde_sample_freq: int = bounded(
         -1, ge=-1, doc="env steps (per env) between draws of gSDE's noise matrix; -1: only at the start of each rollout"
     )
+    buffer_size: int = bounded(1_000_000, ge=1, doc="SAC: transitions its replay buffer holds")
+    learning_starts: int = bounded(100, ge=0, doc="SAC: env steps collected before its first update")
+    tau: float = bounded(0.005, gt=0, le=1, doc="SAC: Polyak step of its target networks")
+    train_freq: int = bounded(1, ge=1, doc="SAC: env steps (per env) between update phases")
+    gradient_steps: int = bounded(1, ge=-1, doc="SAC: gradient steps per update phase; -1: as many as env steps collected")
     log_std_init: float = bounded(0.0, doc="initial log standard deviation of the Gaussian policy (log of action units)")
     net_arch_pi: tuple[int, ...] = bounded((64, 64), ge=1, doc="hidden layer widths of the policy network")
-    net_arch_vf: tuple[int, ...] = bounded((64, 64), ge=1, doc="hidden layer widths of the value network")
+    net_arch_vf: tuple[int, ...] = bounded((64, 64), ge=1, doc="hidden layer widths of the value network (SAC: of each Q network)")
     activation_fn: str = "nn.Tanh"
     """Hidden-layer activation, a name of :data:`ACTIVATIONS`: "nn.Tanh", "nn.ReLU", "nn.ELU" or "nn.LeakyReLU"."""
     ortho_init: bool = True
-    """stable-baselines3's orthogonal initialisation (action head gain 0.01)."""
+    """stable-baselines3's orthogonal initialisation (action head gain 0.01); PPO's only."""
     normalize_obs: bool = False
     """VecNormalize the observations (running mean and variance)."""
     normalize_reward: bool = False
     """VecNormalize the rewards (running variance of the discounted return)."""
     env_kwargs: dict[str, Any] = dataclasses.field(default_factory=dict)
     """Keyword arguments of ``gymnasium.make``."""
+    frame_stack: int = bounded(
+        1, ge=1,
+        doc="observations the policy sees at once, the newest last (rl-zoo3's frame_stack: stable-baselines3's "
+        "VecFrameStack over the normalised observations, zeros before an episode's first); 1: the current one only",
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -173,12 +222,17 @@ class TrainConfig(Params):
             items = value if isinstance(value, tuple) else (value,)
             if f.name in _CHOICES and any(item not in _CHOICES[f.name] for item in items):
                 raise ValueError(f"TrainConfig.{f.name} must be one of {_CHOICES[f.name]}, got {value!r}")
+        self._check_ent_coef()
+        if self.gradient_steps == 0:
+            raise ValueError("TrainConfig.gradient_steps must be >= 1 or -1 (as many as env steps collected), got 0")
         if self.sde_sample_freq == 0:
             raise ValueError("TrainConfig.sde_sample_freq must be -1 (a draw per rollout) or >= 1, got 0")
         if self.sde_sample_freq != -1 and not self.use_sde:
             raise ValueError(f"TrainConfig.sde_sample_freq ({self.sde_sample_freq}) needs use_sde: true")
         if self.action_log_std and ZERO_INIT_ACTION_HEAD not in self.callback:
             raise ValueError(f"TrainConfig.action_log_std needs the callback {ZERO_INIT_ACTION_HEAD}, which sets it")
+        if self.algo != "ppo":
+            return
         rollout = self.n_steps * self.n_envs
         if rollout < 2:
             raise ValueError("TrainConfig.n_steps * n_envs must be > 1: PPO needs two samples to normalise advantages")
@@ -187,12 +241,36 @@ class TrainConfig(Params):
                 f"TrainConfig.batch_size ({self.batch_size}) must be <= n_steps * n_envs ({rollout}), the rollout size"
             )
 
+    def _check_ent_coef(self) -> None:
+        value = self.ent_coef
+        if isinstance(value, str):
+            match = _ENT_COEF_AUTO.fullmatch(value)
+            try:
+                initial = 1.0 if match is None or match["init"] is None else float(match["init"])
+            except ValueError:
+                match = None
+            if self.algo != "sac" or match is None or not (math.isfinite(initial) and initial > 0):
+                allowed = 'a number >= 0, or "auto" or "auto_<initial value > 0>"' if self.algo == "sac" else "a number >= 0"
+                raise ValueError(f"TrainConfig.ent_coef must be {allowed} for {self.algo}, got {value!r}")
+        elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise ValueError(f"TrainConfig.ent_coef must be a number >= 0, got {value!r}")
+
     def quick(self) -> TrainConfig:
-        """A copy small enough for tests and smoke runs (:data:`QUICK_SETTINGS`)."""
-        return self.replace(**QUICK_SETTINGS)
+        """A copy small enough for tests and smoke runs (:data:`QUICK_SETTINGS`, SAC's :data:`QUICK_SAC_SETTINGS`)."""
+        return self.replace(**(QUICK_SAC_SETTINGS if self.algo == "sac" else QUICK_SETTINGS))
+
+    def algo_kwargs(self) -> dict[str, Any]:
+        """The fields the algorithm's constructor takes under the same names (:data:`ALGO_ARGS`)."""
+        return {name: getattr(self, name) for name in ALGO_ARGS[self.algo]}
 
     def policy_kwargs(self) -> dict[str, Any]:
-        """The ``policy_kwargs`` of PPO's policy."""
+        """The ``policy_kwargs`` of the algorithm's policy (SAC's: no ``ortho_init``, the critic's layers under ``qf``)."""
+        if self.algo == "sac":
+            return {
+                "log_std_init": self.log_std_init,
+                "net_arch": {"pi": list(self.net_arch_pi), "qf": list(self.net_arch_vf)},
+                "activation_fn": ACTIVATIONS[self.activation_fn],
+            }
         return {
             "log_std_init": self.log_std_init,
             "net_arch": {"pi": list(self.net_arch_pi), "vf": list(self.net_arch_vf)},
@@ -224,9 +302,11 @@ class TrainConfig(Params):
 
 # Keys of an entry read as TrainConfig fields of the same name; policy_kwargs, normalize and
 # callback are read by their own functions below.
-_FLAT_KEYS = ("n_envs", "n_timesteps", "policy", *PPO_ARGS, "env_kwargs")
-_ENTRY_KEYS = (*_FLAT_KEYS, "policy_kwargs", "normalize", "callback")
-_POLICY_KWARGS_KEYS = ("log_std_init", "net_arch", "activation_fn", "ortho_init")
+_COMMON_KEYS = ("n_envs", "n_timesteps", "policy", "env_kwargs", "frame_stack")
+_FLAT_KEYS = {algo: (*_COMMON_KEYS, *args) for algo, args in ALGO_ARGS.items()}
+_ENTRY_KEYS = {algo: (*keys, "policy_kwargs", "normalize", "callback") for algo, keys in _FLAT_KEYS.items()}
+_POLICY_KWARGS_KEYS = {"ppo": ("log_std_init", "net_arch", "activation_fn", "ortho_init"), "sac": ("log_std_init", "net_arch", "activation_fn")}
+_CRITIC_KEY = {"ppo": "vf", "sac": "qf"}
 _NORMALIZE_KEYS = {"norm_obs": "normalize_obs", "norm_reward": "normalize_reward"}
 # Keys of the project's earlier files that an rl-zoo3 entry cannot hold (rl-zoo3 would pass them to
 # PPO()), and where they went.
@@ -324,24 +404,25 @@ def _mapping(value: Any, where: str, known: tuple[str, ...], hints: Mapping[str,
     return value
 
 
-def _net_arch(value: Any, where: str) -> dict[str, tuple[int, ...]]:
-    """A ``net_arch``, a list shared by both networks or ``dict(pi=[...], vf=[...])``, as config fields."""
+def _net_arch(value: Any, where: str, critic: str = "vf") -> dict[str, tuple[int, ...]]:
+    """A ``net_arch``, a list shared by both networks or ``dict(pi=[...], vf=[...])`` (SAC: ``qf``
+    for ``critic``), as config fields."""
     if isinstance(value, list):
         return {"net_arch_pi": tuple(value), "net_arch_vf": tuple(value)}
-    arch = _mapping(value, where, ("pi", "vf"))
-    for key in ("pi", "vf"):
+    arch = _mapping(value, where, ("pi", critic))
+    for key in ("pi", critic):
         if not isinstance(arch.get(key), list):
             raise ValueError(f"{where}.{key} must be a list of layer widths, got {arch.get(key)!r}")
-    return {"net_arch_pi": tuple(arch["pi"]), "net_arch_vf": tuple(arch["vf"])}
+    return {"net_arch_pi": tuple(arch["pi"]), "net_arch_vf": tuple(arch[critic])}
 
 
-def _policy_kwargs(value: Any, where: str) -> dict[str, Any]:
+def _policy_kwargs(value: Any, where: str, algo: str = "ppo") -> dict[str, Any]:
     """The config fields of ``policy_kwargs``: rl-zoo3's string such as
     ``"dict(log_std_init=-2.0, net_arch=[64, 64], activation_fn=nn.Tanh)"``, or a mapping."""
-    kwargs = _mapping(zoo_value(value, where, ACTIVATIONS) if isinstance(value, str) else value, where, _POLICY_KWARGS_KEYS)
+    kwargs = _mapping(zoo_value(value, where, ACTIVATIONS) if isinstance(value, str) else value, where, _POLICY_KWARGS_KEYS[algo])
     fields = {key: kwargs[key] for key in ("log_std_init", "ortho_init") if key in kwargs}
     if "net_arch" in kwargs:
-        fields.update(_net_arch(kwargs["net_arch"], f"{where}.net_arch"))
+        fields.update(_net_arch(kwargs["net_arch"], f"{where}.net_arch", _CRITIC_KEY[algo]))
     if "activation_fn" in kwargs:
         names = {cls: name for name, cls in ACTIVATIONS.items()}
         activation = kwargs["activation_fn"]
@@ -364,12 +445,14 @@ def _normalize(value: Any, where: str) -> dict[str, bool]:
     return {field: kwargs.get(key, True) for key, field in _NORMALIZE_KEYS.items()}
 
 
-def config_fields(entry: Any, where: str) -> dict[str, Any]:
-    """The :class:`TrainConfig` fields of one YAML entry; unknown keys raise a ValueError naming ``where``."""
-    entry = _mapping(entry, where, _ENTRY_KEYS, hints=_MOVED_KEYS)
-    fields = {key: entry[key] for key in _FLAT_KEYS if key in entry}
+def config_fields(entry: Any, where: str, algo: str = "ppo") -> dict[str, Any]:
+    """The :class:`TrainConfig` fields of one YAML entry of ``algo``'s file; unknown keys (another
+    algorithm's among them) raise a ValueError naming ``where``."""
+    other = {key: f"a setting of {name.upper()}, not of {algo.upper()}" for name, keys in _FLAT_KEYS.items() for key in keys if key not in _FLAT_KEYS[algo]}
+    entry = _mapping(entry, where, _ENTRY_KEYS[algo], hints={**_MOVED_KEYS, **other})
+    fields = {key: entry[key] for key in _FLAT_KEYS[algo] if key in entry}
     if "policy_kwargs" in entry:
-        fields.update(_policy_kwargs(entry["policy_kwargs"], f"{where}.policy_kwargs"))
+        fields.update(_policy_kwargs(entry["policy_kwargs"], f"{where}.policy_kwargs", algo))
     if "normalize" in entry:
         fields.update(_normalize(entry["normalize"], f"{where}.normalize"))
     if "callback" in entry:
@@ -398,12 +481,14 @@ def _callbacks(value: Any, where: str) -> dict[str, Any]:
     return fields
 
 
-def load_config(path: str | os.PathLike[str], env_id: str, **overrides: Any) -> TrainConfig:
-    """The config of ``env_id`` in the YAML file at ``path``, with ``overrides`` (None values ignored).
+def load_config(path: str | os.PathLike[str], env_id: str, algo: str = "ppo", **overrides: Any) -> TrainConfig:
+    """The config of ``env_id`` in ``algo``'s YAML file at ``path``, with ``overrides`` (None values ignored).
 
-    Raises ValueError for a missing file, an env id the file lacks, an unknown key (naming the key
-    and the file) or an invalid value (naming the field and the file).
+    Raises ValueError for an unknown algorithm, a missing file, an env id the file lacks, an unknown
+    key (naming the key and the file) or an invalid value (naming the field and the file).
     """
+    if algo not in ALGOS:
+        raise ValueError(f"algo must be one of {', '.join(ALGOS)}, got {algo!r}")
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"config file {path} does not exist")
@@ -413,10 +498,10 @@ def load_config(path: str | os.PathLike[str], env_id: str, **overrides: Any) -> 
         known = ", ".join(map(str, document)) if isinstance(document, dict) else "none"
         raise ValueError(f"{path} has no entry for env id {env_id!r} (entries: {known})")
     where = f"{path} [{env_id}]"
-    fields = config_fields(document[env_id], where)
+    fields = {**(SAC_DEFAULTS if algo == "sac" else {}), **config_fields(document[env_id], where, algo)}
     fields.update(given(overrides))
     try:
-        return TrainConfig(env_id=env_id, **fields)
+        return TrainConfig(env_id=env_id, algo=algo, **fields)
     except ValueError as error:
         raise ValueError(f"{where}: {error}") from error
 

@@ -1,21 +1,22 @@
-"""PPO training of the residual agent (stable-baselines3), generic over a Gymnasium env id.
+"""Training of the residual agent (stable-baselines3 PPO or SAC), generic over a Gymnasium env id.
 
 One run, from the command line (``lipm-push train``) or from :func:`train`, goes:
-``lipm_push_env/hyperparams/ppo.yaml`` -> :func:`~lipm_push_env.experiments.train_config.load_config` (a
+``lipm_push_env/hyperparams/<algo>.yaml`` -> :func:`~lipm_push_env.experiments.train_config.load_config` (a
 validated :class:`~lipm_push_env.experiments.train_config.TrainConfig`, plus command-line overrides) ->
-:func:`build_vec_env` (Dummy- or SubprocVecEnv inside ``VecNormalize``) ->
-:func:`build_model` (PPO, as its training starts: with the file's ``callback``
-:class:`ZeroInitActionHead` the untrained residual is exactly the analytic controller) -> ``learn``
-with the config's callbacks (:func:`config_callbacks`, as rl-zoo3 runs them) and
-:class:`RolloutCheckpoint` -> the artefacts in ``out_dir``:
+:func:`build_vec_env` (Dummy- or SubprocVecEnv inside ``VecNormalize``, and VecFrameStack where the
+config stacks observations) -> :func:`build_model` (PPO or SAC, as its training starts: with the
+file's ``callback`` :class:`ZeroInitActionHead` the untrained residual is exactly the analytic
+controller) -> ``learn`` with the config's callbacks (:func:`config_callbacks`, as rl-zoo3 runs
+them) and :class:`RolloutCheckpoint` -> the artefacts in ``out_dir``:
 
 ==========================  ==============================================================
-``model.zip``               the final PPO model
+``model.zip``               the final model
 ``vecnormalize.pkl``        its observation (and reward) normalisation statistics
 ``run.json``                how the run was made: command, config as used, seed, timesteps,
                             wall time, machine; one ``segments`` entry per start or resume
-``checkpoints/``            ``ppo_<N>_steps.zip`` with ``ppo_vecnormalize_<N>_steps.pkl``
-``tb/PPO_1/``               TensorBoard logs; a resumed run continues in the same folder
+``checkpoints/``            ``<algo>_<N>_steps.zip`` with ``<algo>_vecnormalize_<N>_steps.pkl``;
+                            SAC's replay buffer of the latest, ``sac_replay_buffer_<N>_steps.pkl``
+``tb/<ALGO>_1/``            TensorBoard logs; a resumed run continues in the same folder
 ==========================  ==============================================================
 
 :func:`load_policy` reads ``model.zip`` and ``vecnormalize.pkl`` back (or any stable-baselines3 model
@@ -46,7 +47,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3 import SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import (
     BaseCallback,
@@ -55,14 +56,16 @@ from stable_baselines3.common.callbacks import (
 )
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.utils import set_random_seed
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecNormalize
+from stable_baselines3.common.vec_env.stacked_observations import StackedObservations
 
 from lipm_push_env.envs.registration import NEWEST_ENV_ID
 from lipm_push_env.experiments.benchmark import cpu_model
 from lipm_push_env.experiments.models import CHECKPOINT_DIR, MODEL_FILE, RUN_FILE, VECNORMALIZE_FILES, ModelSource, algorithm_class, find_model
 from lipm_push_env.experiments.train_config import (
-    DEFAULT_CONFIG_PATH,
-    PPO_ARGS,
+    ALGOS,
+    DEFAULT_CONFIG_PATHS,
+    QUICK_SAC_SETTINGS,
     QUICK_SETTINGS,
     VEC_ENVS,
     ZERO_INIT_ACTION_HEAD,
@@ -74,8 +77,14 @@ from lipm_push_env.experiments.train_config import (
 DEFAULT_ENV_ID = NEWEST_ENV_ID
 VECNORMALIZE_FILE = VECNORMALIZE_FILES[0]
 CHECKPOINT_PREFIX = "ppo"
+"""The checkpoints' prefix of a PPO run; a run's is its algorithm's name (:func:`checkpoint_prefix`)."""
 TENSORBOARD_DIR = "tb"
-TENSORBOARD_RUN = "PPO"
+REPLAY_BUFFER = "replay_buffer"
+
+
+def checkpoint_prefix(algo: str) -> str:
+    """The name a run of ``algo`` gives its checkpoints: ``<prefix>_<N>_steps.zip``."""
+    return algo
 
 TORCH_THREADS = 1
 """One torch thread: with small MLPs on 2 cores, more threads only add contention (measured)."""
@@ -102,8 +111,10 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
     return gym.make(env_id, **env_kwargs)
 
 
-def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None) -> VecNormalize:
-    """``config.n_envs`` monitored, seeded envs (env i gets seed + i) inside VecNormalize.
+def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None) -> VecEnv:
+    """``config.n_envs`` monitored, seeded envs (env i gets seed + i) inside VecNormalize, and with
+    ``config.frame_stack`` > 1 that inside VecFrameStack (rl-zoo3's order: the observations are
+    normalised one by one, then stacked).
 
     With ``stats_path`` the VecNormalize statistics and settings are loaded from that file
     (a checkpoint's); otherwise they start fresh with the config's normalisation flags.
@@ -116,8 +127,10 @@ def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None
         vec_env_cls=VEC_ENVS[config.vec_env],
     )
     if stats_path is not None:
-        return VecNormalize.load(str(stats_path), venv)
-    return VecNormalize(venv, norm_obs=config.normalize_obs, norm_reward=config.normalize_reward, gamma=config.gamma)
+        normalized = VecNormalize.load(str(stats_path), venv)
+    else:
+        normalized = VecNormalize(venv, norm_obs=config.normalize_obs, norm_reward=config.normalize_reward, gamma=config.gamma)
+    return VecFrameStack(normalized, config.frame_stack) if config.frame_stack > 1 else normalized
 
 
 class ZeroInitActionHead(BaseCallback):
@@ -143,6 +156,9 @@ class ZeroInitActionHead(BaseCallback):
 
     def _on_training_start(self) -> None:
         if self.model.num_timesteps == 0 and self.model._n_updates == 0:
+            if isinstance(self.model, SAC):
+                self._zero_sac_actor(self.model.policy.actor)
+                return
             policy = self.model.policy
             with torch.no_grad():
                 policy.action_net.weight.zero_()
@@ -157,6 +173,22 @@ class ZeroInitActionHead(BaseCallback):
                         # column at log_std[j] - log(sqrt(F)) gives exp(log_std[j]) at features of unit RMS.
                         log_std = log_std - 0.5 * math.log(policy.log_std.shape[0])
                     policy.log_std.copy_(log_std.expand_as(policy.log_std))
+
+    def _zero_sac_actor(self, actor) -> None:
+        """SAC's actor: its mean layer zeroed, so the squashed mean action tanh(0) is 0 (on a
+        symmetric action box, 0 itself); with ``log_std``, its log-std layer's weights zeroed and
+        its bias set to it, so every entry starts at that state-independent std (before the tanh)."""
+        if actor.use_sde and self.log_std is not None:
+            raise ValueError("ZeroInitActionHead's log_std for SAC under gSDE is not supported: give log_std_init")
+        with torch.no_grad():
+            actor.mu.weight.zero_()
+            actor.mu.bias.zero_()
+            if self.log_std is not None:
+                actions = actor.mu.out_features
+                if len(self.log_std) != actions:
+                    raise ValueError(f"log_std has {len(self.log_std)} entries, the action {actions}")
+                actor.log_std.weight.zero_()
+                actor.log_std.bias.copy_(torch.tensor(self.log_std, dtype=actor.log_std.bias.dtype))
 
     def _on_step(self) -> bool:
         return True
@@ -173,18 +205,18 @@ def config_callbacks(config: TrainConfig) -> list[BaseCallback]:
     return [CALLBACK_CLASSES[name](**kwargs.get(name, {})) for name in config.callback]
 
 
-def build_model(config: TrainConfig, env: VecNormalize, seed: int, tensorboard_log: Path | None) -> PPO:
-    """A fresh PPO model on ``env`` (CPU) as its training starts: the config's callbacks have had
-    their start-of-training call (``learn`` calls them again), so with :class:`ZeroInitActionHead`
-    its mean action is exactly 0 already."""
-    model = PPO(
+def build_model(config: TrainConfig, env: VecEnv, seed: int, tensorboard_log: Path | None) -> BaseAlgorithm:
+    """A fresh model of ``config.algo`` on ``env`` (CPU) as its training starts: the config's
+    callbacks have had their start-of-training call (``learn`` calls them again), so with
+    :class:`ZeroInitActionHead` its mean action is exactly 0 already."""
+    model = algorithm_class(config.algo)(
         config.policy,
         env,
         policy_kwargs=config.policy_kwargs(),
         tensorboard_log=None if tensorboard_log is None else str(tensorboard_log),
         seed=seed,
         device="cpu",
-        **{name: getattr(config, name) for name in PPO_ARGS},
+        **config.algo_kwargs(),
     )
     callbacks = CallbackList(config_callbacks(config))
     callbacks.init_callback(model)
@@ -201,8 +233,8 @@ class RolloutCheckpoint(CheckpointCallback):
     and timestep count always match. ``on_save(timesteps)`` runs after every save.
     """
 
-    def __init__(self, save_freq: int, save_path: Path, on_save: Callable[[int], None]):
-        super().__init__(save_freq=save_freq, save_path=str(save_path), name_prefix=CHECKPOINT_PREFIX, save_vecnormalize=True)
+    def __init__(self, save_freq: int, save_path: Path, on_save: Callable[[int], None], prefix: str = CHECKPOINT_PREFIX):
+        super().__init__(save_freq=save_freq, save_path=str(save_path), name_prefix=prefix, save_vecnormalize=True)
         self.on_save = on_save
         self.last_saved = 0
 
@@ -221,6 +253,12 @@ class RolloutCheckpoint(CheckpointCallback):
         self.num_timesteps = self.model.num_timesteps
         self.model.save(self._checkpoint_path(extension="zip"))
         self.model.get_vec_normalize_env().save(self._checkpoint_path("vecnormalize_", extension="pkl"))
+        if hasattr(self.model, "replay_buffer"):
+            # An off-policy run resumes from its buffer too: the latest only (400k v3 transitions are ~0.1 GB).
+            stale = list(Path(self.save_path).glob(f"{self.name_prefix}_{REPLAY_BUFFER}_*_steps.pkl"))
+            self.model.save_replay_buffer(self._checkpoint_path(f"{REPLAY_BUFFER}_", extension="pkl"))
+            for path in stale:
+                path.unlink()
         self.last_saved = self.num_timesteps
         self.on_save(self.num_timesteps)
 
@@ -234,18 +272,24 @@ class Checkpoint:
     vecnormalize_path: Path
 
 
-def latest_checkpoint(checkpoint_dir: Path) -> Checkpoint | None:
-    """The checkpoint with the most timesteps whose model and statistics both exist, or None."""
-    pattern = re.compile(rf"{CHECKPOINT_PREFIX}_(\d+)_steps\.zip")
+def checkpoints(checkpoint_dir: Path) -> list[Checkpoint]:
+    """Every checkpoint in ``checkpoint_dir`` (of any algorithm of :data:`~lipm_push_env.experiments.train_config.ALGOS`) whose model and statistics both exist, by timesteps."""
+    pattern = re.compile(rf"(?P<prefix>{'|'.join(checkpoint_prefix(algo) for algo in ALGOS)})_(?P<steps>\d+)_steps\.zip")
     found = []
-    for path in checkpoint_dir.glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
+    for path in checkpoint_dir.glob("*_steps.zip"):
         match = pattern.fullmatch(path.name)
         if match is None:
             continue
-        stats = checkpoint_dir / f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl"
+        stats = checkpoint_dir / f"{match['prefix']}_vecnormalize_{match['steps']}_steps.pkl"
         if stats.is_file():
-            found.append(Checkpoint(int(match.group(1)), path, stats))
-    return max(found, key=lambda c: c.timesteps, default=None)
+            found.append(Checkpoint(int(match["steps"]), path, stats))
+    return sorted(found, key=lambda c: c.timesteps)
+
+
+def latest_checkpoint(checkpoint_dir: Path) -> Checkpoint | None:
+    """The checkpoint with the most timesteps whose model and statistics both exist, or None."""
+    found = checkpoints(checkpoint_dir)
+    return found[-1] if found else None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -322,7 +366,7 @@ def train(
     progress: bool = True,
     command: str | None = None,
 ) -> TrainResult:
-    """Train PPO on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
+    """Train ``config.algo`` on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
 
     ``resume``: continue the run in ``out_dir`` from its latest checkpoint (model, VecNormalize
     statistics, timestep count and TensorBoard curve) up to ``config.n_timesteps``; the config may
@@ -378,23 +422,29 @@ def train(
 
     set_random_seed(segment_seed)
     env = build_vec_env(config, segment_seed, None if checkpoint is None else checkpoint.vecnormalize_path)
+    prefix = checkpoint_prefix(config.algo)
     try:
         if checkpoint is None:
             model = build_model(config, env, segment_seed, tensorboard_dir)
         else:
-            model = PPO.load(checkpoint.model_path, env=env, device="cpu", tensorboard_log=str(tensorboard_dir))
+            model = algorithm_class(config.algo).load(checkpoint.model_path, env=env, device="cpu", tensorboard_log=str(tensorboard_dir))
             model.set_random_seed(segment_seed)
+            buffer = checkpoint_dir / f"{prefix}_{REPLAY_BUFFER}_{checkpoint.timesteps}_steps.pkl"
+            if hasattr(model, "replay_buffer"):
+                segment["replay_buffer_restored"] = buffer.is_file()  # False: the run goes on from an empty buffer
+                if buffer.is_file():
+                    model.load_replay_buffer(buffer)
         log_progress(model.num_timesteps)
-        saver = RolloutCheckpoint(config.checkpoint_freq, checkpoint_dir, log_progress)
+        saver = RolloutCheckpoint(config.checkpoint_freq, checkpoint_dir, log_progress, prefix)
         model.learn(
             config.n_timesteps - model.num_timesteps,
             callback=[*config_callbacks(config), saver],
             reset_num_timesteps=checkpoint is None,
-            tb_log_name=TENSORBOARD_RUN,
+            tb_log_name=config.algo.upper(),
             progress_bar=progress,
         )
         model.save(out / MODEL_FILE)
-        env.save(str(out / VECNORMALIZE_FILE))
+        model.get_vec_normalize_env().save(str(out / VECNORMALIZE_FILE))
         if model.num_timesteps > saver.last_saved:
             saver.save()
     finally:
@@ -420,6 +470,8 @@ class Policy:
     normalizer: VecNormalize | None
     """Unattached to any env; used only for ``normalize_obs`` with the saved statistics. None: the
     model was saved without statistics and sees raw observations."""
+    frame_stack: int = 1
+    """Observations the model sees at once (its run's :attr:`~lipm_push_env.experiments.train_config.TrainConfig.frame_stack`)."""
 
     @property
     def observation_space(self) -> gym.Space:
@@ -429,27 +481,66 @@ class Policy:
     def action_space(self) -> gym.Space:
         return self.model.action_space
 
+    def _normalized(self, obs: Any) -> np.ndarray:
+        obs = np.asarray(obs, dtype=self.observation_space.dtype)
+        return obs if self.normalizer is None else self.normalizer.normalize_obs(obs)
+
     def predict(self, obs: Any) -> np.ndarray:
         """The deterministic action for one observation, or one action per row of a batch.
 
         The observation is cast to the observation space's dtype and normalised exactly as the
         training VecNormalize did; the action is clipped to the action space like SB3's predict.
+        A model that stacks observations (:attr:`frame_stack` > 1) acts from its history: play an
+        episode with :meth:`actor`.
         """
-        obs = np.asarray(obs, dtype=self.observation_space.dtype)
-        action, _ = self.model.predict(obs if self.normalizer is None else self.normalizer.normalize_obs(obs), deterministic=True)
+        if self.frame_stack > 1:
+            raise ValueError(f"this model acts on its last {self.frame_stack} observations: play each episode with Policy.actor()")
+        action, _ = self.model.predict(self._normalized(obs), deterministic=True)
         return action
+
+    def actor(self) -> Callable[[Any], np.ndarray]:
+        """The deterministic policy for one episode, called with each of its observations in turn
+        (the first is the reset's): :meth:`predict`, or with :attr:`frame_stack` > 1 the model on
+        the last ``frame_stack`` normalised observations, stacked as VecFrameStack stacked them in
+        training (zeros before the episode's first)."""
+        if self.frame_stack == 1:
+            return self.predict
+        frame_space = gym.spaces.Box(
+            low=-np.inf, high=np.inf, shape=(self.observation_space.shape[0] // self.frame_stack,), dtype=self.observation_space.dtype
+        )
+        stack = StackedObservations(1, self.frame_stack, frame_space)
+        started = False
+
+        def act(obs: Any) -> np.ndarray:
+            nonlocal started
+            frame = self._normalized(obs)[None]
+            if started:
+                stacked, _ = stack.update(frame, np.zeros(1, dtype=bool), [{}])
+            else:
+                stacked, started = stack.reset(frame), True
+            action, _ = self.model.predict(stacked[0], deterministic=True)
+            return action
+
+        return act
 
 
 def _size(space: gym.Space) -> Any:
     return space.shape[0] if len(space.shape) == 1 else space.shape
 
 
-def check_spaces(model: BaseAlgorithm, env: gym.Env) -> None:
-    """A ValueError in one line unless ``env``'s observation and action spaces are the model's, e.g.
+def stacked_space(space: gym.Space, frame_stack: int) -> gym.Space:
+    """The observation space a model sees whose run stacked ``frame_stack`` of ``space``'s (as VecFrameStack builds it)."""
+    return space if frame_stack == 1 else StackedObservations(1, frame_stack, space).stacked_observation_space
+
+
+def check_spaces(model: BaseAlgorithm, env: gym.Env, frame_stack: int = 1) -> None:
+    """A ValueError in one line unless ``env``'s observation and action spaces are the model's
+    (``frame_stack`` of the env's observations for a model that stacks them), e.g.
     "the model expects 31 observations, LipmPush-v1 gives 27"."""
     name = env.spec.id if env.spec is not None else type(env.unwrapped).__name__
+    stacked = f" ({frame_stack} stacked)" if frame_stack > 1 else ""
     for what, ours, theirs, phrase in (
-        ("observation", model.observation_space, env.observation_space, "expects {} observations, {} gives {}"),
+        ("observation", model.observation_space, stacked_space(env.observation_space, frame_stack), "expects {} observations, {} gives {}" + stacked),
         ("action", model.action_space, env.action_space, "gives {} actions, {} takes {}"),
     ):
         if ours.shape != theirs.shape:
@@ -478,12 +569,13 @@ def load_policy(
         normalizer.training = False
         normalizer.norm_reward = False
     if env is not None:
-        check_spaces(model, env)
-    return Policy(model=model, normalizer=normalizer)
+        check_spaces(model, env, source.frame_stack)
+    return Policy(model=model, normalizer=normalizer, frame_stack=source.frame_stack)
 
 
 def throughput_fps(config: TrainConfig, rollouts: int = 2, seed: int = 0) -> float:
-    """Env steps per wall second of PPO training (collection and updates) over ``rollouts`` rollouts.
+    """Env steps per wall second of training (collection and updates) over ``rollouts`` rollouts
+    (SAC: of 1024 env steps each, once its updates have begun).
 
     One rollout and update run first, untimed, so process start-up and first-call costs are excluded.
     """
@@ -491,7 +583,7 @@ def throughput_fps(config: TrainConfig, rollouts: int = 2, seed: int = 0) -> flo
     env = build_vec_env(config, seed)
     try:
         model = build_model(config, env, seed, tensorboard_log=None)
-        rollout = config.n_steps * config.n_envs
+        rollout = config.n_steps * config.n_envs if config.algo == "ppo" else max(1024, config.learning_starts)
         model.learn(rollout)
         started = time.perf_counter()
         model.learn(rollouts * rollout, reset_num_timesteps=False)
@@ -503,7 +595,8 @@ def throughput_fps(config: TrainConfig, rollouts: int = 2, seed: int = 0) -> flo
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``lipm-push train`` and ``train/train.py``."""
     parser.add_argument("--env-id", help=f"Gymnasium env id, an entry of the config (default {DEFAULT_ENV_ID})")
-    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG_PATH, help="hyperparameter YAML (default: the package's hyperparams/ppo.yaml)")
+    parser.add_argument("--algo", choices=ALGOS, help="the algorithm (default ppo; with --resume: the run's)")
+    parser.add_argument("--config", type=Path, help="hyperparameter YAML (default: the package's hyperparams/<algo>.yaml)")
     parser.add_argument("--out", type=Path, required=True, help="output directory of the run, e.g. runs/NAME")
     parser.add_argument("--seed", type=int, help="seed of torch, numpy and the envs (default 0; with --resume: the run's)")
     parser.add_argument("--timesteps", type=int, help="override n_timesteps (with --resume: the new total)")
@@ -515,7 +608,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--resume", action="store_true", help="continue the run in --out from its latest checkpoint, with the config it recorded"
     )
-    parser.add_argument("--quick", action="store_true", help=f"a tiny run for tests: {QUICK_SETTINGS} (no --timesteps)")
+    parser.add_argument(
+        "--quick", action="store_true", help=f"a tiny run for tests: PPO {QUICK_SETTINGS}, SAC {QUICK_SAC_SETTINGS} (no --timesteps)"
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -535,10 +630,13 @@ def run(args: argparse.Namespace) -> int:
             seed = seed if args.seed is None else args.seed
             if args.env_id not in (None, config.env_id):
                 raise ValueError(f"the run in {args.out} trains {config.env_id}, not {args.env_id}")
+            if args.algo not in (None, config.algo):
+                raise ValueError(f"the run in {args.out} trains with {config.algo}, not {args.algo}")
         else:
             if args.quick and args.timesteps is not None:
                 raise ValueError("--quick sets its own timesteps: drop --timesteps")
-            config = load_config(args.config, args.env_id or DEFAULT_ENV_ID, **overrides)
+            algo = args.algo or "ppo"
+            config = load_config(args.config or DEFAULT_CONFIG_PATHS[algo], args.env_id or DEFAULT_ENV_ID, algo, **overrides)
             seed = 0 if args.seed is None else args.seed
         result = train(config, args.out, seed, resume=args.resume, quick=args.quick, progress=not args.no_progress)
     except ValueError as error:
