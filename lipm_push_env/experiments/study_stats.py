@@ -62,15 +62,27 @@ def rliable_statistics(matrices: Mapping[str, np.ndarray], reps: int = 2000, see
         "tasks": "obstacle kinds",
     }
     if "residual" in matrices:
-        pairs = {f"residual,{other}": (matrices["residual"], matrices[other]) for other in matrices if other != "residual"}
-        poi_points, poi_intervals = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=reps)
-        result["probability_of_improvement"] = {
-            pair.split(",")[1]: {
-                "value": float(np.ravel(poi_points[pair])[0]), "ci": [float(v) for v in np.ravel(poi_intervals[pair])[:2]],
-            }
-            for pair in pairs
-        }
+        result["probability_of_improvement"] = probability_of_improvement(matrices, "residual", reps, seed=None)
     return result
+
+
+def probability_of_improvement(
+    matrices: Mapping[str, np.ndarray], method: str, reps: int = 2000, seed: int | None = 0
+) -> dict[str, Any]:
+    """rliable's probability that ``method`` scores above each other method of ``matrices`` on a
+    task drawn at random (ties count half), with its stratified-bootstrap 95% interval: {other: {value, ci}}.
+    ``seed`` seeds numpy's global generator, which rliable draws from; None: as it stands."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    if seed is not None:
+        np.random.seed(seed)
+    pairs = {f"{method},{other}": (matrices[method], matrices[other]) for other in matrices if other != method}
+    points, intervals = rly.get_interval_estimates(pairs, metrics.probability_of_improvement, reps=reps)
+    return {
+        pair.split(",", 1)[1]: {"value": float(np.ravel(points[pair])[0]), "ci": [float(v) for v in np.ravel(intervals[pair])[:2]]}
+        for pair in pairs
+    }
 
 
 def median_seed(runs: Sequence[Mapping[str, Any]], method: str = "residual") -> Mapping[str, Any]:
