@@ -216,12 +216,15 @@ def checkpoints(run_dir: Path) -> list[tuple[int, Path, Path]]:
     return [(c.timesteps, c.model_path, c.vecnormalize_path) for c in saved(run_dir / CHECKPOINT_DIR)]
 
 
-def _policy_dir(where: Path, model: Path, stats: Path) -> Path:
-    """A model directory (model.zip, vecnormalize.pkl) over a checkpoint's files, as links."""
-    from .training import MODEL_FILE, VECNORMALIZE_FILE
+def _policy_dir(where: Path, model: Path, stats: Path, record: Path | None = None) -> Path:
+    """A model directory (model.zip, vecnormalize.pkl and the run's ``record``, its run.json) over a
+    checkpoint's files, as links. The record is what tells a model that stacks observations
+    (``memory``'s frame_stack) from one that does not."""
+    from .training import MODEL_FILE, RUN_FILE, VECNORMALIZE_FILE
 
     where.mkdir(parents=True, exist_ok=True)
-    for link, target in ((where / MODEL_FILE, model), (where / VECNORMALIZE_FILE, stats)):
+    links = ((where / MODEL_FILE, model), (where / VECNORMALIZE_FILE, stats), *(((where / RUN_FILE, record),) if record else ()))
+    for link, target in links:
         if not link.exists():
             link.symlink_to(os.path.relpath(target, where))
     return where
@@ -271,7 +274,7 @@ def run_one(config: StudyConfig, spec: RunSpec, out_dir: str | os.PathLike, comm
     curve = []
     for steps, model, stats in checkpoints(run_dir):
         where = run_dir / "curve" / str(steps)
-        results = _evaluate(config, spec.method, _policy_dir(where / "policy", model, stats), validation, VALIDATION_SEED_BASE, where)
+        results = _evaluate(config, spec.method, _policy_dir(where / "policy", model, stats, record_path), validation, VALIDATION_SEED_BASE, where)
         curve.append({"steps": steps, **_rates(results)})
     final = _evaluate(config, spec.method, run_dir, evaluation_set(config), EVAL_SEED_BASE, run_dir / "final")
     record = json.loads(record_path.read_text(encoding="utf-8"))
