@@ -23,19 +23,21 @@ import yaml
 if importlib.util.find_spec("rl_zoo3") is None:
     pytest.skip("rl-zoo3 is not installed (pip install '.[zoo]' or '.[dev]')", allow_module_level=True)
 
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC
 
 from lipm_push_env import cli
 from lipm_push_env.experiments import training
-from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, PPO_ARGS, TrainConfig, load_config
+from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATH, DEFAULT_CONFIG_PATHS, PPO_ARGS, TrainConfig, load_config
 
 with DEFAULT_CONFIG_PATH.open() as _stream:
     ENV_IDS = sorted(yaml.safe_load(_stream))
+with DEFAULT_CONFIG_PATHS["sac"].open() as _stream:
+    SAC_ENV_IDS = sorted(yaml.safe_load(_stream))
 ZOO_RECORD = "zoo.json"
 
 
-def zoo_models(config_path: Path, out: Path) -> None:
-    """rl-zoo3's model of every entry of ``config_path``, seed 0, as its training starts (the entry's
+def zoo_models(config_path: Path, out: Path, algo: str = "ppo") -> None:
+    """rl-zoo3's ``algo`` model of every entry of ``config_path``, seed 0, as its training starts (the entry's
     callbacks have had their start-of-training call), saved as ``out/<env id>.zip``; what rl-zoo3
     made of the rest of the entry in ``out/zoo.json``."""
     from rl_zoo3.exp_manager import ExperimentManager
@@ -43,9 +45,11 @@ def zoo_models(config_path: Path, out: Path) -> None:
 
     torch.set_num_threads(training.TORCH_THREADS)
     record = {}
-    for env_id in ENV_IDS:
+    with config_path.open() as stream:
+        env_ids = sorted(yaml.safe_load(stream))
+    for env_id in env_ids:
         manager = ExperimentManager(
-            argparse.Namespace(), "ppo", env_id, str(out / "logs"), eval_freq=-1, seed=0, verbose=0, device="cpu", config=str(config_path)
+            argparse.Namespace(), algo, env_id, str(out / "logs"), eval_freq=-1, seed=0, verbose=0, device="cpu", config=str(config_path)
         )
         model, _ = manager.setup_experiment()
         callbacks = CallbackList(manager.callbacks)
@@ -56,9 +60,9 @@ def zoo_models(config_path: Path, out: Path) -> None:
         record[env_id] = {
             "n_timesteps": manager.n_timesteps,
             "env_kwargs": manager.env_kwargs,
-            "norm_obs": normalizer.norm_obs,
-            "norm_reward": normalizer.norm_reward,
-            "normalize_gamma": normalizer.gamma,
+            "norm_obs": normalizer is not None and normalizer.norm_obs,
+            "norm_reward": normalizer is not None and normalizer.norm_reward,
+            "normalize_gamma": normalizer.gamma if normalizer is not None else None,
             "callback": [f"{type(c).__module__}.{type(c).__qualname__}" for c in manager.callbacks],
         }
         model.env.close()
@@ -70,7 +74,7 @@ def run(command: list[str], cwd: Path) -> None:
     assert result.returncode == 0, f"{command} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}"
 
 
-def fresh_model(config: TrainConfig) -> PPO:
+def fresh_model(config: TrainConfig):
     """``lipm-push train``'s model before its first step, seed 0, on the thread count of training
     (orthogonal initialisation rounds differently on more threads)."""
     torch.set_num_threads(training.TORCH_THREADS)
@@ -122,6 +126,32 @@ def test_rl_zoo3_builds_the_model_lipm_push_train_builds_from_every_entry(zoo_bu
     }
 
 
+@pytest.fixture(scope="module")
+def zoo_built_sac(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("zoo_sac_models")
+    run([sys.executable, __file__, str(DEFAULT_CONFIG_PATHS["sac"]), str(out), "sac"], cwd=out)
+    return out
+
+
+@pytest.mark.parametrize("env_id", SAC_ENV_IDS)
+def test_rl_zoo3_builds_the_sac_model_lipm_push_train_builds_from_every_entry(zoo_built_sac, env_id):
+    config = load_config(DEFAULT_CONFIG_PATHS["sac"], env_id, "sac")
+    zoo = SAC.load(zoo_built_sac / f"{env_id}.zip", device="cpu")
+    ours = fresh_model(config)
+    # Same weights, the actor's mean layer zeroed by the entry's callback in both (and its log-std
+    # layer set where the entry gives log_std), the same hyperparameters.
+    assert_same_policy(zoo, ours)
+    np.testing.assert_array_equal(zoo.policy.actor.mu.weight.detach().numpy(), 0.0)
+    if config.action_log_std:
+        np.testing.assert_allclose(zoo.policy.actor.log_std.bias.detach().numpy(), config.action_log_std, rtol=1e-6)
+    for name in ("buffer_size", "learning_starts", "batch_size", "tau", "gamma", "gradient_steps"):
+        assert getattr(zoo, name) == getattr(ours, name) == getattr(config, name), name
+    assert zoo.train_freq == ours.train_freq and zoo.lr_schedule(1.0) == ours.lr_schedule(1.0)
+    assert zoo.ent_coef == ours.ent_coef == config.ent_coef
+    record = json.loads((zoo_built_sac / ZOO_RECORD).read_text())[env_id]
+    assert (record["n_timesteps"], record["norm_obs"], record["callback"]) == (config.n_timesteps, config.normalize_obs, list(config.callback))
+
+
 MODULE = "lipm_push_env.hyperparams"
 """The packaged hyperparameters as rl-zoo3's ``-conf`` takes a module: no path into a checkout."""
 
@@ -163,4 +193,4 @@ def test_rl_zoo3_trains_the_task_versions_from_the_packaged_file_and_eval_reads_
 
 
 if __name__ == "__main__":
-    zoo_models(Path(sys.argv[1]), Path(sys.argv[2]))
+    zoo_models(Path(sys.argv[1]), Path(sys.argv[2]), *sys.argv[3:4])
