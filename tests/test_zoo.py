@@ -1,5 +1,6 @@
 """rl-baselines3-zoo as a second client of the packaged hyperparameters: it builds the same PPO model
-as ``lipm-push train`` from every entry, and trains LipmPush-v1 and -v2 from the file as is.
+as ``lipm-push train`` from every entry (and the same SAC model from every entry of ``sac.yaml``), and
+trains LipmPush-v1, -v2 and -v3 from the file as is.
 
 rl-zoo3 patches Gymnasium's TimeLimit when imported, so it runs in subprocesses only, never in the
 test process: this file's ``__main__`` builds rl-zoo3's models, ``python -m rl_zoo3.train`` trains.
@@ -160,7 +161,10 @@ def test_the_hyperparameter_module_is_the_packaged_file_as_zoo_reads_it():
     assert importlib.import_module(MODULE).hyperparams == yaml.safe_load(DEFAULT_CONFIG_PATH.read_text(encoding="utf-8"))
 
 
-@pytest.mark.parametrize(("env_id", "conf"), [("LipmPush-v1", str(DEFAULT_CONFIG_PATH)), ("LipmPush-v2", str(DEFAULT_CONFIG_PATH)), ("LipmPush-v2", MODULE)])
+@pytest.mark.parametrize(
+    ("env_id", "conf"),
+    [("LipmPush-v1", str(DEFAULT_CONFIG_PATH)), ("LipmPush-v2", str(DEFAULT_CONFIG_PATH)), ("LipmPush-v2", MODULE), ("LipmPush-v3", MODULE)],
+)
 def test_rl_zoo3_trains_the_task_versions_from_the_packaged_file_and_eval_reads_the_run(tmp_path, env_id, conf):
     config = load_config(DEFAULT_CONFIG_PATH, env_id)
     rollout = config.n_steps * config.n_envs
@@ -187,7 +191,8 @@ def test_rl_zoo3_trains_the_task_versions_from_the_packaged_file_and_eval_reads_
     assert np.abs(final.policy.action_net.weight.detach().numpy()).max() > 0
     # lipm-push eval takes the run folder as zoo left it: the final model, its statistics, the env id of args.yml.
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--model-dir", str(run_dir), "--policies", "residual", "--episodes", "4", "--workers", "1",
+    kinds = 8 if env_id == "LipmPush-v3" else 4  # an evaluation plays every obstacle kind at least once
+    assert cli.main(["eval", "--model-dir", str(run_dir), "--policies", "residual", "--episodes", str(kinds), "--workers", "1",
                      "--examples", "0", "--no-progress", "--out-dir", str(out)]) == 0
     assert json.loads((out / "policies.json").read_text())["residual"].startswith(f"{env_id} residual ")
 
