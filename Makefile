@@ -12,8 +12,8 @@ $(VENV)/.installed-dev: pyproject.toml scripts/setup-venv.sh
 setup: $(VENV)/.installed-dev
 
 run: setup
+	$(PY) -m lipm_push_env.cli eval --env-id LipmPush-v3 --out-dir runs/eval-v3
 	$(PY) -m lipm_push_env.cli eval --env-id LipmPush-v2 --out-dir runs/eval-v2
-	$(PY) -m lipm_push_env.cli eval --env-id LipmPush-v1 --out-dir runs/eval-v1
 
 test: setup
 	$(PY) -m ruff check --select F,E9 lipm_push_env tests eval train scripts

@@ -18,7 +18,7 @@ import pytest
 
 import lipm_push_env
 from lipm_push_env.envs.outcomes import is_safe
-from lipm_push_env.envs.scenarios import V2_KINDS
+from lipm_push_env.envs.scenarios import OBSTACLE_KINDS, V2_KINDS
 from lipm_push_env.experiments import paired
 from lipm_push_env.experiments.stats import wilson_interval
 
@@ -94,28 +94,39 @@ def test_the_readme_example_runs_and_prints_what_it_says():
     assert result.stdout.strip() == promised
 
 
+HEADLINE_LABELS = {
+    "analytic": "analytic (the paper's controller, made robust)", "residual": "residual (shipped PPO policy)",
+    "constant": "constant (the best constant action)", "tuned": "tuned (the best tuned controller)",
+    "identify": "identify (online identification)", "identify_excite": "identify_excite (identification, the speed excited)",
+    "oracle": "oracle (told the obstacle's class)", "privileged": "privileged (told the demand)", "no_arm": "no arm force",
+}
+"""The README headline table's label of each policy of ``make run``'s v3 evaluation."""
+
+
+def headline_row(episodes: list[dict[str, str]], policy: str) -> str:
+    """The README headline table's row of ``policy``, from the evaluation's episode rows."""
+    rows = [e for e in episodes if e["policy"] == policy]
+    n, wins = len(rows), sum(e["is_success"] == "True" for e in rows)
+    safe = sum(is_safe(e["outcome"]) for e in rows)
+    (low, high), (safe_low, safe_high) = wilson_interval(wins, n), wilson_interval(safe, n)
+    of_kind = {k: [e for e in rows if e["obstacle_kind"] == k] for k in OBSTACLE_KINDS}
+    by_kind = [f"{sum(e['is_success'] == 'True' for e in of_kind[k])}/{len(of_kind[k])}" for k in OBSTACLE_KINDS]
+    cells = [HEADLINE_LABELS[policy], f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
+             f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
+    return "| " + " | ".join(cells) + " |"
+
+
 def test_the_readme_headline_table_is_the_committed_evaluation():
-    """Each row of the README's headline table, recomputed from the committed episodes of v2's
-    evaluation set (every policy on the same 400 scenarios), and every policy of that evaluation
-    in the table: it is what ``make run`` reports."""
-    with open(ROOT / "results" / "v2-evaluation" / "episodes.csv", newline="", encoding="utf-8") as handle:
+    """Each row of the README's headline table, recomputed from the committed episodes of the main
+    job's v3 evaluation (every policy on the same 400 scenarios), and every policy of that
+    evaluation in the table: it is what ``make run`` reports."""
+    with open(ROOT / "results" / "v3-evaluation-shipped" / "episodes.csv", newline="", encoding="utf-8") as handle:
         episodes = list(csv.DictReader(handle))
-    labels = {"analytic": "analytic (the paper's controller, made robust)", "residual": "residual (shipped PPO policy)",
-              "constant": "constant (the best constant action)", "tuned": "tuned (the best tuned controller)",
-              "identify": "identify (online identification)", "oracle": "oracle (told the obstacle's class)",
-              "no_arm": "no arm force"}
-    assert {e["policy"] for e in episodes} == set(labels)
+    assert {e["policy"] for e in episodes} == set(HEADLINE_LABELS)
     table = README[README.index("## Headline result"):README.index("## Training")]
-    for policy, label in labels.items():
-        rows = [e for e in episodes if e["policy"] == policy]
-        n, wins = len(rows), sum(e["is_success"] == "True" for e in rows)
-        safe = sum(is_safe(e["outcome"]) for e in rows)
-        (low, high), (safe_low, safe_high) = wilson_interval(wins, n), wilson_interval(safe, n)
-        of_kind = {k: [e for e in rows if e["obstacle_kind"] == k] for k in V2_KINDS}
-        by_kind = [f"{sum(e['is_success'] == 'True' for e in of_kind[k])}/{len(of_kind[k])}" for k in V2_KINDS]
-        cells = [label, f"{100 * wins / n:.1f}% ({wins}/{n})", f"[{100 * low:.1f}%, {100 * high:.1f}%]",
-                 f"{100 * safe / n:.1f}%", f"[{100 * safe_low:.1f}%, {100 * safe_high:.1f}%]", *by_kind]
-        assert "| " + " | ".join(cells) + " |" in table, (policy, cells)
+    for policy in HEADLINE_LABELS:
+        row = headline_row(episodes, policy)
+        assert row in table, (policy, row)
 
 
 def test_make_run_evaluates_the_newest_version_with_a_shipped_residual_first():

@@ -284,7 +284,9 @@ def _trajectory(periods: list, env: LipmPushEnv) -> dict[str, np.ndarray]:
 
 # -- the ``lipm-push eval`` command -------------------------------------------------------------
 
-SHIPPED_POLICIES = {ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1", ENV_ID_V2: "policies/residual-v2"}
+SHIPPED_POLICIES = {
+    ENV_ID: "policies/residual", ENV_ID_V1: "policies/residual-v1", ENV_ID_V2: "policies/residual-v2", ENV_ID_V3: "policies/residual-v3",
+}
 """The trained residual policy shipped inside the package for each env id (model.zip,
 vecnormalize.pkl, run.json), each with its README: how it was made and what it does."""
 DEFAULT_EPISODES = {ENV_ID: 300, ENV_ID_V1: 400, ENV_ID_V2: 400, ENV_ID_V3: 400}

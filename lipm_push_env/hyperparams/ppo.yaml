@@ -70,8 +70,11 @@ LipmPush-v2:
     - lipm_push_env.experiments.training.ZeroInitActionHead:
         log_std: [-2.3, -4.6, -0.7, -2.3]
 
-# v3: v2's entry as it stands, untuned for v3 (its action is v2's four entries); issue-level
-# studies on v3 replace it with what they measure.
+# v3: v2's entry as it stands (its action is v2's four entries). Five seeds on v3's evaluation set
+# reached 87.5-91.5% (mean 90.0%; the best fixed rule 88.5%, the analytic controller 80.2%;
+# results/v3-study); the validation success is 0.87-0.96 from the first checkpoint (51k steps) on.
+# The same entry with frame_stack: 8 (the study's memory learner) reached 84.5-86.8% on two seeds.
+# The shipped v3 residual is this entry's median seed.
 LipmPush-v3:
   <<: *lipm_push
   n_timesteps: 400000
