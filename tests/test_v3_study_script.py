@@ -89,3 +89,27 @@ def test_an_empty_folder_says_what_it_needs(tmp_path):
     script = load_script("scripts/v3_study.py")
     with pytest.raises(SystemExit, match="no finished run"):
         script.main([str(tmp_path), "--reps", "20"])
+
+
+def test_the_committed_study_gives_the_page_s_figures(tmp_path):
+    """docs/v3.md's study table, recomputed from results/v3-study's committed episodes."""
+    from pathlib import Path
+
+    script = load_script("scripts/v3_study.py")
+    root = Path(__file__).resolve().parents[1]
+    summary = tmp_path / "summary.json"
+    assert script.main([str(root / "results" / "v3-study"), "--reps", "200", "--json", str(summary)]) == 0
+    figures = json.loads(summary.read_text(encoding="utf-8"))
+    residual = figures["learners"]["residual"]
+    page = (root / "docs" / "v3.md").read_text(encoding="utf-8")
+    study = " ".join(page[page.index("## Learning on v3"):page.index("## What is left")].split())
+    seeds = ", ".join(f"{100 * residual['seeds'][s]['success']:.1f}" for s in sorted(residual["seeds"]))
+    mean = residual["success"]
+    assert f"| 5 | {seeds}% | **{100 * mean['mean']:.1f}% [{100 * mean['low']:.1f}%, {100 * mean['high']:.1f}%]** |" in study
+    assert f"| {100 * residual['safe']:.1f}% |" in study
+    for seed in sorted(residual["seeds"]):
+        paired = residual["seeds"][seed]["vs_best_fixed"]
+        assert f"{paired['wins']} / {paired['losses']} (" in study, (seed, paired)
+    assert residual["median_seed"] == 0 and "seed 0" in study
+    assert figures["baselines"]["identify_excite"]["success"] == 0.885 == max(
+        figures["baselines"][p]["success"] for p in ("analytic", "constant", "tuned", "identify", "identify_excite"))
