@@ -18,7 +18,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "train": ("lipm_push_env.experiments.training", f"PPO training of the residual agent on {NEWEST_ENV_ID} (or --env-id; hyperparameters from lipm_push_env/hyperparams/ppo.yaml)"),
     "bench": ("lipm_push_env.experiments.benchmark", f"speed of {NEWEST_ENV_ID} (or --env-id): env steps/s, real-time factor, env.step vs raw mj_step, profile"),
     "eval": ("lipm_push_env.experiments.episodes", f"the baselines and the shipped policies (analytic, residual, no-arm, constant; v2 adds tuned, identify, oracle), or any stable-baselines3 model, on a seeded scenario set of {NEWEST_ENV_ID} (or --env-id): HTML/Markdown report"),
-    "study": ("lipm_push_env.experiments.study", "residual vs direct PPO vs the baselines over seeds (v1, or --env-id): learning curves, rliable statistics, report"),
+    "study": ("lipm_push_env.experiments.study", "learned methods (residual, direct, memory, sac) vs the baselines over seeds (v1, or --env-id): learning curves, rliable statistics, report"),
     "robustness": ("lipm_push_env.experiments.robustness", "one perturbation at a time (mass, delay, force noise and bias, friction, board stiffness) for any policy: table and figure"),
     "constant": ("lipm_push_env.experiments.constant", "grid search of the best constant action on training seeds: the baseline a learned policy must beat"),
     "tune": ("lipm_push_env.experiments.tuning", "Optuna search on training seeds of the best constant action or the best tuned controller (v2's constant and tuned baselines)"),

@@ -114,7 +114,7 @@ def write_study_report(out: Path, config, runs: Sequence[Mapping[str, Any]], sum
     kinds = list(next(iter(baselines.values()))["success_by_kind"])
     n = config.eval_episodes
     lines = [
-        f"# {config.env_id}: residual vs direct PPO vs baselines",
+        f"# {config.env_id}: {' vs '.join(config.methods)} vs the baselines",
         "",
         f"Runs: {', '.join(config.methods)} x seeds {list(config.seeds)} x {len(config.hyperparameters)} hyperparameter point(s), "
         f"{config.timesteps} env steps each, a checkpoint every {config.checkpoint_freq}. Learning curves on a validation set of "
