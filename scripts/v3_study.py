@@ -35,16 +35,11 @@ LEARNERS = ("residual", "memory", "sac", "direct")
 PRIVILEGED = ("oracle", "privileged")
 
 
-def read_store(path: Path) -> dict[int, dict]:
-    """scenario id -> episode record of an ``episodes.jsonl`` store holding one policy's episodes."""
-    records = [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
-    return {r["scenario_id"]: r for r in records}
-
-
-def read_baselines(folder: Path) -> dict[str, dict[int, dict]]:
-    """policy -> scenario id -> episode record of a study's ``baselines/evaluation`` store."""
+def read_store(path: Path) -> dict[str, dict[int, dict]]:
+    """policy -> scenario id -> episode record of an ``episodes.jsonl`` store (a study's
+    ``baselines/evaluation``, or a run's ``final``, which holds one policy's)."""
     by_policy: dict[str, dict[int, dict]] = {}
-    for line in (folder / "episodes.jsonl").read_text(encoding="utf-8").splitlines():
+    for line in path.read_text(encoding="utf-8").splitlines():
         if line.strip():
             record = json.loads(line)
             by_policy.setdefault(record["policy"], {})[record["scenario_id"]] = record
@@ -64,7 +59,8 @@ def read_runs(study_dir: Path) -> dict[str, list[dict]]:
             store = done.parent / "final" / "episodes.jsonl"
             if not store.is_file():
                 raise SystemExit(f"{done.parent} has no final/episodes.jsonl: run its study again to evaluate it")
-            runs.append({**record, "episodes": read_store(store)})
+            (episodes,) = read_store(store).values()
+            runs.append({**record, "episodes": episodes})
         if runs:
             learners[learner] = sorted(runs, key=lambda r: r["seed"])
     return learners
@@ -114,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     learners = read_runs(args.study_dir)
     if not learners:
         raise SystemExit(f"{args.study_dir} holds no finished run of {', '.join(LEARNERS)}")
-    baselines = read_baselines(args.study_dir / next(iter(learners)) / "baselines" / "evaluation")
+    baselines = read_store(args.study_dir / next(iter(learners)) / "baselines" / "evaluation" / "episodes.jsonl")
     for name in (args.best_fixed, "analytic"):
         if name not in baselines:
             raise SystemExit(f"the baselines hold no {name!r} (they hold {sorted(baselines)})")

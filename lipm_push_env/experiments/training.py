@@ -86,6 +86,12 @@ def checkpoint_prefix(algo: str) -> str:
     """The name a run of ``algo`` gives its checkpoints: ``<prefix>_<N>_steps.zip``."""
     return algo
 
+
+def replay_buffer_path(checkpoint_dir: Path | str, prefix: str, timesteps: int | str) -> Path:
+    """Where an off-policy run keeps the replay buffer of its checkpoint at ``timesteps`` (SB3's
+    CheckpointCallback name: ``<prefix>_replay_buffer_<N>_steps.pkl``)."""
+    return Path(checkpoint_dir) / f"{prefix}_{REPLAY_BUFFER}_{timesteps}_steps.pkl"
+
 TORCH_THREADS = 1
 """One torch thread: with small MLPs on 2 cores, more threads only add contention (measured)."""
 
@@ -255,8 +261,9 @@ class RolloutCheckpoint(CheckpointCallback):
         self.model.get_vec_normalize_env().save(self._checkpoint_path("vecnormalize_", extension="pkl"))
         if hasattr(self.model, "replay_buffer"):
             # An off-policy run resumes from its buffer too: the latest only (400k v3 transitions are ~0.1 GB).
-            stale = list(Path(self.save_path).glob(f"{self.name_prefix}_{REPLAY_BUFFER}_*_steps.pkl"))
-            self.model.save_replay_buffer(self._checkpoint_path(f"{REPLAY_BUFFER}_", extension="pkl"))
+            latest = replay_buffer_path(self.save_path, self.name_prefix, self.num_timesteps)
+            stale = [path for path in latest.parent.glob(replay_buffer_path("", self.name_prefix, "*").name) if path != latest]
+            self.model.save_replay_buffer(latest)
             for path in stale:
                 path.unlink()
         self.last_saved = self.num_timesteps
@@ -429,8 +436,8 @@ def train(
         else:
             model = algorithm_class(config.algo).load(checkpoint.model_path, env=env, device="cpu", tensorboard_log=str(tensorboard_dir))
             model.set_random_seed(segment_seed)
-            buffer = checkpoint_dir / f"{prefix}_{REPLAY_BUFFER}_{checkpoint.timesteps}_steps.pkl"
             if hasattr(model, "replay_buffer"):
+                buffer = replay_buffer_path(checkpoint_dir, prefix, checkpoint.timesteps)
                 segment["replay_buffer_restored"] = buffer.is_file()  # False: the run goes on from an empty buffer
                 if buffer.is_file():
                     model.load_replay_buffer(buffer)
