@@ -282,7 +282,7 @@ def test_an_unknown_algorithm_is_an_error():
 
 def test_the_shipped_sac_file_loads_its_entries():
     v3 = SAC_CONFIG
-    assert (v3.algo, v3.n_envs, v3.n_timesteps, v3.buffer_size, v3.learning_starts, v3.batch_size) == ("sac", 2, 400_000, 400_000, 256, 256)
+    assert (v3.algo, v3.n_envs, v3.n_timesteps, v3.buffer_size, v3.learning_starts, v3.batch_size) == ("sac", 2, 200_000, 200_000, 256, 256)
     assert (v3.tau, v3.gamma, v3.train_freq, v3.gradient_steps, v3.ent_coef) == (0.005, 0.99, 1, 1, "auto_0.1")
     assert (v3.net_arch_pi, v3.net_arch_vf, v3.activation_fn) == ((64, 64), (64, 64), "nn.Tanh")
     assert v3.callback == (ZERO_INIT_ACTION_HEAD,) and v3.action_log_std == SAC_LOG_STD
@@ -300,7 +300,7 @@ def test_sacs_policy_and_algorithm_kwargs():
     ppo = load_config(DEFAULT_CONFIG_PATH, ENV_ID).policy_kwargs()
     assert set(ppo["net_arch"]) == {"pi", "vf"} and "ortho_init" in ppo
     algo = SAC_CONFIG.algo_kwargs()
-    assert algo["buffer_size"] == 400_000 and algo["ent_coef"] == "auto_0.1"
+    assert algo["buffer_size"] == 200_000 and algo["ent_coef"] == "auto_0.1"
     assert not {"n_steps", "n_epochs", "clip_range", "gae_lambda", "vf_coef"} & set(algo)
     assert SAC_QUICK.n_steps == SAC_CONFIG.n_steps  # quick changes SAC's settings, not PPO's
     assert {key: getattr(SAC_QUICK, key) for key in QUICK_SAC_SETTINGS} == QUICK_SAC_SETTINGS

@@ -8,7 +8,9 @@
 # stable-baselines3's SAC default.
 
 # v3, the off-policy learner of its study: the residual agent of ppo.yaml's v3 entry (the same
-# networks' widths, VecNormalize, two envs, 400k steps) learnt by SAC. ZeroInitActionHead zeroes the
+# networks' widths, VecNormalize, two envs) learnt by SAC, on the same wall-clock budget: SAC's
+# update after every env step makes a step about twice PPO's cost here, so 200k SAC steps take the
+# time of PPO's 400k (~27 min with two runs on the 2 cores). ZeroInitActionHead zeroes the
 # actor's mean layer (the untrained policy's action is tanh(0) = 0, the analytic controller) and
 # starts each entry's std (before the squashing) at ppo.yaml's v3 values, state-independent at first.
 # learning_starts is one batch: before it SAC plays uniformly random actions, which on a residual
@@ -16,10 +18,10 @@
 # about where those four stds put it).
 LipmPush-v3:
   n_envs: 2
-  n_timesteps: 400000
+  n_timesteps: 200000
   policy: MlpPolicy
   learning_rate: 3.0e-4
-  buffer_size: 400000
+  buffer_size: 200000
   learning_starts: 256
   batch_size: 256
   tau: 0.005
