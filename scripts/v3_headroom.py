@@ -16,21 +16,13 @@ import collections
 import json
 from pathlib import Path
 
+from lipm_push_env.experiments.evaluation import episode_records
 from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
 FIXED = ("analytic", "constant", "tuned", "identify", "identify_excite", "no_arm")
 """The rules a robot could run: neither learned nor told anything it cannot sense."""
 PRIVILEGED = ("oracle", "privileged")
 """The policies told the obstacle's class or demand."""
-
-
-def load(folder: Path) -> dict[str, dict[int, dict]]:
-    """policy -> scenario id -> its episode record."""
-    episodes: dict[str, dict[int, dict]] = collections.defaultdict(dict)
-    for line in (folder / "episodes.jsonl").read_text(encoding="utf-8").splitlines():
-        record = json.loads(line)
-        episodes[record["policy"]][record["scenario_id"]] = record
-    return episodes
 
 
 def rate(successes: int, n: int) -> str:
@@ -43,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("eval_dir", type=Path)
     parser.add_argument("--audit", type=Path, default=None)
     args = parser.parse_args(argv)
-    episodes = load(args.eval_dir)
+    episodes = episode_records(args.eval_dir)
     ids = sorted(next(iter(episodes.values())))
     wins = {p: sum(r["is_success"] for r in episodes[p].values()) for p in episodes}
     print("| policy | kind of rule | success [95% Wilson] | safe |")

@@ -27,23 +27,13 @@ import numpy as np
 
 from lipm_push_env.envs.outcomes import is_safe
 from lipm_push_env.envs.scenarios import OBSTACLE_KINDS
+from lipm_push_env.experiments.evaluation import episode_records
 from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 from lipm_push_env.experiments.study_stats import interval_over_seeds, median_seed, probability_of_improvement, rliable_statistics
 
 LEARNERS = ("residual", "memory", "sac", "direct")
 """The study's learners, in the order the tables list them."""
 PRIVILEGED = ("oracle", "privileged")
-
-
-def read_store(path: Path) -> dict[str, dict[int, dict]]:
-    """policy -> scenario id -> episode record of an ``episodes.jsonl`` store (a study's
-    ``baselines/evaluation``, or a run's ``final``, which holds one policy's)."""
-    by_policy: dict[str, dict[int, dict]] = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if line.strip():
-            record = json.loads(line)
-            by_policy.setdefault(record["policy"], {})[record["scenario_id"]] = record
-    return by_policy
 
 
 def read_runs(study_dir: Path) -> dict[str, list[dict]]:
@@ -56,10 +46,9 @@ def read_runs(study_dir: Path) -> dict[str, list[dict]]:
         runs = []
         for done in sorted((folder / "runs").glob("*/done.json")):
             record = json.loads(done.read_text(encoding="utf-8"))
-            store = done.parent / "final" / "episodes.jsonl"
-            if not store.is_file():
+            if not (done.parent / "final" / "episodes.jsonl").is_file():
                 raise SystemExit(f"{done.parent} has no final/episodes.jsonl: run its study again to evaluate it")
-            (episodes,) = read_store(store).values()
+            (episodes,) = episode_records(done.parent / "final").values()
             runs.append({**record, "episodes": episodes})
         if runs:
             learners[learner] = sorted(runs, key=lambda r: r["seed"])
@@ -110,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     learners = read_runs(args.study_dir)
     if not learners:
         raise SystemExit(f"{args.study_dir} holds no finished run of {', '.join(LEARNERS)}")
-    baselines = read_store(args.study_dir / next(iter(learners)) / "baselines" / "evaluation" / "episodes.jsonl")
+    baselines = episode_records(args.study_dir / next(iter(learners)) / "baselines" / "evaluation")
     for name in (args.best_fixed, "analytic"):
         if name not in baselines:
             raise SystemExit(f"the baselines hold no {name!r} (they hold {sorted(baselines)})")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from synthetic_episodes import synthetic_episode
 
-from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, load_results, make_scenario_set, run_evaluation
+from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, episode_records, load_results, make_scenario_set, run_evaluation
 from lipm_push_env.envs.scenarios import ScenarioRanges
 from lipm_push_env.experiments.results import EpisodeResult
 from lipm_push_env.envs.scenarios import V2_KINDS, Scenario
@@ -109,6 +109,24 @@ def test_run_stores_every_episode_with_paired_seeds_and_example_trajectories(tmp
     loaded = load_results(tmp_path)
     assert sorted(loaded, key=lambda r: (r.scenario_id, r.policy)) == results
     np.testing.assert_array_equal(loaded[0].trajectory["base_x_m"], results[0].trajectory["base_x_m"])
+
+
+def test_episode_records_read_a_store_by_policy_and_scenario_without_touching_it(tmp_path, scenarios):
+    results = run_evaluation(synthetic_episode, POLICIES, scenarios, tmp_path, progress=False)
+    store = tmp_path / "episodes.jsonl"
+    store.write_text(store.read_text() + '{"policy": "analytic", "scen', encoding="utf-8")  # an interrupted write
+    before = store.read_bytes()
+    records = episode_records(tmp_path)
+    assert store.read_bytes() == before  # read only: the unfinished line stays for the resumed run to cut
+    assert sorted(records) == sorted(POLICIES) and all(sorted(records[p]) == list(range(12)) for p in POLICIES)
+    for result in results:
+        record = records[result.policy][result.scenario_id]
+        assert (record["outcome"], record["is_success"], record["seed"]) == (result.outcome, result.is_success, result.seed)
+    with pytest.raises(FileNotFoundError, match="no episode store"):
+        episode_records(tmp_path / "elsewhere")
+    store.write_text(before.decode().replace('"policy"', "policy", 1), encoding="utf-8")
+    with pytest.raises(ValueError, match="line 1 is not a JSON record"):
+        episode_records(tmp_path)
 
 
 def test_an_interrupted_run_resumes_without_losing_or_repeating_an_episode(tmp_path, scenarios):

@@ -50,6 +50,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from tqdm import tqdm
@@ -222,6 +223,28 @@ class _ResultStore:
 def load_results(out_dir: str | os.PathLike) -> list[EpisodeResult]:
     """Every episode stored in ``out_dir`` by :func:`run_evaluation`, trajectories included."""
     return _ResultStore(Path(out_dir)).load()
+
+
+def episode_records(out_dir: str | os.PathLike) -> dict[str, dict[int, dict[str, Any]]]:
+    """policy -> scenario id -> the JSON record of each episode stored in ``out_dir`` by
+    :func:`run_evaluation` (outcome, success and the scenario, no trajectory): the light reading
+    of a store for tables and paired tests. Read only: a last line left unfinished by an
+    interruption is skipped, not cut off as a resumed run does."""
+    path = Path(out_dir) / RESULTS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no episode store (lipm-push eval writes one)")
+    records: dict[str, dict[int, dict[str, Any]]] = {}
+    text = path.read_text(encoding="utf-8")
+    complete = text[: text.rfind("\n") + 1]
+    for number, line in enumerate(complete.splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{path}: line {number} is not a JSON record ({error})") from None
+        records.setdefault(record["policy"], {})[record["scenario_id"]] = record
+    return records
 
 
 def _check_belongs(result: EpisodeResult, scenarios: Sequence[Scenario], seed_base: int, path: Path) -> None:
