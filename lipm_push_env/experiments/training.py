@@ -372,6 +372,7 @@ def train(
     quick: bool = False,
     progress: bool = True,
     command: str | None = None,
+    callbacks: Sequence[BaseCallback] = (),
 ) -> TrainResult:
     """Train ``config.algo`` on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
 
@@ -381,8 +382,10 @@ def train(
     (seed, timesteps) so the continued run meets new episodes. Without ``resume``, ``out_dir``
     must not hold a run already. ``quick``: use :meth:`~lipm_push_env.experiments.train_config.TrainConfig.quick`. ``progress``: SB3's
     progress bar. ``command``: what ``run.json`` records as the command (default: this process's
-    own, which for a spawned worker is not the one typed). Sets torch to :data:`TORCH_THREADS`
-    thread(s) for the process.
+    own, which for a spawned worker is not the one typed). ``callbacks``: SB3 callbacks run after
+    the config's and before the checkpoint saver (a diagnosis or an experiment's own; the config
+    does not record them, so a resumed run needs them given again; each segment of ``run.json``
+    lists their class names). Sets torch to :data:`TORCH_THREADS` thread(s) for the process.
     """
     started = time.perf_counter()
     if quick:
@@ -418,6 +421,7 @@ def train(
         "resumed_from": None if checkpoint is None else str(checkpoint.model_path.relative_to(out)),
         "start_timesteps": 0 if checkpoint is None else checkpoint.timesteps,
         "target_timesteps": config.n_timesteps,
+        "extra_callbacks": [type(c).__name__ for c in callbacks],
     }
     record.update(config=config.as_json(), finished=False)
     record["segments"].append(segment)
@@ -445,7 +449,7 @@ def train(
         saver = RolloutCheckpoint(config.checkpoint_freq, checkpoint_dir, log_progress, prefix)
         model.learn(
             config.n_timesteps - model.num_timesteps,
-            callback=[*config_callbacks(config), saver],
+            callback=[*config_callbacks(config), *callbacks, saver],
             reset_num_timesteps=checkpoint is None,
             tb_log_name=config.algo.upper(),
             progress_bar=progress,
