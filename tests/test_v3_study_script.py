@@ -110,6 +110,11 @@ def test_the_committed_study_gives_the_page_s_figures(tmp_path):
     for seed in sorted(residual["seeds"]):
         paired = residual["seeds"][seed]["vs_best_fixed"]
         assert f"{paired['wins']} / {paired['losses']} (" in study, (seed, paired)
+    for name, learner in figures["learners"].items():  # every learner's row, its seeds and mean over them
+        seeds = ", ".join(f"{100 * learner['seeds'][s]['success']:.1f}" for s in sorted(learner["seeds"]))
+        mean = learner["success"]
+        assert f"| {len(learner['seeds'])} | {seeds}% |" in study, name
+        assert f"{100 * mean['mean']:.1f}% [{100 * mean['low']:.1f}%, {100 * mean['high']:.1f}%]" in study, name
     assert residual["median_seed"] == 0 and "seed 0" in study
     assert figures["baselines"]["identify_excite"]["success"] == 0.885 == max(
         figures["baselines"][p]["success"] for p in ("analytic", "constant", "tuned", "identify", "identify_excite"))
