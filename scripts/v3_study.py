@@ -46,9 +46,10 @@ def read_runs(study_dir: Path) -> dict[str, list[dict]]:
         runs = []
         for done in sorted((folder / "runs").glob("*/done.json")):
             record = json.loads(done.read_text(encoding="utf-8"))
-            if not (done.parent / "final" / "episodes.jsonl").is_file():
-                raise SystemExit(f"{done.parent} has no final/episodes.jsonl: run its study again to evaluate it")
-            (episodes,) = episode_records(done.parent / "final").values()
+            try:
+                (episodes,) = episode_records(done.parent / "final").values()
+            except FileNotFoundError:
+                raise SystemExit(f"{done.parent} has no final/episodes.jsonl: run its study again to evaluate it") from None
             runs.append({**record, "episodes": episodes})
         if runs:
             learners[learner] = sorted(runs, key=lambda r: r["seed"])

@@ -103,18 +103,16 @@ def test_the_committed_study_gives_the_page_s_figures(tmp_path):
     residual = figures["learners"]["residual"]
     page = (root / "docs" / "v3.md").read_text(encoding="utf-8")
     study = " ".join(page[page.index("## Learning on v3"):page.index("## What is left")].split())
-    seeds = ", ".join(f"{100 * residual['seeds'][s]['success']:.1f}" for s in sorted(residual["seeds"]))
-    mean = residual["success"]
-    assert f"| 5 | {seeds}% | **{100 * mean['mean']:.1f}% [{100 * mean['low']:.1f}%, {100 * mean['high']:.1f}%]** |" in study
+    assert len(residual["seeds"]) == 5
     assert f"| {100 * residual['safe']:.1f}% |" in study
     for seed in sorted(residual["seeds"]):
         paired = residual["seeds"][seed]["vs_best_fixed"]
         assert f"{paired['wins']} / {paired['losses']} (" in study, (seed, paired)
-    for name, learner in figures["learners"].items():  # every learner's row, its seeds and mean over them
+    for name, learner in figures["learners"].items():  # every learner's row: seeds, each seed's success, the mean (the residual's in bold)
         seeds = ", ".join(f"{100 * learner['seeds'][s]['success']:.1f}" for s in sorted(learner["seeds"]))
-        mean = learner["success"]
-        assert f"| {len(learner['seeds'])} | {seeds}% |" in study, name
-        assert f"{100 * mean['mean']:.1f}% [{100 * mean['low']:.1f}%, {100 * mean['high']:.1f}%]" in study, name
+        mean, bold = learner["success"], "**" if name == "residual" else ""
+        interval = f"{100 * mean['mean']:.1f}% [{100 * mean['low']:.1f}%, {100 * mean['high']:.1f}%]"
+        assert f"| {len(learner['seeds'])} | {seeds}% | {bold}{interval}{bold} |" in study, name
     assert residual["median_seed"] == 0 and "seed 0" in study
     assert figures["baselines"]["identify_excite"]["success"] == 0.885 == max(
         figures["baselines"][p]["success"] for p in ("analytic", "constant", "tuned", "identify", "identify_excite"))
