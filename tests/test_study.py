@@ -69,7 +69,14 @@ def test_the_interval_over_seeds_is_students_t():
     # t(0.975, 2) = 4.3027; s = 0.1; half = 4.3027 * 0.1 / sqrt(3)
     assert mean == pytest.approx(0.7) and high - mean == pytest.approx(4.302653 * 0.1 / math.sqrt(3), rel=1e-5)
     assert mean - low == pytest.approx(high - mean)
-    assert interval_over_seeds([0.5]) == (0.5, 0.5, 0.5)
+    assert interval_over_seeds([0.5]) == (0.5, 0.0, 1.0)  # one seed: no spread to estimate
+
+
+def test_the_interval_over_seeds_stays_inside_the_rates_range():
+    # two seeds at 0.95 and 0.55: t(0.975, 1) = 12.706, half = 12.706 * 0.2828 / sqrt(2) = 2.54, far past both ends.
+    assert interval_over_seeds([0.95, 0.55]) == (pytest.approx(0.75), 0.0, 1.0)
+    mean, low, high = interval_over_seeds([0.98, 0.99, 1.0])
+    assert high == 1.0 and low == pytest.approx(0.99 - 4.302653 * 0.01 / math.sqrt(3), rel=1e-5)
 
 
 def _run(method: str, seed: int, validation: float, kinds=(0.5, 0.6)) -> dict:

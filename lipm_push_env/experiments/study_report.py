@@ -36,7 +36,8 @@ def _curves(runs: Sequence[Mapping[str, Any]], baselines: Mapping[str, Any], pat
             per_step = [[next(p["success"] for p in r["curve"] if p["steps"] == s) for r in mine] for s in steps]
             mean, low, high = np.array([interval_over_seeds(v) for v in per_step]).T
             ax.plot(steps, mean, color=colour, lw=2.0, label=f"{method} (mean of {len(mine)} seeds)")
-            ax.fill_between(steps, np.clip(low, 0, 1), np.clip(high, 0, 1), color=colour, alpha=0.15)
+            if len(mine) > 1:  # one seed has no spread to draw
+                ax.fill_between(steps, low, high, color=colour, alpha=0.15)
     for name, rates in baselines.items():
         ax.axhline(rates["success"], color=_COLOURS.get(name, "0.5"), ls="--", lw=1.0, label=f"{name} {rates['success']:.1%}")
     ax.set_xlabel("env steps of training")

@@ -16,15 +16,19 @@ from lipm_push_env.envs.scenarios import OBSTACLE_KINDS
 
 
 def interval_over_seeds(values: Sequence[float], confidence: float = 0.95) -> tuple[float, float, float]:
-    """(mean, low, high): the mean of per-seed values with its Student-t interval (the value itself for one seed)."""
+    """(mean, low, high): the mean of per-seed rates in [0, 1] with its Student-t interval, clipped to [0, 1].
+
+    One seed has no spread to estimate: its interval is the whole range, (value, 0, 1), not the value
+    itself, which would read as a certainty.
+    """
     from scipy import stats
 
     x = np.asarray(values, dtype=float)
     mean = float(x.mean())
     if x.size < 2:
-        return mean, mean, mean
+        return mean, 0.0, 1.0
     half = float(stats.t.ppf(0.5 + confidence / 2, x.size - 1) * x.std(ddof=1) / math.sqrt(x.size))
-    return mean, mean - half, mean + half
+    return mean, max(0.0, mean - half), min(1.0, mean + half)
 
 
 def score_matrices(runs: Sequence[Mapping[str, Any]], baselines: Mapping[str, Mapping[str, Any]]) -> dict[str, np.ndarray]:
