@@ -23,6 +23,9 @@ with the policies of :data:`POLICIES`:
               ``vecnormalize.pkl``; observation statistics frozen), or any stable-baselines3 model
               :func:`~lipm_push_env.experiments.models.find_model` reads
 ``direct``    the same for a policy trained with ``action_mode="direct"`` (its own model directory)
+``teacher``   a privileged teacher (:mod:`~lipm_push_env.experiments.distill`): a residual trained on the
+              observation and what the robot cannot sense, read from the env each step (v3)
+``student``   a trained policy as ``residual`` is, under its own name (the teacher's distilled student)
 ============  =========================================================================================
 
 and any name of the ``constants`` mapping (name -> action), which plays that action, or of the
@@ -76,9 +79,14 @@ from . import baselines, evaluation_cli
 from .models import ALGORITHMS, MODEL_FILE, ModelSource, find_model, model_files
 from .results import EpisodeResult
 
-POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "identify_excite", "oracle", "privileged", "residual", "direct")
-LEARNED = ("residual", "direct")
-"""The policies that load a trained model."""
+POLICIES = ("analytic", "no_arm", "constant", "tuned", "identify", "identify_excite", "oracle", "privileged", "residual", "direct",
+            "teacher", "student")
+LEARNED = ("residual", "direct", "student")
+"""The policies that load a trained model of the env's own observation."""
+GIVEN_MODELS = (*LEARNED, "teacher")
+"""The policies whose model a run names; all but the residual only through ``model_dirs``
+(``teacher``: a privileged teacher of :mod:`~lipm_push_env.experiments.distill`, ``student``: its
+distilled student)."""
 MODEL_DIR_ENV = "LIPM_PUSH_MODEL_DIR"
 """Environment variable naming the residual policy's model directory."""
 MIN_MARGIN_FLOOR_M = -1.0
@@ -177,6 +185,10 @@ def _policy(policy_name, env, env_id, env_kwargs, model_dir, model_dirs, constan
         return baselines.identify_excite_policy(env)
     if policy_name == "privileged":
         return baselines.privileged_policy(env)
+    if policy_name == "teacher":
+        from .distill import teacher_policy
+
+        return teacher_policy(_model_dir(policy_name, model_dir, model_dirs), env)
     if policy_name in LEARNED:
         learned_kwargs = {**env_kwargs, "action_mode": "direct"} if policy_name == "direct" else env_kwargs
         return trained_policy(_model_dir(policy_name, model_dir, model_dirs), env, env_id, learned_kwargs)
@@ -331,7 +343,7 @@ def default_policies(env_id: str, model_given: bool = False) -> list[str]:
 
 def add_arguments(parser) -> None:
     """The evaluation options (:func:`lipm_push_env.experiments.evaluation_cli.add_arguments`), the env and the model."""
-    evaluation_cli.add_arguments(parser, policy_choices=[p for p in POLICIES if p != "direct"], run_time_defaults={
+    evaluation_cli.add_arguments(parser, policy_choices=[p for p in POLICIES if p == "residual" or p not in GIVEN_MODELS], run_time_defaults={
         "episodes": ", ".join(f"{n} on {env_id}" for env_id, n in DEFAULT_EPISODES.items()),
         "policies": "the env id's baselines and shipped policies, and the residual wherever --model-dir gives one",
     })
@@ -420,7 +432,7 @@ def policy_identities(policies: Sequence[str], env_id: str,
             what = f"constant {list(map(float, constants[policy]))}"
         elif policy == "constant":
             what = f"constant {shipped_constant(env_id)['action']}"
-        elif policy in LEARNED and model_dirs and policy in model_dirs:
+        elif policy in GIVEN_MODELS and model_dirs and policy in model_dirs:
             given = model_dirs[policy]
             digest = hashlib.sha256()
             for path in given.files if isinstance(given, ModelSource) else model_files(given):

@@ -117,10 +117,13 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
     return gym.make(env_id, **env_kwargs)
 
 
-def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None) -> VecEnv:
+def build_vec_env(
+    config: TrainConfig, seed: int, stats_path: Path | None = None, wrapper: Callable[[gym.Env], gym.Env] | None = None
+) -> VecEnv:
     """``config.n_envs`` monitored, seeded envs (env i gets seed + i) inside VecNormalize, and with
     ``config.frame_stack`` > 1 that inside VecFrameStack (rl-zoo3's order: the observations are
-    normalised one by one, then stacked).
+    normalised one by one, then stacked). ``wrapper``: applied to each env inside its Monitor
+    (make_vec_env's ``wrapper_class``), e.g. an observation wrapper.
 
     With ``stats_path`` the VecNormalize statistics and settings are loaded from that file
     (a checkpoint's); otherwise they start fresh with the config's normalisation flags.
@@ -131,6 +134,7 @@ def build_vec_env(config: TrainConfig, seed: int, stats_path: Path | None = None
         seed=seed,
         env_kwargs=dict(config.env_kwargs),
         vec_env_cls=VEC_ENVS[config.vec_env],
+        wrapper_class=wrapper,
     )
     if stats_path is not None:
         normalized = VecNormalize.load(str(stats_path), venv)
@@ -373,6 +377,7 @@ def train(
     progress: bool = True,
     command: str | None = None,
     callbacks: Sequence[BaseCallback] = (),
+    wrapper: Callable[[gym.Env], gym.Env] | None = None,
 ) -> TrainResult:
     """Train ``config.algo`` on ``config.env_id`` and write the artefacts of the module docstring to ``out_dir``.
 
@@ -385,7 +390,10 @@ def train(
     own, which for a spawned worker is not the one typed). ``callbacks``: SB3 callbacks run after
     the config's and before the checkpoint saver (a diagnosis or an experiment's own; the config
     does not record them, so a resumed run needs them given again; each segment of ``run.json``
-    lists their class names). Sets torch to :data:`TORCH_THREADS` thread(s) for the process.
+    lists their class names). ``wrapper``: each training env's wrapper (:func:`build_vec_env`),
+    recorded by its qualified name as ``run.json``'s ``env_wrapper`` (a resume must give the same
+    one); the model sees the wrapped observations, so it plays only on envs wrapped alike.
+    Sets torch to :data:`TORCH_THREADS` thread(s) for the process.
     """
     started = time.perf_counter()
     if quick:
@@ -394,8 +402,11 @@ def train(
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     out = Path(out_dir)
     run_path, checkpoint_dir, tensorboard_dir = out / RUN_FILE, out / CHECKPOINT_DIR, out / TENSORBOARD_DIR
+    wrapper_name = None if wrapper is None else f"{wrapper.__module__}.{wrapper.__qualname__}"
     if resume:
         record, checkpoint = _previous_run(run_path, checkpoint_dir, config, seed)
+        if record.get("env_wrapper") != wrapper_name:
+            raise ValueError(f"the run in {out} was trained with the env wrapper {record.get('env_wrapper')}, not {wrapper_name}: resume it with its own")
         segment_seed = _resume_seed(seed, checkpoint.timesteps)
     else:
         if run_path.exists() or latest_checkpoint(checkpoint_dir) is not None:
@@ -403,6 +414,7 @@ def train(
         checkpoint, segment_seed = None, seed
         record = {
             "env_id": config.env_id,
+            **({} if wrapper_name is None else {"env_wrapper": wrapper_name}),
             "seed": seed,
             "config": None,
             "total_timesteps": 0,
@@ -432,7 +444,7 @@ def train(
         _write_json(run_path, record)
 
     set_random_seed(segment_seed)
-    env = build_vec_env(config, segment_seed, None if checkpoint is None else checkpoint.vecnormalize_path)
+    env = build_vec_env(config, segment_seed, None if checkpoint is None else checkpoint.vecnormalize_path, wrapper)
     prefix = checkpoint_prefix(config.algo)
     try:
         if checkpoint is None:

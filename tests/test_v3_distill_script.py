@@ -1,0 +1,37 @@
+"""scripts/v3_distill.py end to end on smoke settings: a quick teacher, one DAgger round, both
+played on the first scenarios of the study's evaluation set under their own names."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from repo_scripts import load_script
+
+from lipm_push_env.experiments.evaluation import episode_records
+from lipm_push_env.experiments.episodes import add_arguments
+
+
+def test_teacher_student_and_evaluation(tmp_path, capsys):
+    script = load_script("scripts/v3_distill.py")
+    teacher, student, evaluation = tmp_path / "teacher", tmp_path / "student", tmp_path / "evaluation"
+    assert script.main(["teacher", "--out", str(teacher), "--quick"]) == 0
+    assert script.main(["student", "--teacher", str(teacher), "--out", str(student), "--iterations", "1", "--episodes", "2"]) == 0
+    record = json.loads((student / "run.json").read_text(encoding="utf-8"))
+    assert record["distilled_from"] == str(teacher) and [r["beta"] for r in record["rounds"]] == [1.0]
+    assert script.main(["evaluate", "--teacher", str(teacher), "--student", str(student), "--out", str(evaluation), "--episodes", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "teacher: success" in out and "over 8 scenarios" in out
+    stored = episode_records(evaluation)
+    assert set(stored) == {"teacher", "student"} and all(len(v) == 8 for v in stored.values())
+
+
+def test_the_eval_command_does_not_offer_the_policies_only_model_dirs_give():
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    for name in ("teacher", "student", "direct"):
+        with pytest.raises(SystemExit):
+            parser.parse_args(["--policies", name])
+    assert parser.parse_args(["--policies", "residual", "privileged"]).policies == ["residual", "privileged"]
