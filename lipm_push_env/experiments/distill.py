@@ -158,6 +158,10 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
     # The student: the teacher's network shape on the plain observation, its head zeroed (the analytic controller).
     venv = build_vec_env(train_config, seed)
     n = venv.observation_space.shape[0]
+    wanted = PrivilegedObservation(venv.venv.envs[0]).observation_space.shape
+    if teacher.observation_space.shape != wanted:
+        venv.close()
+        raise ValueError(f"the teacher {teacher_dir} sees {teacher.observation_space.shape}, {train_config.env_id} with the privileged entries gives {wanted}")
     statistics = None
     if teacher.normalizer is not None:
         statistics = VecNormalize(venv.venv, norm_obs=teacher.normalizer.norm_obs, norm_reward=False, training=False,
