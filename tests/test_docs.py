@@ -202,7 +202,7 @@ def test_every_page_of_the_sidebar_has_its_own_human_title(site):
 
 def test_the_quick_start_s_stable_baselines3_example_is_the_residual_set_up_and_eval_reads_its_save(tmp_path):
     """The plain stable-baselines3 example of docs/quickstart.md, run with one rollout (the timestep
-    count substituted): PPO with the LipmPush-v2 entry's hyperparameters and exploration noise,
+    count substituted): PPO with the LipmPush-v3 entry's hyperparameters and exploration noise,
     saved where ``lipm-push eval --model-dir`` finds model and statistics."""
     import pickle
 
@@ -221,7 +221,7 @@ def test_the_quick_start_s_stable_baselines3_example_is_the_residual_set_up_and_
     assert result.returncode == 0, result.stderr[-3000:]
     source = find_model(tmp_path / "runs" / "sb3")
     assert source.vecnormalize_path is not None and source.algo == "ppo"
-    model, config = PPO.load(source.model_path, device="cpu"), load_config(DEFAULT_CONFIG_PATH, "LipmPush-v2")
+    model, config = PPO.load(source.model_path, device="cpu"), load_config(DEFAULT_CONFIG_PATH, "LipmPush-v3")
     same = ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "ent_coef", "vf_coef", "max_grad_norm")
     assert {name: getattr(model, name) for name in same} == {name: getattr(config, name) for name in same} and set(same) < set(PPO_ARGS)
     assert model.lr_schedule(1.0) == config.learning_rate and model.n_envs == config.n_envs
@@ -231,5 +231,5 @@ def test_the_quick_start_s_stable_baselines3_example_is_the_residual_set_up_and_
     # One update after the zero start: the noise is still the entry's, per action entry.
     np.testing.assert_allclose(model.policy.log_std.detach().numpy(), config.action_log_std, atol=0.05)
     out = tmp_path / "eval"
-    assert cli.main(["eval", "--model-dir", str(tmp_path / "runs" / "sb3"), "--env-id", "LipmPush-v2", "--policies", "residual", "--episodes", "4",
+    assert cli.main(["eval", "--model-dir", str(tmp_path / "runs" / "sb3"), "--env-id", "LipmPush-v3", "--policies", "residual", "--episodes", "8",
                      "--workers", "1", "--examples", "0", "--no-progress", "--out-dir", str(out)]) == 0

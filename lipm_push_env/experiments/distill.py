@@ -117,7 +117,7 @@ class DistillConfig(Params):
     """DAgger's settings (see the module docstring)."""
 
     iterations: int = bounded(8, ge=1, doc="rounds of play, label and refit")
-    episodes_per_iteration: int = bounded(50, ge=1, doc="episodes each round plays")
+    episodes_per_iteration: int = bounded(100, ge=1, doc="episodes each round plays")
     beta_decay: float = bounded(0.5, ge=0, le=1, doc="the teacher's share of the actions after each round, times the last (the first round's is 1)")
     epochs: int = bounded(30, ge=1, doc="passes over the gathered states at each refit")
     batch_size: int = bounded(256, ge=1, doc="states per gradient step")
