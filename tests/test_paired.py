@@ -52,6 +52,8 @@ def test_rows_pair_the_scenarios_by_seed(tmp_path, monkeypatch, capsys):
     store.write_text("".join(json.dumps(r) + "\n" for r in records), encoding="utf-8")
     assert cli.main(["paired", base, f"mine={store}:residual"]) == 0
     assert capsys.readouterr().out.splitlines()[3] == lines[3]
+    assert cli.main(["paired", base, f"mine={tmp_path}:residual"]) == 0  # a folder with the store alone stands for it
+    assert capsys.readouterr().out.splitlines()[3] == lines[3]
     short = _write(tmp_path / "short.csv", "residual", [(1, "wall", True, "stopped")])
     with pytest.raises(SystemExit, match="other scenarios than the base"):
         cli.main(["paired", base, f"short={short}"])
@@ -69,3 +71,7 @@ def test_an_eval_folder_stands_for_its_episodes_and_a_missing_file_is_named(tmp_
     assert capsys.readouterr().out.splitlines()[3].endswith("| 0 / 0 | 1.00 |")
     with pytest.raises(SystemExit, match="no episodes file at"):
         cli.main(["paired", f"{tmp_path / 'none'}:analytic", f"same={folder}:analytic"])
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(SystemExit, match=r"no episodes file \(episodes.csv or episodes.jsonl\) in"):
+        cli.main(["paired", f"{empty}:analytic", f"same={folder}:analytic"])

@@ -24,12 +24,16 @@ from lipm_push_env.experiments.stats import sign_test_p, wilson_interval
 
 def load(spec: str) -> dict[int, dict[str, str]]:
     """``PATH:POLICY`` -> {reset seed: the policy's row}; PATH an episodes file (.csv or .jsonl)
-    or a ``lipm-push eval`` folder (its episodes.csv)."""
+    or a folder of one (a ``lipm-push eval`` folder's episodes.csv, else a store's episodes.jsonl,
+    as a ``lipm-push study`` evaluation keeps)."""
     path, _, policy = spec.rpartition(":")
     if not path:
         raise SystemExit(f"lipm-push paired: expected PATH:POLICY, got {spec!r}")
     if os.path.isdir(path):
-        path = os.path.join(path, "episodes.csv")
+        found = [os.path.join(path, name) for name in ("episodes.csv", "episodes.jsonl") if os.path.isfile(os.path.join(path, name))]
+        if not found:
+            raise SystemExit(f"lipm-push paired: no episodes file (episodes.csv or episodes.jsonl) in {path}")
+        path = found[0]
     if not os.path.isfile(path):
         raise SystemExit(f"lipm-push paired: no episodes file at {path}")
     with open(path, newline="", encoding="utf-8") as handle:
