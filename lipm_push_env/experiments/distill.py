@@ -135,7 +135,7 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
     """DAgger from the teacher at ``teacher_dir`` (a ``lipm-push train`` folder trained with
     :class:`PrivilegedObservation`) into a student written to ``out_dir``; returns its record
     (also ``out_dir/run.json``): each round's teacher share, episodes' success, states and fit."""
-    from .training import build_model, build_vec_env, load_policy
+    from .training import TORCH_THREADS, build_model, build_vec_env, load_policy
 
     teacher_dir, out = Path(teacher_dir), Path(out_dir)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -151,6 +151,7 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
         raise ValueError(f"the teacher {teacher_dir} was not trained with {wrapper} (its run records {record.get('env_wrapper')})")
     train_config = dataclasses.replace(TrainConfig.from_json(record["config"]), n_envs=1, vec_env="dummy")
     teacher = load_policy(teacher_dir)
+    torch.set_num_threads(TORCH_THREADS)
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
     started = time.perf_counter()
