@@ -8,7 +8,10 @@ on), how long after the touch, the mean of each action entry over the steps afte
 the outcome. Prints per (obstacle kind, demand) and policy: episodes, give-way rate, median time
 from the touch to the give-way, the mean action after the touch and the success count.
 
-    python scripts/v3_decisions.py [--episodes N] [--csv FILE] [LABEL=MODEL_DIR ...]
+    python scripts/v3_decisions.py [--episodes N] [--csv FILE] [--teacher LABEL=MODEL_DIR ...] [LABEL=MODEL_DIR ...]
+
+``--teacher`` plays a privileged teacher of :mod:`lipm_push_env.experiments.distill` (its
+privileged entries read from the env each step).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from lipm_push_env.control.controller import Mode
 from lipm_push_env.envs.observations import OBSERVATIONS
 from lipm_push_env.envs.registration import ENV_ID_V3, make
 from lipm_push_env.experiments import baselines
+from lipm_push_env.experiments.distill import teacher_policy
 from lipm_push_env.experiments.episodes import trained_policy
 from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE
 from lipm_push_env.experiments.study import StudyConfig, evaluation_set
@@ -53,6 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("policies", nargs="*", help="LABEL=MODEL_DIR of each trained policy (analytic and identify_excite always play)")
     parser.add_argument("--episodes", type=int, default=None, help="the first N scenarios of the set (default: all 400)")
     parser.add_argument("--csv", default=None, help="also write one row per episode here")
+    parser.add_argument("--teacher", action="append", default=[], help="LABEL=MODEL_DIR of a privileged teacher (repeatable)")
     args = parser.parse_args(argv)
     env = make(ENV_ID_V3)
     size = env.action_space.shape[0]
@@ -60,12 +65,14 @@ def main(argv: list[str] | None = None) -> int:
         "analytic": lambda: (lambda obs: np.zeros(size, np.float32)),
         "identify_excite": lambda: baselines.identify_excite_policy(env),
     }
-    for spec in args.policies:
+    loaders = [(spec, lambda where: trained_policy(where, env, ENV_ID_V3, {})) for spec in args.policies]
+    loaders += [(spec, lambda where: teacher_policy(where, env)) for spec in args.teacher]
+    for spec, load in loaders:
         label, sep, where = spec.partition("=")
         if not sep:
             parser.error(f"expected LABEL=MODEL_DIR, got {spec!r}")
-        trained_policy(where, env, ENV_ID_V3, {})  # a model of another env fails here, before any episode
-        players[label] = lambda where=where: trained_policy(where, env, ENV_ID_V3, {})
+        load(where)  # a model of another env or other spaces fails here, before any episode
+        players[label] = lambda where=where, load=load: load(where)
     scenarios = evaluation_set(StudyConfig(env_id=ENV_ID_V3))[: args.episodes]
     groups: dict[tuple, list[dict]] = collections.defaultdict(list)
     rows = []

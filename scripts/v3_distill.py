@@ -6,12 +6,16 @@ distilled and evaluated on the learning study's evaluation set.
     python scripts/v3_distill.py evaluate --teacher results/v3-distill/teacher --student results/v3-distill/student
         --out results/v3-distill/evaluation [--workers 1]
 
+    python scripts/v3_distill.py table    [--root results/v3-distill] [--study results/v3-study]
+
 ``teacher`` trains the residual PPO of ``hyperparams/ppo.yaml``'s v3 entry on the observation with
 the privileged entries (resumes from the folder's latest checkpoint where it has one);
 ``student`` runs DAgger into a ``lipm-push train``-style folder; ``evaluate`` plays both (policy
 names ``teacher`` and ``student``) on the 400 scenarios of ``lipm-push study``'s evaluation set,
 the same episodes ``results/v3-study`` holds for every learner and baseline, so ``lipm-push
-paired`` compares them scenario by scenario.
+paired`` compares them scenario by scenario; ``table`` prints that comparison for every seed
+folder ``sN`` of ``--root`` with an evaluation: each teacher and student paired with the best
+fixed rule (``identify_excite``), beside the study's shipped residual seed and the privileged rules.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import functools
 from pathlib import Path
 
 from lipm_push_env.envs.registration import ENV_ID_V3
+from lipm_push_env.experiments import paired
 from lipm_push_env.experiments.distill import DistillConfig, PrivilegedObservation, distill
 from lipm_push_env.experiments.episodes import policy_identities, run_episode
 from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, run_evaluation
@@ -30,6 +35,20 @@ from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATHS, load_co
 from lipm_push_env.experiments.training import latest_checkpoint, train
 
 CHECKPOINT_FREQ = 50_000
+BEST_FIXED = "identify_excite"
+"""v3's best fixed rule on the evaluation set (results/v3-study)."""
+
+
+def comparison(root: Path, study: Path) -> str:
+    """The Markdown table of ``table`` (see the module docstring)."""
+    baselines = study / "residual" / "baselines" / "evaluation"
+    seeds = sorted((p for p in root.glob("s*") if (p / "evaluation" / "episodes.jsonl").is_file()), key=lambda p: int(p.name[1:]))
+    if not seeds:
+        raise SystemExit(f"no seed folder of {root} has an evaluation (sN/evaluation/episodes.jsonl)")
+    runs = [f"{policy}-{p.name}={p / 'evaluation'}:{policy}" for p in seeds for policy in ("teacher", "student")]
+    runs += [f"residual-s0 (shipped)={study / 'residual' / 'runs' / 'residual-s0' / 'final'}:residual",
+             f"oracle={baselines}:oracle", f"privileged={baselines}:privileged"]
+    return paired.table(f"{baselines}:{BEST_FIXED}", runs)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     evaluate.add_argument("--out", type=Path, required=True)
     evaluate.add_argument("--episodes", type=int, default=StudyConfig.eval_episodes)
     evaluate.add_argument("--workers", type=int, default=1)
+    table = commands.add_parser("table", help="every seed's teacher and student paired with the best fixed rule")
+    table.add_argument("--root", type=Path, default=Path("results/v3-distill"))
+    table.add_argument("--study", type=Path, default=Path("results/v3-study"))
     args = parser.parse_args(argv)
 
     if args.command == "teacher":
@@ -62,6 +84,8 @@ def main(argv: list[str] | None = None) -> int:
     elif args.command == "student":
         record = distill(args.teacher, args.out, args.seed, DistillConfig(iterations=args.iterations, episodes_per_iteration=args.episodes))
         print(f"student: {record['rounds'][-1]['states']} states in {record['wall_time_s']:.0f} s -> {args.out}")
+    elif args.command == "table":
+        print(comparison(args.root, args.study))
     else:
         scenarios = evaluation_set(StudyConfig(env_id=ENV_ID_V3, eval_episodes=args.episodes))
         model_dirs = {"teacher": str(args.teacher), "student": str(args.student)}

@@ -24,6 +24,14 @@ def test_teacher_student_and_evaluation(tmp_path, capsys):
     assert "teacher: success" in out and "over 8 scenarios" in out
     stored = episode_records(evaluation)
     assert set(stored) == {"teacher", "student"} and all(len(v) == 8 for v in stored.values())
+    # scripts/v3_decisions.py plays the teacher beside trained models: one row per (kind, demand, policy).
+    decisions = load_script("scripts/v3_decisions.py")
+    assert decisions.main(["--episodes", "8", "--teacher", f"t={teacher}", f"s={student}"]) == 0
+    rows = [line.split(" | ") for line in capsys.readouterr().out.splitlines()[2:]]
+    assert {r[2] for r in rows} == {"analytic", "identify_excite", "t", "s"}
+    assert sum(int(r[3]) for r in rows if r[2] == "t") == 8
+    with pytest.raises(ValueError, match="with the privileged entries gives"):
+        decisions.main(["--episodes", "8", "--teacher", f"t={student}"])
 
 
 def test_the_eval_command_does_not_offer_the_policies_only_model_dirs_give():
