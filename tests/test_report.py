@@ -279,9 +279,9 @@ def test_a_report_without_a_learned_policy_says_so_and_not_that_analytic_is_miss
 
 
 def test_the_learned_policies_are_not_fixed_rules():
-    from lipm_push_env.experiments.episodes import LEARNED
+    from lipm_push_env.experiments.episodes import GIVEN_MODELS, LEARNED
 
-    assert set(LEARNED) <= NOT_FIXED_RULES
+    assert set(LEARNED) | set(GIVEN_MODELS) <= NOT_FIXED_RULES
 
 
 def test_the_header_says_what_success_means_on_each_registered_version():

@@ -48,9 +48,10 @@ FIGURE_DIR = "figures"
 _DPI = 110
 _OUTCOME_COLOURS = {"stopped": "tab:green", "pushed_through": "tab:blue", "stalled": "tab:orange", "collided": "tab:red", "fell": "tab:purple", "timeout": "tab:gray", "late": "tab:olive"}
 _NO_EPISODE = "-"
-NOT_FIXED_RULES = frozenset({"residual", "direct", "oracle", "privileged"})
+NOT_FIXED_RULES = frozenset({"residual", "direct", "student", "teacher", "oracle", "privileged"})
 """The policies a verdict does not count among the fixed rules: the learned ones (they load a
-trained model) and the oracle (told the obstacle's class, which no robot is)."""
+trained model) and the privileged ones (the oracle, told the obstacle's class, the demand-told
+rule and the teacher, told what no robot is)."""
 
 
 @dataclasses.dataclass(frozen=True)
