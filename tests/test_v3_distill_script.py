@@ -43,3 +43,23 @@ def test_the_eval_command_does_not_offer_the_policies_only_model_dirs_give():
         with pytest.raises(SystemExit):
             parser.parse_args(["--policies", name])
     assert parser.parse_args(["--policies", "residual", "privileged"]).policies == ["residual", "privileged"]
+
+
+def test_the_committed_distillation_gives_the_page_s_table():
+    """docs/v3.md's teacher-and-student table, recomputed from results/v3-distill's and results/v3-study's committed episodes."""
+    from repo_scripts import ROOT
+
+    script = load_script("scripts/v3_distill.py")
+    table = script.comparison(ROOT / "results" / "v3-distill", ROOT / "results" / "v3-study")
+    page = (ROOT / "docs" / "v3.md").read_text(encoding="utf-8")
+    section = page[page.index("### A privileged teacher and its distilled student"):page.index("## What is left")]
+    rows = table.splitlines()
+    assert len(rows) == 2 + 1 + 2 * 2 + 3  # header, the base, two seeds' teacher and student, three references
+    for line in rows:
+        assert line in section, line
+
+
+def test_a_root_without_evaluations_is_named(tmp_path):
+    script = load_script("scripts/v3_distill.py")
+    with pytest.raises(SystemExit, match="has an evaluation"):
+        script.comparison(tmp_path, tmp_path)
