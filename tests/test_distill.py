@@ -76,11 +76,16 @@ def test_the_teacher_plays_the_plain_env_as_the_wrapped_one(teacher_dir):
         p_obs, *_ = plain.step(a)
 
 
-def test_a_teacher_of_other_spaces_or_env_is_refused(teacher_dir):
+def test_a_teacher_of_other_spaces_or_env_is_refused(teacher_dir, capsys):
     with pytest.raises(ValueError, match="with the privileged entries gives"):
         teacher_policy(shipped_policy_dir(ENV_ID_V3), gym.make(ENV_ID_V3))
     with pytest.raises(ValueError, match="was trained on LipmPush-v3, not LipmPush-v2"):
         teacher_policy(teacher_dir, gym.make("LipmPush-v2"))
+    # As a residual (lipm-push eval --model-dir): named for what it is, not a shape mismatch deep in SB3.
+    from lipm_push_env import cli
+
+    assert cli.main(["eval", "--model-dir", str(teacher_dir), "--policies", "residual", "--episodes", "8", "--out-dir", str(teacher_dir / "eval")]) == 2
+    assert "wrapped in lipm_push_env.experiments.distill.PrivilegedObservation: it plays only so wrapped" in capsys.readouterr().err
 
 
 def test_a_resume_with_another_wrapper_is_refused(teacher_dir, tmp_path):

@@ -138,6 +138,9 @@ def trained_policy(
         return {name: value for name, value in json.loads(json.dumps(dict(kwargs))).items() if name not in REWARD_KWARGS}
 
     source = model_dir if isinstance(model_dir, ModelSource) else find_model(model_dir)
+    if source.env_wrapper is not None:
+        raise ValueError(f"{source.model_path} was trained on {source.env_id} wrapped in {source.env_wrapper}: it plays only "
+                         f"so wrapped (a privileged teacher: the 'teacher' policy, model_dirs={{'teacher': ...}})")
     trained_kwargs = source.env_kwargs if source.env_kwargs is not None else env_kwargs
     if source.env_id is not None and (source.env_id != env_id or task_kwargs(trained_kwargs) != task_kwargs(env_kwargs)):
         raise ValueError(

@@ -63,6 +63,8 @@ class ModelSource:
     """The file the env id, kwargs and algorithm were read from (``run.json`` or zoo's ``args.yml``)."""
     frame_stack: int = 1
     """Observations the model sees at once, stacked (the run's ``frame_stack``; 1 where nothing recorded it)."""
+    env_wrapper: str | None = None
+    """The wrapper its training envs had (``run.json``'s ``env_wrapper``, e.g. a privileged teacher's); None: none."""
 
     @property
     def files(self) -> tuple[Path, ...]:
@@ -157,10 +159,11 @@ def _recorded(model_path: Path) -> dict[str, Any]:
     folder = model_path.parent
     for run_file in (folder / RUN_FILE, *((folder.parent / RUN_FILE,) if folder.name == CHECKPOINT_DIR else ())):
         if run_file.is_file():
-            config = json.loads(run_file.read_text(encoding="utf-8"))["config"]
+            record = json.loads(run_file.read_text(encoding="utf-8"))
+            config = record["config"]
             return {
                 "env_id": config["env_id"], "env_kwargs": config["env_kwargs"], "algo": config.get("algo", "ppo"),
-                "record_path": run_file, "frame_stack": config.get("frame_stack", 1),
+                "record_path": run_file, "frame_stack": config.get("frame_stack", 1), "env_wrapper": record.get("env_wrapper"),
             }
     zoo = zoo_env_dir(folder)
     if zoo is None:
