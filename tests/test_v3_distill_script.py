@@ -63,3 +63,23 @@ def test_a_root_without_evaluations_is_named(tmp_path):
     script = load_script("scripts/v3_distill.py")
     with pytest.raises(SystemExit, match="has an evaluation"):
         script.comparison(tmp_path, tmp_path)
+
+
+def test_the_contact_exploration_pilot_s_figures_are_the_committed_episodes():
+    """docs/v3.md's bullet on the contact-exploration pilot: its success and its paired count against the residual's seed 0."""
+    from repo_scripts import ROOT
+
+    from lipm_push_env.experiments.stats import sign_test_p
+
+    def outcomes(path):
+        (episodes,) = episode_records(ROOT / path).values()
+        return {sid: r["is_success"] for sid, r in episodes.items()}
+
+    pilot, residual = outcomes("results/v3-contact-explore/runs/residual-s0/final"), outcomes("results/v3-study/residual/runs/residual-s0/final")
+    assert pilot.keys() == residual.keys() and len(pilot) == 400
+    wins = sum(pilot[s] and not residual[s] for s in pilot)
+    losses = sum(residual[s] and not pilot[s] for s in pilot)
+    page = " ".join((ROOT / "docs" / "v3.md").read_text(encoding="utf-8").split())
+    claim = (f"ends at {100 * sum(pilot.values()) / 400:.1f}% against the same seed's {100 * sum(residual.values()) / 400:.1f}% "
+             f"({wins} wins, {losses} losses, p = {sign_test_p(wins, losses):.2f})")
+    assert claim in page, claim
