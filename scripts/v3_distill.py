@@ -29,7 +29,7 @@ from lipm_push_env.experiments import paired
 from lipm_push_env.experiments.distill import DistillConfig, PrivilegedObservation, distill
 from lipm_push_env.experiments.episodes import policy_identities, run_episode
 from lipm_push_env.experiments.evaluation import EVAL_SEED_BASE, run_evaluation
-from lipm_push_env.experiments.models import RUN_FILE
+from lipm_push_env.experiments.models import CHECKPOINT_DIR, RUN_FILE
 from lipm_push_env.experiments.study import StudyConfig, evaluation_set
 from lipm_push_env.experiments.train_config import DEFAULT_CONFIG_PATHS, load_config
 from lipm_push_env.experiments.training import latest_checkpoint, train
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.command == "teacher":
         config = load_config(DEFAULT_CONFIG_PATHS["ppo"], ENV_ID_V3, n_timesteps=args.timesteps, checkpoint_freq=CHECKPOINT_FREQ)
-        resume = (args.out / RUN_FILE).is_file() and latest_checkpoint(args.out / "checkpoints") is not None
+        resume = (args.out / RUN_FILE).is_file() and latest_checkpoint(args.out / CHECKPOINT_DIR) is not None
         result = train(config, args.out, args.seed, resume=resume, quick=args.quick, progress=False, wrapper=PrivilegedObservation)
         print(f"teacher: {result.total_timesteps} steps in {result.wall_time_s:.0f} s -> {result.out_dir}")
     elif args.command == "student":
@@ -92,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         episode_fn = functools.partial(run_episode, env_id=ENV_ID_V3, model_dirs=model_dirs)
         results = run_evaluation(episode_fn, list(model_dirs), scenarios, args.out, workers=args.workers, n_examples=0,
                                  seed_base=EVAL_SEED_BASE, progress=False, policy_ids=policy_identities(list(model_dirs), ENV_ID_V3, model_dirs))
-        for policy in ("teacher", "student"):
+        for policy in model_dirs:
             mine = [r for r in results if r.policy == policy]
             print(f"{policy}: success {sum(r.is_success for r in mine) / len(mine):.1%} over {len(mine)} scenarios")
     return 0

@@ -93,6 +93,11 @@ def _loaded(model_path: str, vecnormalize_path: str | None, algo: str):
     return load_policy(source)
 
 
+def _policy_at(source: ModelSource):
+    """The model of ``source`` with its frozen statistics, loaded once per process (its files' paths as the key)."""
+    return _loaded(str(source.model_path), None if source.vecnormalize_path is None else str(source.vecnormalize_path), source.algo)
+
+
 def teacher_policy(model_dir: str | os.PathLike[str] | ModelSource, env: gym.Env) -> Callable[[np.ndarray], np.ndarray]:
     """The teacher at ``model_dir`` playing ``env`` (unwrapped observations): each step its
     deterministic action on the observation with :func:`privileged_features` read from the env,
@@ -101,7 +106,7 @@ def teacher_policy(model_dir: str | os.PathLike[str] | ModelSource, env: gym.Env
     source = model_dir if isinstance(model_dir, ModelSource) else find_model(model_dir)
     if source.env_id is not None and env.spec is not None and source.env_id != env.spec.id:
         raise ValueError(f"the teacher {source.model_path} was trained on {source.env_id}, not {env.spec.id}")
-    policy = _loaded(str(source.model_path), None if source.vecnormalize_path is None else str(source.vecnormalize_path), source.algo)
+    policy = _policy_at(source)
     wanted = PrivilegedObservation(env).observation_space.shape
     if policy.observation_space.shape != wanted or policy.action_space.shape != env.action_space.shape:
         raise ValueError(
@@ -135,7 +140,7 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
     """DAgger from the teacher at ``teacher_dir`` (a ``lipm-push train`` folder trained with
     :class:`PrivilegedObservation`) into a student written to ``out_dir``; returns its record
     (also ``out_dir/run.json``): each round's teacher share, episodes' success, states and fit."""
-    from .training import TORCH_THREADS, build_model, build_vec_env, load_policy
+    from .training import TORCH_THREADS, build_model, build_vec_env, wrapper_name
 
     teacher_dir, out = Path(teacher_dir), Path(out_dir)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
@@ -146,11 +151,11 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
     if not run_file.is_file():
         raise ValueError(f"the teacher {teacher_dir} has no {RUN_FILE}: give a lipm-push train folder")
     record = json.loads(run_file.read_text(encoding="utf-8"))
-    wrapper = f"{PrivilegedObservation.__module__}.{PrivilegedObservation.__qualname__}"
+    wrapper = wrapper_name(PrivilegedObservation)
     if record.get("env_wrapper") != wrapper:
         raise ValueError(f"the teacher {teacher_dir} was not trained with {wrapper} (its run records {record.get('env_wrapper')})")
     train_config = dataclasses.replace(TrainConfig.from_json(record["config"]), n_envs=1, vec_env="dummy")
-    teacher = load_policy(teacher_dir)
+    source = find_model(teacher_dir)
     torch.set_num_threads(TORCH_THREADS)
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
@@ -158,65 +163,65 @@ def distill(teacher_dir: str | os.PathLike[str], out_dir: str | os.PathLike[str]
 
     # The student: the teacher's network shape on the plain observation, its head zeroed (the analytic controller).
     venv = build_vec_env(train_config, seed)
-    n = venv.observation_space.shape[0]
-    wanted = PrivilegedObservation(venv.venv.envs[0]).observation_space.shape
-    if teacher.observation_space.shape != wanted:
-        venv.close()
-        raise ValueError(f"the teacher {teacher_dir} sees {teacher.observation_space.shape}, {train_config.env_id} with the privileged entries gives {wanted}")
-    statistics = None
-    if teacher.normalizer is not None:
-        statistics = VecNormalize(venv.venv, norm_obs=teacher.normalizer.norm_obs, norm_reward=False, training=False,
-                                  clip_obs=teacher.normalizer.clip_obs, epsilon=teacher.normalizer.epsilon)
-        statistics.obs_rms.mean = teacher.normalizer.obs_rms.mean[:n].copy()
-        statistics.obs_rms.var = teacher.normalizer.obs_rms.var[:n].copy()
-        statistics.obs_rms.count = teacher.normalizer.obs_rms.count
-    student = build_model(train_config, venv, seed, None)
-    policy = student.policy
-    parameters = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
-    optimiser = torch.optim.Adam(parameters, lr=config.learning_rate)
-    low, high = venv.action_space.low, venv.action_space.high
+    try:
+        env = venv.venv.envs[0]
+        teach = teacher_policy(source, env)  # refuses a teacher of other spaces before any episode
+        normalizer = _policy_at(source).normalizer
+        n = venv.observation_space.shape[0]
+        statistics = None
+        if normalizer is not None:
+            statistics = VecNormalize(venv.venv, norm_obs=normalizer.norm_obs, norm_reward=False, training=False,
+                                      clip_obs=normalizer.clip_obs, epsilon=normalizer.epsilon)
+            statistics.obs_rms.mean = normalizer.obs_rms.mean[:n].copy()
+            statistics.obs_rms.var = normalizer.obs_rms.var[:n].copy()
+            statistics.obs_rms.count = normalizer.obs_rms.count
+        student = build_model(train_config, venv, seed, None)
+        policy = student.policy
+        parameters = [*policy.mlp_extractor.policy_net.parameters(), *policy.action_net.parameters()]
+        optimiser = torch.optim.Adam(parameters, lr=config.learning_rate)
+        low, high = venv.action_space.low, venv.action_space.high
 
-    env = venv.venv.envs[0]
-    states: list[np.ndarray] = []
-    labels: list[np.ndarray] = []
-    rounds = []
-    episode = 0
-    for iteration in range(config.iterations):
-        beta = config.beta_decay ** iteration
-        successes = 0
-        for _ in range(config.episodes_per_iteration):
-            obs, _ = env.reset(seed=DISTILL_SEED_BASE + 10_000 * seed + episode)
-            episode += 1
-            done = False
-            while not done:
-                teacher_action = teacher.predict(np.concatenate([obs, privileged_features(env.unwrapped)]))
-                seen = obs.astype(np.float32) if statistics is None else statistics.normalize_obs(obs.astype(np.float32))
-                states.append(seen)
-                labels.append(teacher_action)
-                if rng.random() < beta:
-                    action = teacher_action
-                else:
-                    with torch.no_grad():
-                        action = np.clip(_actor_mean(policy, torch.as_tensor(seen[None])).numpy()[0], low, high)
-                obs, _, terminated, truncated, info = env.step(action)
-                done = terminated or truncated
-            successes += bool(info["is_success"])
-        x, y = torch.as_tensor(np.array(states)), torch.as_tensor(np.array(labels))
-        for _ in range(config.epochs):
-            order = torch.randperm(len(x))
-            for start in range(0, len(x), config.batch_size):
-                batch = order[start:start + config.batch_size]
-                loss = torch.mean((_actor_mean(policy, x[batch]) - y[batch]) ** 2)
-                optimiser.zero_grad()
-                loss.backward()
-                optimiser.step()
-        with torch.no_grad():
-            fit = float(torch.mean((_actor_mean(policy, x) - y) ** 2))
-        rounds.append({"iteration": iteration, "beta": beta, "episodes": config.episodes_per_iteration,
-                       "success": successes / config.episodes_per_iteration, "states": len(x), "mse": fit})
-        if progress:
-            print(f"round {iteration}: beta {beta:.3f}, success {successes / config.episodes_per_iteration:.2f}, {len(x)} states, mse {fit:.4f}", flush=True)
-    venv.close()
+        states: list[np.ndarray] = []
+        labels: list[np.ndarray] = []
+        rounds = []
+        episode = 0
+        for iteration in range(config.iterations):
+            beta = config.beta_decay ** iteration
+            successes = 0
+            for _ in range(config.episodes_per_iteration):
+                obs, _ = env.reset(seed=DISTILL_SEED_BASE + 10_000 * seed + episode)
+                episode += 1
+                done = False
+                while not done:
+                    teacher_action = teach(obs)
+                    seen = obs.astype(np.float32) if statistics is None else statistics.normalize_obs(obs.astype(np.float32))
+                    states.append(seen)
+                    labels.append(teacher_action)
+                    if rng.random() < beta:
+                        action = teacher_action
+                    else:
+                        with torch.no_grad():
+                            action = np.clip(_actor_mean(policy, torch.as_tensor(seen[None])).numpy()[0], low, high)
+                    obs, _, terminated, truncated, info = env.step(action)
+                    done = terminated or truncated
+                successes += bool(info["is_success"])
+            x, y = torch.as_tensor(np.array(states)), torch.as_tensor(np.array(labels))
+            for _ in range(config.epochs):
+                order = torch.randperm(len(x))
+                for start in range(0, len(x), config.batch_size):
+                    batch = order[start:start + config.batch_size]
+                    loss = torch.mean((_actor_mean(policy, x[batch]) - y[batch]) ** 2)
+                    optimiser.zero_grad()
+                    loss.backward()
+                    optimiser.step()
+            with torch.no_grad():
+                fit = float(torch.mean((_actor_mean(policy, x) - y) ** 2))
+            rounds.append({"iteration": iteration, "beta": beta, "episodes": config.episodes_per_iteration,
+                           "success": successes / config.episodes_per_iteration, "states": len(x), "mse": fit})
+            if progress:
+                print(f"round {iteration}: beta {beta:.3f}, success {successes / config.episodes_per_iteration:.2f}, {len(x)} states, mse {fit:.4f}", flush=True)
+    finally:
+        venv.close()
 
     out.mkdir(parents=True, exist_ok=True)
     student.save(out / MODEL_FILE)

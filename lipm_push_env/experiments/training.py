@@ -117,6 +117,11 @@ def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
     return gym.make(env_id, **env_kwargs)
 
 
+def wrapper_name(wrapper: Callable[[gym.Env], gym.Env] | None) -> str | None:
+    """How ``run.json`` records an env wrapper (``env_wrapper``): its qualified name; None for none."""
+    return None if wrapper is None else f"{wrapper.__module__}.{wrapper.__qualname__}"
+
+
 def build_vec_env(
     config: TrainConfig, seed: int, stats_path: Path | None = None, wrapper: Callable[[gym.Env], gym.Env] | None = None
 ) -> VecEnv:
@@ -402,11 +407,11 @@ def train(
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     out = Path(out_dir)
     run_path, checkpoint_dir, tensorboard_dir = out / RUN_FILE, out / CHECKPOINT_DIR, out / TENSORBOARD_DIR
-    wrapper_name = None if wrapper is None else f"{wrapper.__module__}.{wrapper.__qualname__}"
+    wrapped = wrapper_name(wrapper)
     if resume:
         record, checkpoint = _previous_run(run_path, checkpoint_dir, config, seed)
-        if record.get("env_wrapper") != wrapper_name:
-            raise ValueError(f"the run in {out} was trained with the env wrapper {record.get('env_wrapper')}, not {wrapper_name}: resume it with its own")
+        if record.get("env_wrapper") != wrapped:
+            raise ValueError(f"the run in {out} was trained with the env wrapper {record.get('env_wrapper')}, not {wrapped}: resume it with its own")
         segment_seed = _resume_seed(seed, checkpoint.timesteps)
     else:
         if run_path.exists() or latest_checkpoint(checkpoint_dir) is not None:
@@ -414,7 +419,7 @@ def train(
         checkpoint, segment_seed = None, seed
         record = {
             "env_id": config.env_id,
-            **({} if wrapper_name is None else {"env_wrapper": wrapper_name}),
+            **({} if wrapped is None else {"env_wrapper": wrapped}),
             "seed": seed,
             "config": None,
             "total_timesteps": 0,
